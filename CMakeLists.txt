@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.20)
+project(codex VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Compositional dexterous functional manipulation without demonstrations")
+
+# Tests, examples and benchmarks are built when codex is the top-level project and stay out of the
+# way when a user pulls codex in with add_subdirectory or FetchContent.
+if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
+  set(codex_is_top_level ON)
+else()
+  set(codex_is_top_level OFF)
+endif()
+option(CODEX_BUILD_TESTS "Build the codex unit tests" ${codex_is_top_level})
+option(CODEX_BUILD_EXAMPLES "Build the codex example programs" ${codex_is_top_level})
+option(CODEX_BUILD_BENCHMARKS "Build the codex benchmarks" ${codex_is_top_level})
+option(CODEX_WARNINGS_AS_ERRORS "Treat warnings in codex's own targets as errors" ${codex_is_top_level})
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(NLopt REQUIRED)
+find_package(fcl REQUIRED)
+
+include(GNUInstallDirs)
+
+add_library(codex INTERFACE)
+add_library(codex::codex ALIAS codex)
+target_include_directories(codex INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_compile_features(codex INTERFACE cxx_std_20)
+target_link_libraries(codex INTERFACE Eigen3::Eigen NLopt::nlopt fcl)
+
+# Optional: Ferrari–Canny through qhull's reentrant API. The target codex::qhull adds the define and the
+# library so that only users who want the epsilon metric link qhull.
+find_package(Qhull CONFIG QUIET)
+if(TARGET Qhull::qhull_r)
+  add_library(codex_qhull INTERFACE)
+  add_library(codex::qhull ALIAS codex_qhull)
+  target_link_libraries(codex_qhull INTERFACE codex Qhull::qhull_r)
+  target_compile_definitions(codex_qhull INTERFACE CODEX_HAS_QHULL=1)
+  set_target_properties(codex_qhull PROPERTIES EXPORT_NAME qhull)
+  set(codex_export_targets codex codex_qhull)
+  message(STATUS "codex: qhull found, Ferrari-Canny epsilon enabled (codex::qhull)")
+else()
+  set(codex_export_targets codex)
+  message(STATUS "codex: qhull not found, Ferrari-Canny epsilon skipped (install libqhull-dev)")
+endif()
+
+# Warning flags for codex's own tests, examples and benchmarks (never forced on users).
+add_library(codex_project_warnings INTERFACE)
+target_compile_options(codex_project_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${CODEX_WARNINGS_AS_ERRORS}>:-Werror>)
+
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/codex DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ${codex_export_targets} EXPORT codexTargets)
+install(EXPORT codexTargets NAMESPACE codex:: DESTINATION ${CMAKE_INSTALL_DATADIR}/codex/cmake)
+configure_package_config_file(cmake/codexConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/codexConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/codex/cmake)
+# Header-only: the version file does not pin the architecture.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/codexConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/codexConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/codexConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/codex/cmake)
+
+if(CODEX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(CODEX_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(CODEX_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,2 @@
+# Example programs. Those that need optional packages are built when the package is found and skipped
+# with one line otherwise.

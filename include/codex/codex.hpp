@@ -1,0 +1,7 @@
+// Everything in codex. Include single modules (codex/grasp/..., codex/rl/...) to depend on less.
+#pragma once
+
+#include <codex/error.hpp>
+#include <codex/geometry/frames.hpp>
+#include <codex/geometry/se3.hpp>
+#include <codex/geometry/so3_sampling.hpp>

@@ -1,0 +1,36 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# codex_add_test(<module> <name> [LIBS ...]): tests/<module>/<name>_test.cpp as one executable whose
+# cases are registered with CTest individually (label = module).
+function(codex_add_test module name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  set(target ${module}_${name}_test)
+  add_executable(${target} ${module}/${name}_test.cpp)
+  target_link_libraries(${target} PRIVATE codex::codex codex_project_warnings GTest::gtest_main
+                        ${ARG_LIBS})
+  gtest_discover_tests(${target} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+codex_add_test(geometry se3)
+codex_add_test(geometry so3_sampling)
+codex_add_test(geometry frames)
+
+
+# Packaging: install to a temporary prefix and build a downstream project with find_package(codex), and
+# consume the source tree with add_subdirectory. These configure whole projects, so they are labelled
+# "package" and left out of the sanitizer run.
+add_test(NAME package.find_package
+  COMMAND ${CMAKE_COMMAND} -DCODEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_find -DMODE=find_package
+          -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+add_test(NAME package.add_subdirectory
+  COMMAND ${CMAKE_COMMAND} -DCODEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_subdir -DMODE=add_subdirectory
+          -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+add_test(NAME package.fetch_content
+  COMMAND ${CMAKE_COMMAND} -DCODEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_fetch -DMODE=fetch_content
+          -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
+set_tests_properties(package.find_package package.add_subdirectory package.fetch_content
+                     PROPERTIES LABELS package)

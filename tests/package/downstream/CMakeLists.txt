@@ -1,0 +1,18 @@
+cmake_minimum_required(VERSION 3.20)
+project(codex_downstream_app LANGUAGES CXX)
+
+if(CODEX_CONSUME STREQUAL "find_package")
+  find_package(codex 0.1 CONFIG REQUIRED)
+elseif(CODEX_CONSUME STREQUAL "fetch_content")
+  include(FetchContent)
+  FetchContent_Declare(codex URL file://${CODEX_SOURCE_ARCHIVE})
+  FetchContent_MakeAvailable(codex)
+else()
+  add_subdirectory(${CODEX_SOURCE_DIR} codex)
+  if(TARGET codex_geometry_se3_test OR CODEX_BUILD_TESTS)
+    message(FATAL_ERROR "codex built its tests as a subproject; they should default to OFF")
+  endif()
+endif()
+
+add_executable(codex_downstream_app main.cpp)
+target_link_libraries(codex_downstream_app PRIVATE codex::codex)

@@ -1,0 +1,15 @@
+// A downstream user's program: includes everything and uses a little of it.
+#include <codex/codex.hpp>
+
+#include <cstdio>
+
+int main() {
+  const codex::Vector6 xi = (codex::Vector6() << 0.1, -0.2, 0.3, 0.4, 0.5, -0.6).finished();
+  const codex::Vector6 back = codex::se3_log(codex::se3_exp(xi));
+  if ((back - xi).norm() > 1e-12) {
+    std::puts("se3 round trip failed");
+    return 1;
+  }
+  std::puts("codex downstream app ok");
+  return 0;
+}
