@@ -7,3 +7,9 @@ function(codex_add_benchmark name)
   target_link_libraries(${name} PRIVATE codex::codex codex_project_warnings benchmark::benchmark
                         ${ARG_LIBS})
 endfunction()
+
+if(TARGET codex::qhull)
+  codex_add_benchmark(force_closure_benchmark LIBS codex::qhull)
+else()
+  codex_add_benchmark(force_closure_benchmark)
+endif()

@@ -34,3 +34,11 @@ add_test(NAME package.fetch_content
           -DGENERATOR=${CMAKE_GENERATOR} -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_package_test.cmake)
 set_tests_properties(package.find_package package.add_subdirectory package.fetch_content
                      PROPERTIES LABELS package)
+
+codex_add_test(grasp wrench_matrix)
+codex_add_test(grasp min_weight_lp)
+codex_add_test(grasp min_weight)
+codex_add_test(grasp batch)
+if(TARGET codex::qhull)
+  codex_add_test(grasp ferrari_canny LIBS codex::qhull)
+endif()

@@ -5,3 +5,6 @@
 #include <codex/geometry/frames.hpp>
 #include <codex/geometry/se3.hpp>
 #include <codex/geometry/so3_sampling.hpp>
+#include <codex/grasp/batch.hpp>
+#include <codex/grasp/min_weight.hpp>
+#include <codex/parallel.hpp>

@@ -9,9 +9,15 @@
 
 namespace codex {
 
-// A unit vector orthogonal to u (unit), chosen continuously away from the axis u is closest to.
+// The fixed axis whose projection gives the default tangent for a unit vector u: x, or y when
+// |u_x| >= 0.9 (so that the projection never degenerates).
+inline Vector3 default_tangent_reference(const Vector3& u) {
+  return std::abs(u.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY();
+}
+
+// A unit vector orthogonal to u (unit): the projection of default_tangent_reference(u).
 inline Vector3 any_orthogonal(const Vector3& u) {
-  const Vector3 ref = std::abs(u.x()) < 0.9 ? Vector3::UnitX() : Vector3::UnitY();
+  const Vector3 ref = default_tangent_reference(u);
   return (ref - ref.dot(u) * u).normalized();
 }
 

@@ -1,0 +1,96 @@
+// The Ferrari–Canny epsilon metric over the L1 grasp wrench space: the radius of the largest
+// origin-centred ball inside conv{primitive wrenches}, computed from a 6-D convex hull with qhull's
+// reentrant library (libqhull_r). Available when compiled with CODEX_HAS_QHULL (link codex::qhull).
+//
+// epsilon = min over hull facets of the origin's distance to the facet plane, signed: positive when
+// the origin is strictly inside the hull (force closure), negative when it is outside. A hull that
+// is not full-dimensional (fewer than 7 affinely independent wrenches, coplanar contacts, ...)
+// gives 0. Torques are divided by FrictionModel::torque_scale before the hull is built; unlike l*,
+// epsilon depends on that choice (GraspIt! uses the object's largest radius).
+//
+// Thread-safe: every call owns its qhull state; nothing is shared between calls.
+#pragma once
+
+#ifndef CODEX_HAS_QHULL
+#error "codex/grasp/ferrari_canny.hpp needs qhull: link codex::qhull (Debian package libqhull-dev)"
+#endif
+
+#include <codex/grasp/wrench_matrix.hpp>
+
+extern "C" {
+#include <libqhull_r/qhull_ra.h>
+}
+
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <vector>
+
+namespace codex {
+
+enum class HullStatus {
+  kOk,          // epsilon is the signed distance described above
+  kDegenerate,  // the wrenches do not span a 6-D hull: epsilon = 0
+};
+
+struct FerrariCannyResult {
+  HullStatus status = HullStatus::kDegenerate;
+  double epsilon = 0.0;
+  bool in_force_closure = false;  // epsilon > 0
+  int num_facets = 0;
+};
+
+namespace detail {
+// qhull insists on an error stream; its messages for degenerate input are expected and not shown.
+inline FILE* qhull_null_stream() {
+  thread_local std::unique_ptr<FILE, int (*)(FILE*)> stream(std::fopen("/dev/null", "w"),
+                                                            &std::fclose);
+  return stream.get();
+}
+}  // namespace detail
+
+// Epsilon of the hull of W's columns (6 x m wrenches).
+inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMatrix>& W) {
+  const Eigen::Index m = W.cols();
+  if (m < 1) detail::throw_bad_argument("W", "(6 x 0)", "must have at least one column");
+  detail::require_finite("W", W);
+  FerrariCannyResult result;
+  if (m < 7) return result;  // a 6-D simplex needs 7 points
+
+  std::vector<coordT> points(static_cast<std::size_t>(6 * m));
+  Eigen::Map<Eigen::Matrix<coordT, 6, Eigen::Dynamic>>(points.data(), 6, m) = W;
+
+  auto qh = std::make_unique<qhT>();
+  FILE* err = detail::qhull_null_stream();
+  qh_zero(qh.get(), err);
+  // Qt: triangulate merged facets, so each facet has a well-defined plane.
+  char command[] = "qhull Qt";
+  const int exitcode =
+      qh_new_qhull(qh.get(), 6, static_cast<int>(m), points.data(), False, command, nullptr, err);
+  if (exitcode == 0) {
+    double eps = std::numeric_limits<double>::infinity();
+    int facets = 0;
+    for (facetT* facet = qh->facet_list; facet && facet->next; facet = facet->next) {
+      // Facet planes satisfy normal'x + offset <= 0 inside, with unit outward normals.
+      eps = std::min(eps, -static_cast<double>(facet->offset));
+      ++facets;
+    }
+    if (facets > 0) {
+      result.status = HullStatus::kOk;
+      result.epsilon = eps;
+      result.num_facets = facets;
+      result.in_force_closure = eps > 0.0;
+    }
+  }
+  qh_freeqhull(qh.get(), !qh_ALL);
+  int curlong = 0, totlong = 0;
+  qh_memfreeshort(qh.get(), &curlong, &totlong);
+  return result;
+}
+
+inline FerrariCannyResult ferrari_canny_epsilon(std::span<const Contact> contacts,
+                                                const FrictionModel& model) {
+  return ferrari_canny_epsilon(primitive_wrench_matrix(contacts, model));
+}
+
+}  // namespace codex

@@ -1,0 +1,124 @@
+// The min-weight force-closure metric of a grasp, l*(contacts), with exact gradients with respect
+// to every contact position and normal, ready to be chained with fingertip Jacobians.
+//
+// Gradients. dl*/dW = y alpha' (min_weight_lp.hpp). For contact i with pyramid edges
+// f_ij = R_i(n_i) e_j and torques p_i x f_ij / s (s = torque_scale):
+//   dl*/dp_i = F_i x y_tau / s,                    F_i = sum_j alpha_ij f_ij
+//   dl*/df_ij = alpha_ij h_i,                       h_i = y_f + (y_tau x p_i) / s
+//   dl*/dn_i = P_i sum_j alpha_ij (df_ij/dn)' h_i   (through the contact frame's dependence on n)
+// with y = [y_f; y_tau]. The normal enters as the direction n / |n| (P_i = I - n n' at |n| = 1), so
+// the normal gradient is tangent to the unit sphere: a caller with n = -grad sdf / |grad sdf|
+// chains it through dn/dq directly. The contact frame's tangent t_x is the projection of a fixed
+// axis a (the contact's tangent, or the default axis of contact_frame), t_x = (a - (a.n) n) / |a -
+// (a.n) n|; its derivative is part of dl*/dn. The default axis switches from x to y where |n_x|
+// crosses 0.9, so l* jumps there for contacts without an explicit tangent; give one to avoid it. At
+// degenerate LP vertices these are the gradients of the smooth piece the solver ended on.
+#pragma once
+
+#include <codex/grasp/min_weight_lp.hpp>
+#include <codex/grasp/wrench_matrix.hpp>
+
+#include <vector>
+
+namespace codex {
+
+// Gradient of l* with respect to each contact's position and (unit) normal, object frame.
+struct ContactGradient {
+  Vector3 dl_dp = Vector3::Zero();
+  Vector3 dl_dn = Vector3::Zero();
+};
+
+// Evaluates l* of grasps; holds the wrench matrix and LP workspace so that repeated evaluations of
+// grasps with the same contact count do not allocate. One evaluator per thread.
+class MinWeightMetric {
+ public:
+  MinWeightMetric() : MinWeightMetric(FrictionModel{}) {}
+  explicit MinWeightMetric(FrictionModel model, MinWeightSolver::Options lp_options = {})
+      : model_(model), solver_(lp_options) {
+    detail::validate_friction_model(model_);
+    friction_pyramid_edges(model_.mu, model_.num_edges, edges_);
+  }
+
+  const FrictionModel& model() const { return model_; }
+
+  // l* of the grasp. Throws codex::Error on bad contacts (named by index and field).
+  const MinWeightSolution& evaluate(std::span<const Contact> contacts) {
+    primitive_wrench_matrix(contacts, model_, edges_, W_);
+    return solver_.solve(W_);
+  }
+
+  // l* and its gradient: gradients must have one entry per contact (resized if not).
+  const MinWeightSolution& evaluate_with_gradient(std::span<const Contact> contacts,
+                                                  std::vector<ContactGradient>& gradients) {
+    const MinWeightSolution& sol = evaluate(contacts);
+    gradients.resize(contacts.size());
+    if (sol.status != LpStatus::kOptimal) {
+      for (auto& g : gradients) g = ContactGradient{};
+      return sol;
+    }
+    const Eigen::Matrix<double, 6, 1>& y = solver_.dual();
+    const Vector3 y_f = y.head<3>();
+    const Vector3 y_tau = y.tail<3>() / model_.torque_scale;
+    const int ns = model_.num_edges;
+    for (std::size_t i = 0; i < contacts.size(); ++i) {
+      const Contact& c = contacts[i];
+      const double mu = c.mu.value_or(model_.mu);
+      // Weighted sums of the pyramid edge coordinates: F_i = R_i e_bar.
+      const auto alpha_i = solver_.alpha().segment(static_cast<Eigen::Index>(i) * ns, ns);
+      Vector3 e_bar;
+      if (c.mu && *c.mu != model_.mu) {
+        e_bar.setZero();
+        for (int j = 0; j < ns; ++j) e_bar += alpha_i(j) * friction_pyramid_edge(mu, ns, j);
+      } else {
+        e_bar.noalias() = edges_ * alpha_i;
+      }
+      const Vector3& n = c.n_object;
+      const Vector3 a = c.tangent_object ? *c.tangent_object : default_tangent_reference(n);
+      const Vector3 u = a - a.dot(n) * n;
+      const double u_norm = u.norm();
+      const Vector3 tx = u / u_norm;
+      const Vector3 ty = n.cross(tx);
+      const Vector3 F = e_bar.x() * tx + e_bar.y() * ty + e_bar.z() * n;
+      const Vector3 h = y_f + y_tau.cross(c.p_object);
+      // d tx / dn and d ty / dn at fixed a.
+      const Matrix3 du_dn = -a.dot(n) * Matrix3::Identity() - n * a.transpose();
+      const Matrix3 dtx_dn = (Matrix3::Identity() - tx * tx.transpose()) * du_dn / u_norm;
+      const Matrix3 dty_dn = -hat(tx) + hat(n) * dtx_dn;
+      const Vector3 g_n = e_bar.x() * (dtx_dn.transpose() * h) +
+                          e_bar.y() * (dty_dn.transpose() * h) + e_bar.z() * h;
+      gradients[i].dl_dp = F.cross(y_tau);
+      gradients[i].dl_dn = g_n - n.dot(g_n) * n;
+    }
+    return sol;
+  }
+
+  const MinWeightSolver& solver() const { return solver_; }
+  const WrenchMatrix& wrench_matrix() const { return W_; }
+
+ private:
+  FrictionModel model_;
+  MinWeightSolver solver_;
+  PyramidEdges edges_;
+  WrenchMatrix W_;
+};
+
+// Everything about one grasp's l*, by value (allocates; for casual use and tools).
+struct MinWeightReport {
+  MinWeightSolution solution;
+  Eigen::VectorXd alpha;
+  std::vector<int> basis;
+  std::vector<ContactGradient> gradients;
+};
+
+inline MinWeightReport min_weight_report(std::span<const Contact> contacts,
+                                         const FrictionModel& model = {}) {
+  MinWeightMetric metric(model);
+  MinWeightReport report;
+  report.solution = metric.evaluate_with_gradient(contacts, report.gradients);
+  report.alpha = metric.solver().alpha();
+  for (int j : metric.solver().basis())
+    if (j >= 0) report.basis.push_back(j);
+  return report;
+}
+
+}  // namespace codex
