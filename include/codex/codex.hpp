@@ -8,3 +8,9 @@
 #include <codex/grasp/batch.hpp>
 #include <codex/grasp/min_weight.hpp>
 #include <codex/parallel.hpp>
+#include <codex/cem/anchor.hpp>
+#include <codex/cem/cem_proposer.hpp>
+#include <codex/cem/geometric_scorer.hpp>
+#include <codex/cem/pivot_proposer.hpp>
+#include <codex/cem/search.hpp>
+#include <codex/cem/spaces.hpp>
