@@ -14,3 +14,12 @@
 #include <codex/cem/pivot_proposer.hpp>
 #include <codex/cem/search.hpp>
 #include <codex/cem/spaces.hpp>
+#include <codex/rl/adam.hpp>
+#include <codex/rl/envs/contextual_bandit.hpp>
+#include <codex/rl/envs/pendulum.hpp>
+#include <codex/rl/gae.hpp>
+#include <codex/rl/gaussian_policy.hpp>
+#include <codex/rl/mlp.hpp>
+#include <codex/rl/normalizer.hpp>
+#include <codex/rl/ppo.hpp>
+#include <codex/rl/vector_env.hpp>

@@ -1,0 +1,132 @@
+// Learning-quality benchmark: PPO on Pendulum-v1 (exact Gymnasium dynamics) for 5 seeds, 200,000
+// environment steps each, two seeds at a time on the two cores. Prints, per seed, the mean episodic
+// return of the last 20 episodes, the steps at which it first reached -200 and the wall time;
+// target: >= -200 for at least 4 of 5 seeds.
+//   ppo_pendulum_benchmark [--steps N] [--seeds K] [--threads T] [--float]
+#include <codex/rl/envs/pendulum.hpp>
+#include <codex/rl/ppo.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <numeric>
+#include <string>
+#include <thread>
+
+namespace {
+
+using PendulumVec = codex::ParallelVectorEnv<codex::PendulumEnv>;
+
+// The rl-baselines3-zoo Pendulum-v1 settings (4 envs x 1024 steps, gamma 0.9, lambda 0.95, lr 1e-3,
+// 10 epochs, minibatch 64), no value clipping (SB3's default), return-based reward scaling and
+// linear LR annealing; no observation normalisation (it slowed learning here: 1 of 4 seeds vs 4 of
+// 4); zoo's gSDE exploration is not used (plain diagonal Gaussian).
+struct Variant {
+  bool value_clip = false, obs_norm = false, reward_scale = true, anneal = true;
+  double lr = 1e-3;
+};
+Variant g_variant;
+
+codex::PpoConfig pendulum_config(std::uint64_t seed) {
+  codex::PpoConfig c = codex::PpoConfig::cleanrl();
+  c.num_steps = 1024;
+  c.num_minibatches = 64;
+  c.update_epochs = 10;
+  c.gamma = 0.9;
+  c.gae_lambda = 0.95;
+  c.learning_rate = g_variant.lr;
+  c.anneal_lr = g_variant.anneal;
+  c.loss.clip_value_loss = g_variant.value_clip;
+  c.normalize_observations = g_variant.obs_norm;
+  c.scale_rewards = g_variant.reward_scale;
+  c.seed = seed;
+  return c;
+}
+
+struct SeedResult {
+  std::uint64_t seed = 0;
+  double last20 = 0;
+  long steps_to_target = -1;
+  double seconds = 0;
+  long steps = 0;
+};
+
+template <typename Scalar>
+SeedResult run_seed(std::uint64_t seed, long total_steps) {
+  PendulumVec env(std::vector<codex::PendulumEnv>(4));
+  codex::Ppo<Scalar, PendulumVec> ppo(env, pendulum_config(seed));
+  std::deque<double> recent;
+  SeedResult r;
+  r.seed = seed;
+  const auto t0 = std::chrono::steady_clock::now();
+  ppo.train(total_steps, [&](const codex::PpoUpdateStats& s) {
+    for (double ret : s.finished_episode_returns) {
+      recent.push_back(ret);
+      if (recent.size() > 20) recent.pop_front();
+    }
+    const double mean = std::accumulate(recent.begin(), recent.end(), 0.0) /
+                        std::max<std::size_t>(1, recent.size());
+    if (recent.size() == 20 && mean >= -200 && r.steps_to_target < 0)
+      r.steps_to_target = s.global_step;
+    r.last20 = mean;
+    r.steps = s.global_step;
+    return false;
+  });
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long steps = 200000;
+  int seeds = 5, threads = 2;
+  bool use_float = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
+      steps = std::atol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
+      seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--float"))
+      use_float = true;
+    else if (!std::strcmp(argv[i], "--value-clip"))
+      g_variant.value_clip = true;
+    else if (!std::strcmp(argv[i], "--obs-norm"))
+      g_variant.obs_norm = true;
+    else if (!std::strcmp(argv[i], "--no-reward-scale"))
+      g_variant.reward_scale = false;
+    else if (!std::strcmp(argv[i], "--no-anneal"))
+      g_variant.anneal = false;
+    else if (!std::strcmp(argv[i], "--lr") && i + 1 < argc)
+      g_variant.lr = std::atof(argv[++i]);
+    else {
+      std::fprintf(
+          stderr,
+          "usage: ppo_pendulum_benchmark [--steps N] [--seeds K] [--threads T] [--float]\n");
+      return 2;
+    }
+  }
+  std::vector<SeedResult> results(static_cast<std::size_t>(seeds));
+  const auto t0 = std::chrono::steady_clock::now();
+  codex::parallel_for_chunks(results.size(), threads, [&](std::size_t b, std::size_t e, int) {
+    for (std::size_t k = b; k < e; ++k)
+      results[k] = use_float ? run_seed<float>(k + 1, steps) : run_seed<double>(k + 1, steps);
+  });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int solved = 0;
+  std::printf("PPO Pendulum-v1, %ld steps per seed, %s\n", steps, use_float ? "float" : "double");
+  for (const auto& r : results) {
+    solved += r.last20 >= -200;
+    std::printf(
+        "seed %llu: last-20 mean return %8.1f, first >= -200 at %7ld steps, %6.1f s for %ld "
+        "steps\n",
+        static_cast<unsigned long long>(r.seed), r.last20, r.steps_to_target, r.seconds, r.steps);
+  }
+  std::printf("%d of %d seeds >= -200 (target: 4 of 5); wall time %.1f s on %d threads\n", solved,
+              seeds, wall, threads);
+  return 0;
+}

@@ -1,0 +1,574 @@
+// PPO for continuous actions, faithful to CleanRL's ppo_continuous_action.py and ManiSkill3's
+// ppo.py (the checklist in "The 37 Implementation Details of PPO"): separate tanh actor and critic
+// with orthogonal init, state-independent log-std, Adam eps 1e-5, global grad-norm clip, optional
+// linear LR annealing, GAE with terminated/truncated flags and bootstrapping of truncated steps
+// from V(final observation), per-minibatch advantage normalisation, clipped surrogate, optional
+// value clipping, entropy bonus, k3 approximate KL with optional per-minibatch early stop, optional
+// running observation normalisation and return-based reward scaling (both clipped at +-10),
+// unclipped actions stored (environments clip). Checkpoints hold everything needed to continue a
+// run bit for bit.
+#pragma once
+
+#include <codex/rl/adam.hpp>
+#include <codex/rl/gae.hpp>
+#include <codex/rl/gaussian_policy.hpp>
+#include <codex/rl/normalizer.hpp>
+#include <codex/rl/vector_env.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+namespace codex {
+
+struct PpoConfig {
+  int num_steps = 2048;  // per environment per rollout
+  int num_minibatches = 32;
+  int update_epochs = 10;
+  double gamma = 0.99, gae_lambda = 0.95;
+  double learning_rate = 3e-4;
+  bool anneal_lr = true;
+  PpoLossOptions loss;
+  double max_grad_norm = 0.5;
+  std::optional<double> target_kl;  // checked after every minibatch (ManiSkill3)
+  std::vector<int> actor_hidden{64, 64}, critic_hidden{64, 64};
+  Activation activation = Activation::kTanh;
+  double initial_log_std = 0.0;
+  bool normalize_observations = false;
+  bool scale_rewards = false;
+  double observation_clip = 10.0, reward_clip = 10.0;
+  std::uint64_t seed = 1;
+
+  // CleanRL ppo_continuous_action.py (with its NormalizeObservation / NormalizeReward wrappers).
+  static PpoConfig cleanrl() {
+    PpoConfig c;
+    c.normalize_observations = true;
+    c.scale_rewards = true;
+    return c;
+  }
+  // ManiSkill3 examples/baselines/ppo/ppo.py (512 envs x 50 steps in its own runs).
+  static PpoConfig maniskill3() {
+    PpoConfig c;
+    c.num_steps = 50;
+    c.num_minibatches = 32;
+    c.update_epochs = 4;
+    c.gamma = 0.8;
+    c.gae_lambda = 0.9;
+    c.anneal_lr = false;
+    c.loss.clip_value_loss = false;
+    c.target_kl = 0.1;
+    c.actor_hidden = {256, 256, 256};
+    c.critic_hidden = {256, 256, 256};
+    c.initial_log_std = -0.5;
+    return c;
+  }
+
+  void validate() const {
+    const auto positive = [](const char* name, double v) { detail::require_positive(name, v); };
+    if (num_steps < 1)
+      detail::throw_bad_argument("PpoConfig::num_steps", std::to_string(num_steps), "must be >= 1");
+    if (num_minibatches < 1)
+      detail::throw_bad_argument("PpoConfig::num_minibatches", std::to_string(num_minibatches),
+                                 "must be >= 1");
+    if (update_epochs < 1)
+      detail::throw_bad_argument("PpoConfig::update_epochs", std::to_string(update_epochs),
+                                 "must be >= 1");
+    if (!(gamma >= 0 && gamma <= 1))
+      detail::throw_bad_argument("PpoConfig::gamma", detail::format_value(gamma),
+                                 "must be in [0, 1]");
+    if (!(gae_lambda >= 0 && gae_lambda <= 1))
+      detail::throw_bad_argument("PpoConfig::gae_lambda", detail::format_value(gae_lambda),
+                                 "must be in [0, 1]");
+    positive("PpoConfig::learning_rate", learning_rate);
+    positive("PpoConfig::loss.clip_coef", loss.clip_coef);
+    positive("PpoConfig::max_grad_norm", max_grad_norm);
+    if (target_kl) positive("PpoConfig::target_kl", *target_kl);
+  }
+};
+
+// What one update did.
+struct PpoUpdateStats {
+  long update = 0;       // 1-based
+  long global_step = 0;  // environment steps so far (all environments)
+  double learning_rate = 0;
+  PpoLossTerms last_minibatch;
+  double mean_policy_loss = 0, mean_value_loss = 0, mean_approx_kl = 0, mean_clip_fraction = 0;
+  double explained_variance = 0;
+  double entropy = 0;
+  int minibatches = 0;
+  bool early_stopped = false;
+  std::vector<double>
+      finished_episode_returns;  // raw (unscaled) returns of episodes ended this rollout
+};
+
+template <typename Scalar, VectorEnvironment Env>
+class Ppo {
+ public:
+  using Matrix = MatrixX<Scalar>;
+  using Vector = VectorX<Scalar>;
+
+  Ppo(Env& env, PpoConfig config) : env_(&env), config_(std::move(config)) {
+    config_.validate();
+    ActorCriticShape shape{env.observation_size(), env.action_size(), config_.actor_hidden,
+                           config_.critic_hidden, config_.activation};
+    agent_ = ActorCritic<Scalar>(shape);
+    gen_.seed(config_.seed);
+    agent_.initialize(gen_, config_.initial_log_std);
+    adam_ = Adam<Scalar>(agent_.num_params(), {config_.learning_rate, 0.9, 0.999, 1e-5});
+    obs_rms_ = RunningMeanStd(env.observation_size());
+    reward_scaler_ = RewardScaler(env.num_envs(), config_.gamma);
+    episode_returns_ = Eigen::VectorXd::Zero(env.num_envs());
+    episode_lengths_ = Eigen::VectorXi::Zero(env.num_envs());
+  }
+
+  ActorCritic<Scalar>& agent() { return agent_; }
+  const ActorCritic<Scalar>& agent() const { return agent_; }
+  const PpoConfig& config() const { return config_; }
+  long global_step() const { return global_step_; }
+  long updates_done() const { return update_; }
+  const RunningMeanStd& observation_statistics() const { return obs_rms_; }
+
+  // Observations as the policy sees them (normalised with the current statistics if enabled).
+  Matrix policy_input(const Eigen::MatrixXd& raw) const {
+    if (!config_.normalize_observations) return raw.cast<Scalar>();
+    return obs_rms_.normalize(raw, config_.observation_clip).template cast<Scalar>();
+  }
+
+  // The deterministic policy (mean action) for raw observations.
+  Eigen::MatrixXd act_deterministic(const Eigen::MatrixXd& raw_obs) const {
+    return agent_.mean_action(policy_input(raw_obs)).template cast<double>();
+  }
+
+  // Collects one rollout and runs one update. Callback semantics of train() apply.
+  PpoUpdateStats iterate(long planned_updates) {
+    if (!started_) start();
+    ++update_;
+    collect();
+    return optimize(planned_updates);
+  }
+
+  // Trains until total_env_steps environment steps (all environments) have been taken, counting the
+  // steps of a resumed run. callback(const PpoUpdateStats&) -> bool: true stops after that update.
+  template <typename Callback>
+  void train(long total_env_steps, Callback&& callback) {
+    const long batch = long(config_.num_steps) * env_->num_envs();
+    const long planned = total_env_steps / batch;
+    while (update_ < planned) {
+      const PpoUpdateStats stats = iterate(planned);
+      if (callback(stats)) break;
+    }
+  }
+  void train(long total_env_steps) {
+    train(total_env_steps, [](const PpoUpdateStats&) { return false; });
+  }
+
+  // Checkpoint: the agent, Adam state, normalisers, counters, generators and (if the environment
+  // can save itself) the environment, in a versioned, checksummed binary file written atomically.
+  void save_checkpoint(const std::filesystem::path& path) const;
+  void load_checkpoint(const std::filesystem::path& path);
+
+ private:
+  void start() {
+    raw_obs_ = env_->reset(config_.seed);
+    check_finite(raw_obs_, "observation", -1);
+    if (config_.normalize_observations) obs_rms_.update(raw_obs_);
+    started_ = true;
+  }
+
+  void check_finite(const Eigen::MatrixXd& m, const char* what, long step) const {
+    for (Eigen::Index e = 0; e < m.cols(); ++e)
+      if (!m.col(e).allFinite())
+        throw Error(
+            "environment " + std::to_string(e) + " returned a non-finite " + what +
+            (step < 0 ? std::string(" at reset") : " at environment step " + std::to_string(step)) +
+            ": " + detail::format_value(m.col(e)));
+  }
+
+  void collect() {
+    const int T = config_.num_steps, N = env_->num_envs(), obs_dim = env_->observation_size(),
+              act_dim = env_->action_size();
+    obs_buf_.resize(obs_dim, Eigen::Index(T) * N);
+    act_buf_.resize(act_dim, Eigen::Index(T) * N);
+    logp_buf_.resize(T, N);
+    values_.resize(T, N);
+    rewards_.resize(T, N);
+    next_values_.resize(T, N);
+    terminated_.resize(T, N);
+    truncated_.resize(T, N);
+    finished_returns_.clear();
+    Vector logp;
+    for (int t = 0; t < T; ++t) {
+      const Matrix obs = policy_input(raw_obs_);
+      obs_buf_.middleCols(Eigen::Index(t) * N, N) = obs;
+      const Matrix actions = agent_.sample(obs, gen_, logp);
+      act_buf_.middleCols(Eigen::Index(t) * N, N) = actions;
+      logp_buf_.row(t) = logp.transpose();
+      values_.row(t) = agent_.value(obs).transpose();
+
+      VectorStep step = env_->step(actions.template cast<double>());
+      ++global_step_counter_;
+      global_step_ += N;
+      check_finite(step.observations, "observation", global_step_counter_);
+      for (Eigen::Index e = 0; e < N; ++e)
+        if (!std::isfinite(step.rewards(e)))
+          throw Error("environment " + std::to_string(e) + " returned a non-finite reward (" +
+                      detail::format_value(step.rewards(e)) + ") at environment step " +
+                      std::to_string(global_step_counter_));
+      const Eigen::Array<bool, Eigen::Dynamic, 1> done = step.terminated || step.truncated;
+      episode_returns_ += step.rewards;
+      episode_lengths_.array() += 1;
+      for (Eigen::Index e = 0; e < N; ++e)
+        if (done(e)) {
+          finished_returns_.push_back(episode_returns_(e));
+          episode_returns_(e) = 0.0;
+          episode_lengths_(e) = 0;
+        }
+      const Eigen::VectorXd r = config_.scale_rewards
+                                    ? reward_scaler_.scale(step.rewards, done, config_.reward_clip)
+                                    : step.rewards;
+      rewards_.row(t) = r.transpose().cast<Scalar>();
+      terminated_.row(t) = step.terminated.transpose();
+      truncated_.row(t) = step.truncated.transpose();
+      // Truncated steps bootstrap from V(final observation).
+      next_values_.row(t).setZero();
+      std::vector<Eigen::Index> cut;
+      for (Eigen::Index e = 0; e < N; ++e)
+        if (step.truncated(e) && !step.terminated(e)) cut.push_back(e);
+      if (!cut.empty()) {
+        Eigen::MatrixXd finals(obs_dim, Eigen::Index(cut.size()));
+        for (std::size_t k = 0; k < cut.size(); ++k)
+          finals.col(Eigen::Index(k)) = step.final_observations.col(cut[k]);
+        check_finite(finals, "final observation", global_step_counter_);
+        const Vector v = agent_.value(policy_input(finals));
+        for (std::size_t k = 0; k < cut.size(); ++k) next_values_(t, cut[k]) = v(Eigen::Index(k));
+      }
+      raw_obs_ = std::move(step.observations);
+      if (config_.normalize_observations) obs_rms_.update(raw_obs_);
+    }
+    // V(obs_{t+1}) for steps that did not end their episode.
+    const Vector last_values = agent_.value(policy_input(raw_obs_));
+    for (int t = 0; t < T; ++t)
+      for (int e = 0; e < N; ++e)
+        if (!terminated_(t, e) && !truncated_(t, e))
+          next_values_(t, e) = t + 1 < T ? values_(t + 1, e) : last_values(e);
+  }
+
+  PpoUpdateStats optimize(long planned_updates) {
+    PpoUpdateStats stats;
+    stats.update = update_;
+    stats.global_step = global_step_;
+    stats.finished_episode_returns = finished_returns_;
+    double lr = config_.learning_rate;
+    if (config_.anneal_lr && planned_updates > 0)
+      lr = annealed_learning_rate(lr, update_, planned_updates);
+    adam_.set_learning_rate(lr);
+    stats.learning_rate = lr;
+
+    Matrix advantages, returns;
+    compute_gae<Scalar>(rewards_, values_, next_values_, terminated_, truncated_, config_.gamma,
+                        config_.gae_lambda, advantages, returns);
+    // Flatten in step-major order: sample index t * N + e, as the observation buffer.
+    const Eigen::Index total = advantages.size();
+    const Eigen::Index N = advantages.cols();
+    Vector adv_flat(total), ret_flat(total), val_flat(total), logp_flat(total);
+    for (Eigen::Index t = 0; t < advantages.rows(); ++t)
+      for (Eigen::Index e = 0; e < N; ++e) {
+        adv_flat(t * N + e) = advantages(t, e);
+        ret_flat(t * N + e) = returns(t, e);
+        val_flat(t * N + e) = values_(t, e);
+        logp_flat(t * N + e) = logp_buf_(t, e);
+      }
+
+    const Eigen::Index mb_size = std::max<Eigen::Index>(1, total / config_.num_minibatches);
+    std::vector<Eigen::Index> order(static_cast<std::size_t>(total));
+    PpoMinibatch<Scalar> mb;
+    Vector grads;
+    double sum_pg = 0, sum_v = 0, sum_kl = 0, sum_clip = 0;
+    for (int epoch = 0; epoch < config_.update_epochs && !stats.early_stopped; ++epoch) {
+      std::iota(order.begin(), order.end(), Eigen::Index(0));
+      std::shuffle(order.begin(), order.end(), gen_);
+      for (Eigen::Index start = 0; start + mb_size <= total; start += mb_size) {
+        gather(order, start, mb_size, adv_flat, ret_flat, val_flat, logp_flat, mb);
+        const PpoLossTerms terms = agent_.loss_and_gradient(mb, config_.loss, grads, workspace_);
+        clip_gradient_norm(grads, config_.max_grad_norm);
+        adam_.step(agent_.params(), grads);
+        stats.last_minibatch = terms;
+        ++stats.minibatches;
+        sum_pg += terms.policy;
+        sum_v += terms.value;
+        sum_kl += terms.approx_kl;
+        sum_clip += terms.clip_fraction;
+        if (config_.target_kl && terms.approx_kl > *config_.target_kl) {
+          stats.early_stopped = true;
+          break;
+        }
+      }
+    }
+    const double m = std::max(1, stats.minibatches);
+    stats.mean_policy_loss = sum_pg / m;
+    stats.mean_value_loss = sum_v / m;
+    stats.mean_approx_kl = sum_kl / m;
+    stats.mean_clip_fraction = sum_clip / m;
+    stats.entropy = static_cast<double>(agent_.entropy());
+    const double var_y = static_cast<double>((ret_flat.array() - ret_flat.mean()).square().mean());
+    const double var_res = static_cast<double>(
+        ((ret_flat - val_flat).array() - (ret_flat - val_flat).mean()).square().mean());
+    stats.explained_variance = var_y == 0 ? std::nan("") : 1.0 - var_res / var_y;
+    return stats;
+  }
+
+  void gather(const std::vector<Eigen::Index>& order, Eigen::Index start, Eigen::Index size,
+              const Vector& adv, const Vector& ret, const Vector& val, const Vector& logp,
+              PpoMinibatch<Scalar>& mb) const {
+    mb.observations.resize(obs_buf_.rows(), size);
+    mb.actions.resize(act_buf_.rows(), size);
+    mb.advantages.resize(size);
+    mb.returns.resize(size);
+    mb.old_values.resize(size);
+    mb.old_log_probs.resize(size);
+    for (Eigen::Index k = 0; k < size; ++k) {
+      const Eigen::Index i = order[static_cast<std::size_t>(start + k)];
+      mb.observations.col(k) = obs_buf_.col(i);
+      mb.actions.col(k) = act_buf_.col(i);
+      mb.advantages(k) = adv(i);
+      mb.returns(k) = ret(i);
+      mb.old_values(k) = val(i);
+      mb.old_log_probs(k) = logp(i);
+    }
+  }
+
+  Env* env_;
+  PpoConfig config_;
+  ActorCritic<Scalar> agent_;
+  Adam<Scalar> adam_;
+  RunningMeanStd obs_rms_;
+  RewardScaler reward_scaler_;
+  std::mt19937_64 gen_;
+  bool started_ = false;
+  long update_ = 0, global_step_ = 0, global_step_counter_ = 0;
+  Eigen::MatrixXd raw_obs_;
+  Eigen::VectorXd episode_returns_;
+  Eigen::VectorXi episode_lengths_;
+  std::vector<double> finished_returns_;
+  Matrix obs_buf_, act_buf_, logp_buf_, values_, rewards_, next_values_;
+  typename ActorCritic<Scalar>::Workspace workspace_;
+  Eigen::Array<bool, Eigen::Dynamic, Eigen::Dynamic> terminated_, truncated_;
+};
+
+namespace detail {
+
+// FNV-1a, 64 bit: detects truncated or corrupted checkpoints.
+inline std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+class ByteWriter {
+ public:
+  template <typename T>
+  void pod(const T& v) {
+    out_.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <typename Derived>
+  void matrix(const Eigen::DenseBase<Derived>& m) {
+    pod<std::int64_t>(m.rows());
+    pod<std::int64_t>(m.cols());
+    const auto plain = m.eval();
+    out_.append(reinterpret_cast<const char*>(plain.data()),
+                sizeof(typename Derived::Scalar) * std::size_t(plain.size()));
+  }
+  void text(const std::string& s) {
+    pod<std::uint64_t>(s.size());
+    out_ += s;
+  }
+  std::string& bytes() { return out_; }
+
+ private:
+  std::string out_;
+};
+
+class ByteReader {
+ public:
+  ByteReader(const std::string& bytes, std::string file) : bytes_(bytes), file_(std::move(file)) {}
+  template <typename T>
+  T pod() {
+    need(sizeof(T));
+    T v;
+    std::memcpy(&v, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return v;
+  }
+  template <typename M>
+  void matrix(M& m, const char* what) {
+    const auto rows = pod<std::int64_t>(), cols = pod<std::int64_t>();
+    if (rows < 0 || cols < 0 ||
+        (M::RowsAtCompileTime != Eigen::Dynamic && rows != M::RowsAtCompileTime) ||
+        (M::ColsAtCompileTime != Eigen::Dynamic && cols != M::ColsAtCompileTime))
+      fail(std::string("bad size for ") + what);
+    const std::size_t n = std::size_t(rows) * std::size_t(cols) * sizeof(typename M::Scalar);
+    need(n);
+    m.resize(rows, cols);
+    std::memcpy(m.data(), bytes_.data() + pos_, n);
+    pos_ += n;
+  }
+  std::string text() {
+    const auto n = pod<std::uint64_t>();
+    need(n);
+    std::string s = bytes_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw Error("checkpoint '" + file_ + "': " + why + " (at byte " + std::to_string(pos_) + ")");
+  }
+
+ private:
+  void need(std::size_t n) const {
+    if (pos_ + n > bytes_.size()) fail("truncated");
+  }
+  const std::string& bytes_;
+  std::string file_;
+  std::size_t pos_ = 0;
+};
+
+inline constexpr char kCheckpointMagic[8] = {'C', 'O', 'D', 'E', 'X', 'P', 'P', 'O'};
+inline constexpr std::uint32_t kCheckpointVersion = 1;
+
+// Writes bytes to path atomically: a temporary file beside it, flushed, then renamed over it.
+inline void write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
+  const std::filesystem::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw Error("cannot write '" + tmp.string() + "'");
+    out.write(bytes.data(), std::streamsize(bytes.size()));
+    out.flush();
+    if (!out) throw Error("writing '" + tmp.string() + "' failed");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw Error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
+}
+
+}  // namespace detail
+
+template <typename Scalar, VectorEnvironment Env>
+void Ppo<Scalar, Env>::save_checkpoint(const std::filesystem::path& path) const {
+  detail::ByteWriter w;
+  w.bytes().append(detail::kCheckpointMagic, 8);
+  w.pod(detail::kCheckpointVersion);
+  w.pod<std::uint32_t>(sizeof(Scalar));
+  w.pod<std::int32_t>(env_->observation_size());
+  w.pod<std::int32_t>(env_->action_size());
+  w.pod<std::int32_t>(env_->num_envs());
+  w.pod<std::int64_t>(agent_.num_params());
+  w.matrix(agent_.params());
+  w.matrix(adam_.first_moment());
+  w.matrix(adam_.second_moment());
+  w.pod<std::int64_t>(adam_.steps());
+  w.matrix(obs_rms_.mean());
+  w.matrix(obs_rms_.var());
+  w.pod(obs_rms_.count());
+  w.matrix(reward_scaler_.returns());
+  w.matrix(reward_scaler_.statistics().mean());
+  w.matrix(reward_scaler_.statistics().var());
+  w.pod(reward_scaler_.statistics().count());
+  w.pod<std::uint8_t>(started_);
+  w.pod<std::int64_t>(update_);
+  w.pod<std::int64_t>(global_step_);
+  w.pod<std::int64_t>(global_step_counter_);
+  w.matrix(raw_obs_);
+  w.matrix(episode_returns_);
+  w.matrix(episode_lengths_);
+  std::ostringstream rng;
+  rng << gen_;
+  w.text(rng.str());
+  std::ostringstream env_state;
+  if constexpr (requires(const Env& e, std::ostream& o) { e.save_state(o); })
+    env_->save_state(env_state);
+  w.text(env_state.str());
+  const std::uint64_t checksum = detail::fnv1a64(w.bytes());
+  w.pod(checksum);
+  detail::write_file_atomically(path, w.bytes());
+}
+
+template <typename Scalar, VectorEnvironment Env>
+void Ppo<Scalar, Env>::load_checkpoint(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error("cannot open checkpoint '" + path.string() + "'");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  detail::ByteReader r(bytes, path.string());
+  if (bytes.size() < 8 + sizeof(std::uint64_t) ||
+      bytes.compare(0, 8, std::string(detail::kCheckpointMagic, 8)) != 0)
+    r.fail("not a codex PPO checkpoint");
+  std::uint64_t stored;
+  std::memcpy(&stored, bytes.data() + bytes.size() - sizeof(stored), sizeof(stored));
+  if (detail::fnv1a64(bytes.substr(0, bytes.size() - sizeof(stored))) != stored)
+    r.fail("checksum mismatch (corrupted)");
+  r.pod<std::uint64_t>();  // magic
+  const auto version = r.pod<std::uint32_t>();
+  if (version != detail::kCheckpointVersion)
+    r.fail("version " + std::to_string(version) + " is not supported");
+  if (r.pod<std::uint32_t>() != sizeof(Scalar))
+    r.fail("written with another scalar type (float/double)");
+  if (r.pod<std::int32_t>() != env_->observation_size() ||
+      r.pod<std::int32_t>() != env_->action_size() || r.pod<std::int32_t>() != env_->num_envs())
+    r.fail("environment sizes differ from this run's");
+  if (r.pod<std::int64_t>() != agent_.num_params())
+    r.fail("network sizes differ from this run's configuration");
+  Vector params, m, v;
+  r.matrix(params, "params");
+  r.matrix(m, "adam first moment");
+  r.matrix(v, "adam second moment");
+  const auto adam_steps = r.pod<std::int64_t>();
+  Eigen::VectorXd mean, var, rmean, rvar, returns;
+  r.matrix(mean, "observation mean");
+  r.matrix(var, "observation variance");
+  const double count = r.pod<double>();
+  r.matrix(returns, "reward returns");
+  r.matrix(rmean, "reward mean");
+  r.matrix(rvar, "reward variance");
+  const double rcount = r.pod<double>();
+  const bool started = r.pod<std::uint8_t>() != 0;
+  const auto update = r.pod<std::int64_t>(), global_step = r.pod<std::int64_t>(),
+             counter = r.pod<std::int64_t>();
+  Eigen::MatrixXd raw_obs;
+  Eigen::VectorXd ep_returns;
+  Eigen::VectorXi ep_lengths;
+  r.matrix(raw_obs, "observations");
+  r.matrix(ep_returns, "episode returns");
+  r.matrix(ep_lengths, "episode lengths");
+  std::istringstream rng(r.text());
+  const std::string env_state = r.text();
+  // Everything parsed: commit.
+  agent_.params() = params;
+  adam_.first_moment() = m;
+  adam_.second_moment() = v;
+  adam_.set_steps(adam_steps);
+  obs_rms_.set(mean, var, count);
+  reward_scaler_.returns() = returns;
+  reward_scaler_.statistics().set(rmean, rvar, rcount);
+  started_ = started;
+  update_ = update;
+  global_step_ = global_step;
+  global_step_counter_ = counter;
+  raw_obs_ = raw_obs;
+  episode_returns_ = ep_returns;
+  episode_lengths_ = ep_lengths;
+  rng >> gen_;
+  if constexpr (requires(Env & e, std::istream & i) { e.load_state(i); }) {
+    std::istringstream env_in(env_state);
+    env_->load_state(env_in);
+  }
+}
+
+}  // namespace codex
