@@ -56,3 +56,7 @@ codex_add_test(rl normalizer)
 codex_add_test(rl gae)
 codex_add_test(rl gaussian_policy)
 codex_add_test(rl ppo)
+
+codex_add_test(kinematics kinematic_tree)
+codex_add_test(kinematics leap_hand)
+codex_add_test(kinematics panda)

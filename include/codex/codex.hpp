@@ -23,3 +23,6 @@
 #include <codex/rl/normalizer.hpp>
 #include <codex/rl/ppo.hpp>
 #include <codex/rl/vector_env.hpp>
+#include <codex/kinematics/kinematic_tree.hpp>
+#include <codex/kinematics/leap_hand.hpp>
+#include <codex/kinematics/panda.hpp>

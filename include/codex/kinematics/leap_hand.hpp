@@ -1,0 +1,187 @@
+// The LEAP right hand, written from the public URDF facts (LEAP_Hand_Sim robot.urdf and dex-urdf's
+// leap_hand_right.urdf, which agree to ~0.1 mm): 16 revolute joints about their local (0, 0, -1)
+// axes, on a floating palm (link "palm_lower").
+//
+// Joint order: q(i) is motor id i (0..15) of the real hand, as the URDF names them:
+//   index  0 abduction, 1 MCP flexion, 2 PIP, 3 DIP;  middle 4..7 and ring 8..11 likewise;
+//   thumb 12 base, 13, 14, 15 (distal).
+// Per finger the chain is palm -> 4f+1 -> 4f+0 -> 4f+2 -> 4f+3 (MCP flexion before abduction).
+// MuJoCo Menagerie's right_hand.xml orders each finger [mcp, rot, pip, dip] = motor ids
+// [4f+1, 4f+0, 4f+2, 4f+3]; leap_menagerie_order() maps between the two.
+//
+// Fingertips: contact points are the dex-urdf fingertip "head" points, (0, -0.048, 0.015) m in
+// fingertip / fingertip_2 / fingertip_3 and (0, -0.060, -0.015) m in thumb_fingertip. Pad normals
+// (outward, pointing away from the finger into what it touches) are -x of the fingertip frames: the
+// direction the tip point moves under distal flexion, since d/dq (Rot(-z, q) p) = -z x p = (-0.048,
+// 0, 0) for the head point at q = 0.
+//
+// Collision geometry (an approximation by the project, not from the URDF meshes): each finger link
+// is a capsule of radius 11 mm between its joint origin and the next joint origin (the fingertip's
+// from its frame origin to the head point), and the palm is three capsules of radius 18 mm across
+// the knuckle line and the palm body. The fingertip pads are also given as the two-sphere model
+// other grasp codes use (radius 12 mm at (0, -0.024, 0.014) and (0, -0.038, 0.014); thumb 15 and 12
+// mm).
+#pragma once
+
+#include <codex/kinematics/kinematic_tree.hpp>
+
+#include <array>
+#include <numbers>
+
+namespace codex {
+
+// URDF origin rotation: R = Rz(yaw) Ry(pitch) Rx(roll).
+inline Matrix3 rpy_to_rotation(double roll, double pitch, double yaw) {
+  return (Eigen::AngleAxisd(yaw, Vector3::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3::UnitY()) *
+          Eigen::AngleAxisd(roll, Vector3::UnitX()))
+      .toRotationMatrix();
+}
+
+inline Pose urdf_origin(const Vector3& xyz, const Vector3& rpy) {
+  return make_pose<double>(rpy_to_rotation(rpy.x(), rpy.y(), rpy.z()), xyz);
+}
+
+// A capsule on a link: the segment from a to b (link frame) swept by a sphere of the given radius.
+struct LinkCapsule {
+  int link = 0;
+  Vector3 a_link = Vector3::Zero(), b_link = Vector3::Zero();
+  double radius = 0.0;
+};
+
+struct LinkSphere {
+  int link = 0;
+  Vector3 center_link = Vector3::Zero();
+  double radius = 0.0;
+};
+
+enum class LeapFinger { kIndex = 0, kMiddle = 1, kRing = 2, kThumb = 3 };
+
+class LeapHand {
+ public:
+  static constexpr int kNumJoints = 16;
+  static constexpr int kNumFingers = 4;
+  static constexpr double kHalfPi = std::numbers::pi / 2;
+
+  LeapHand() : tree_("palm_lower") {
+    const Vector3 axis(0, 0, -1);
+    const auto add = [&](int motor, int parent, const Vector3& xyz, const Vector3& rpy, double lo,
+                         double hi, const std::string& child) {
+      JointSpec j;
+      j.name = std::to_string(motor);
+      j.parent_link = parent;
+      j.T_parent_joint = urdf_origin(xyz, rpy);
+      j.axis = axis;
+      j.lower = lo;
+      j.upper = hi;
+      j.coordinate = motor;
+      return tree_.add_joint(j, child);
+    };
+    const std::array<double, 3> mcp_y = {0.0230578, -0.0223922, -0.0678422};
+    const std::array<std::string, 3> suffix = {"", "_2", "_3"};
+    for (int f = 0; f < 3; ++f) {
+      const int mcp = add(4 * f + 1, 0, Vector3(-0.0070952, mcp_y[f], -0.0187224),
+                          Vector3(kHalfPi, kHalfPi, 0), -0.314, 2.23, "mcp_joint" + suffix[f]);
+      const int pip = add(4 * f + 0, mcp, Vector3(-0.0122, 0.0381, 0.0145),
+                          Vector3(-kHalfPi, 0, kHalfPi), -1.047, 1.047, "pip" + suffix[f]);
+      const int dip = add(4 * f + 2, pip, Vector3(0.015, 0.0143, -0.013),
+                          Vector3(kHalfPi, -kHalfPi, 0), -0.506, 1.885, "dip" + suffix[f]);
+      const int tip = add(4 * f + 3, dip, Vector3(0, -0.0361, 0.0002), Vector3(0, 0, 0), -0.366,
+                          2.042, "fingertip" + suffix[f]);
+      fingertip_link_[f] = tip;
+      chain_[f] = {mcp, pip, dip, tip};
+    }
+    const int t0 = add(12, 0, Vector3(-0.0693952, -0.0012422, -0.0216224), Vector3(0, kHalfPi, 0),
+                       -0.349, 2.094, "pip_4");
+    const int t1 = add(13, t0, Vector3(0, 0.0143, -0.013), Vector3(kHalfPi, -kHalfPi, 0), -0.47,
+                       2.443, "thumb_pip");
+    const int t2 =
+        add(14, t1, Vector3(0, 0.0145, -0.017), Vector3(-kHalfPi, 0, 0), -1.20, 1.90, "thumb_dip");
+    const int t3 = add(15, t2, Vector3(0, 0.0466, 0.0002), Vector3(0, 0, std::numbers::pi), -1.34,
+                       1.88, "thumb_fingertip");
+    fingertip_link_[3] = t3;
+    chain_[3] = {t0, t1, t2, t3};
+    build_collision_geometry();
+  }
+
+  const KinematicTree& tree() const { return tree_; }
+
+  int fingertip_link(LeapFinger f) const { return fingertip_link_[static_cast<int>(f)]; }
+  // Contact point of a fingertip, in its fingertip link frame.
+  static Vector3 fingertip_point(LeapFinger f) {
+    return f == LeapFinger::kThumb ? Vector3(0, -0.060, -0.015) : Vector3(0, -0.048, 0.015);
+  }
+  // Outward pad normal of a fingertip, in its fingertip link frame.
+  static Vector3 pad_normal(LeapFinger) { return -Vector3::UnitX(); }
+  // The links of a finger's chain, proximal first.
+  const std::array<int, 4>& finger_links(LeapFinger f) const { return chain_[static_cast<int>(f)]; }
+
+  const std::vector<LinkCapsule>& collision_capsules() const { return capsules_; }
+  std::vector<LinkSphere> pad_spheres(LeapFinger f) const {
+    const int link = fingertip_link(f);
+    const bool thumb = f == LeapFinger::kThumb;
+    return {{link, Vector3(0, -0.024, 0.014), thumb ? 0.015 : 0.012},
+            {link, Vector3(0, -0.038, 0.014), 0.012}};
+  }
+
+  // For reordering: menagerie[k] = motor id of Menagerie's k-th actuated joint.
+  static std::array<int, kNumJoints> leap_menagerie_order() {
+    return {1, 0, 2, 3, 5, 4, 6, 7, 9, 8, 10, 11, 12, 13, 14, 15};
+  }
+  static Eigen::VectorXd from_menagerie_order(const Eigen::VectorXd& q_menagerie) {
+    check_size(q_menagerie, "q_menagerie");
+    Eigen::VectorXd q(kNumJoints);
+    const auto order = leap_menagerie_order();
+    for (int k = 0; k < kNumJoints; ++k) q(order[k]) = q_menagerie(k);
+    return q;
+  }
+  static Eigen::VectorXd to_menagerie_order(const Eigen::VectorXd& q_motor) {
+    check_size(q_motor, "q_motor");
+    Eigen::VectorXd out(kNumJoints);
+    const auto order = leap_menagerie_order();
+    for (int k = 0; k < kNumJoints; ++k) out(k) = q_motor(order[k]);
+    return out;
+  }
+
+  // World position of a fingertip's contact point and its outward pad normal after FK.
+  Vector3 fingertip_position(const KinematicState& s, LeapFinger f) const {
+    return s.T_world_link[static_cast<std::size_t>(fingertip_link(f))] * fingertip_point(f);
+  }
+  Vector3 pad_normal_world(const KinematicState& s, LeapFinger f) const {
+    return s.T_world_link[static_cast<std::size_t>(fingertip_link(f))].linear() * pad_normal(f);
+  }
+
+ private:
+  static void check_size(const Eigen::VectorXd& q, const char* name) {
+    if (q.size() != kNumJoints)
+      detail::throw_bad_argument(name, std::to_string(q.size()) + " values", "must have 16");
+  }
+
+  void build_collision_geometry() {
+    // Finger links: from each link's frame origin to the next joint's origin (in that link's
+    // frame).
+    for (int f = 0; f < kNumFingers; ++f) {
+      const auto& c = chain_[f];
+      for (int k = 0; k < 3; ++k) {
+        const Vector3 b = tree_.joint(tree_.joint_of_link(c[k + 1])).T_parent_joint.translation();
+        capsules_.push_back({c[k], Vector3::Zero(), b, 0.011});
+      }
+      capsules_.push_back(
+          {c[3], Vector3::Zero(), fingertip_point(static_cast<LeapFinger>(f)), 0.011});
+    }
+    // Palm (palm_lower frame): across the knuckle line, and two across the palm body towards the
+    // thumb.
+    capsules_.push_back(
+        {0, Vector3(-0.012, 0.030, -0.028), Vector3(-0.012, -0.075, -0.028), 0.018});
+    capsules_.push_back(
+        {0, Vector3(-0.045, 0.030, -0.028), Vector3(-0.045, -0.075, -0.028), 0.018});
+    capsules_.push_back(
+        {0, Vector3(-0.075, 0.020, -0.028), Vector3(-0.075, -0.060, -0.028), 0.018});
+  }
+
+  KinematicTree tree_;
+  std::array<int, 4> fingertip_link_{};
+  std::array<std::array<int, 4>, 4> chain_{};
+  std::vector<LinkCapsule> capsules_;
+};
+
+}  // namespace codex
