@@ -26,3 +26,8 @@
 #include <codex/kinematics/kinematic_tree.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/kinematics/panda.hpp>
+#include <codex/geometry/collision.hpp>
+#include <codex/geometry/mesh_sdf.hpp>
+#include <codex/geometry/signed_distance.hpp>
+#include <codex/geometry/triangle_mesh.hpp>
+#include <codex/kinematics/hand_collision.hpp>

@@ -1,0 +1,119 @@
+// Tessellated test meshes: a UV sphere with fan caps and a box with subdivided faces, both closed
+// and counter-clockwise seen from outside, and writers for OBJ and STL text.
+#pragma once
+
+#include <codex/geometry/triangle_mesh.hpp>
+
+#include <cstring>
+#include <numbers>
+#include <sstream>
+
+namespace codex::testing {
+
+// 2 * lon * (lat - 2) + 2 * lon triangles.
+inline TriangleMesh uv_sphere(double radius, int lat, int lon) {
+  TriangleMesh m;
+  m.vertices.push_back(Vector3(0, 0, radius));
+  for (int i = 1; i < lat; ++i) {
+    const double theta = std::numbers::pi * i / lat;
+    for (int j = 0; j < lon; ++j) {
+      const double phi = 2 * std::numbers::pi * j / lon;
+      m.vertices.push_back(radius * Vector3(std::sin(theta) * std::cos(phi),
+                                            std::sin(theta) * std::sin(phi), std::cos(theta)));
+    }
+  }
+  m.vertices.push_back(Vector3(0, 0, -radius));
+  const int south = static_cast<int>(m.vertices.size()) - 1;
+  const auto ring = [&](int i, int j) { return 1 + (i - 1) * lon + (j % lon); };
+  for (int j = 0; j < lon; ++j) m.triangles.emplace_back(0, ring(1, j), ring(1, j + 1));
+  for (int i = 1; i + 1 < lat; ++i)
+    for (int j = 0; j < lon; ++j) {
+      m.triangles.emplace_back(ring(i, j), ring(i + 1, j), ring(i + 1, j + 1));
+      m.triangles.emplace_back(ring(i, j), ring(i + 1, j + 1), ring(i, j + 1));
+    }
+  for (int j = 0; j < lon; ++j)
+    m.triangles.emplace_back(south, ring(lat - 1, j + 1), ring(lat - 1, j));
+  return m;
+}
+
+// Box [-h, h] with n x n quads per face.
+inline TriangleMesh box_mesh(const Vector3& h, int n) {
+  TriangleMesh m;
+  std::map<std::array<long, 3>, int> ids;
+  const auto vertex = [&](const Vector3& v) {
+    const std::array<long, 3> key = {std::lround(v.x() * 1e9), std::lround(v.y() * 1e9),
+                                     std::lround(v.z() * 1e9)};
+    auto [it, inserted] = ids.try_emplace(key, static_cast<int>(m.vertices.size()));
+    if (inserted) m.vertices.push_back(v);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (double s : {-1.0, 1.0}) {
+      const int u = (axis + 1) % 3, w = (axis + 2) % 3;
+      const auto point = [&](int a, int b) {
+        Vector3 p;
+        p(axis) = s * h(axis);
+        p(u) = h(u) * (2.0 * a / n - 1.0);
+        p(w) = h(w) * (2.0 * b / n - 1.0);
+        return vertex(p);
+      };
+      for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+          int v00 = point(a, b), v10 = point(a + 1, b), v11 = point(a + 1, b + 1),
+              v01 = point(a, b + 1);
+          // (u, w, axis) is right-handed, so u x w points along +axis: flip for the -axis face.
+          if (s > 0) {
+            m.triangles.emplace_back(v00, v10, v11);
+            m.triangles.emplace_back(v00, v11, v01);
+          } else {
+            m.triangles.emplace_back(v00, v11, v10);
+            m.triangles.emplace_back(v00, v01, v11);
+          }
+        }
+    }
+  return m;
+}
+
+inline std::string to_obj(const TriangleMesh& m) {
+  std::ostringstream out;
+  out.precision(17);
+  out << "# test mesh\n";
+  for (const auto& v : m.vertices) out << "v " << v.x() << ' ' << v.y() << ' ' << v.z() << '\n';
+  for (const auto& t : m.triangles)
+    out << "f " << t(0) + 1 << "//1 " << t(1) + 1 << ' ' << t(2) + 1 << "/2\n";
+  return out.str();
+}
+
+inline std::string to_ascii_stl(const TriangleMesh& m) {
+  std::ostringstream out;
+  out.precision(9);
+  out << "solid test\n";
+  for (const auto& t : m.triangles) {
+    out << " facet normal 0 0 0\n  outer loop\n";
+    for (int k = 0; k < 3; ++k) {
+      const Vector3& v = m.vertices[static_cast<std::size_t>(t(k))];
+      out << "   vertex " << float(v.x()) << ' ' << float(v.y()) << ' ' << float(v.z()) << '\n';
+    }
+    out << "  endloop\n endfacet\n";
+  }
+  out << "endsolid test\n";
+  return out.str();
+}
+
+inline std::string to_binary_stl(const TriangleMesh& m) {
+  std::string out(80, ' ');
+  out.replace(0, 5, "solid");  // exporters do this; the size must still identify it as binary
+  const std::uint32_t n = static_cast<std::uint32_t>(m.triangles.size());
+  out.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& t : m.triangles) {
+    float rec[12] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c)
+        rec[3 + 3 * k + c] = float(m.vertices[static_cast<std::size_t>(t(k))](c));
+    out.append(reinterpret_cast<const char*>(rec), 48);
+    out.append(2, '\0');
+  }
+  return out;
+}
+
+}  // namespace codex::testing
