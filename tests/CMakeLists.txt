@@ -64,3 +64,6 @@ codex_add_test(kinematics hand_collision)
 codex_add_test(geometry signed_distance)
 codex_add_test(geometry triangle_mesh)
 codex_add_test(geometry mesh_sdf)
+
+codex_add_test(synthesis functional_grasp_problem)
+codex_add_test(synthesis synthesizer)

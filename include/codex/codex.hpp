@@ -31,3 +31,5 @@
 #include <codex/geometry/signed_distance.hpp>
 #include <codex/geometry/triangle_mesh.hpp>
 #include <codex/kinematics/hand_collision.hpp>
+#include <codex/synthesis/functional_grasp_problem.hpp>
+#include <codex/synthesis/synthesizer.hpp>

@@ -16,11 +16,12 @@
 // 0, 0) for the head point at q = 0.
 //
 // Collision geometry (an approximation by the project, not from the URDF meshes): each finger link
-// is a capsule of radius 11 mm between its joint origin and the next joint origin (the fingertip's
-// from its frame origin to the head point), and the palm is three capsules of radius 18 mm across
-// the knuckle line and the palm body. The fingertip pads are also given as the two-sphere model
-// other grasp codes use (radius 12 mm at (0, -0.024, 0.014) and (0, -0.038, 0.014); thumb 15 and 12
-// mm).
+// is a capsule of radius 11 mm between its joint origin and the next joint origin; the fingertip's
+// runs along the finger behind the pad (11 mm opposite the pad normal, ending 11 mm short of the
+// head point) so that the contact point lies 4.6 mm outside it; and the palm is three capsules of
+// radius 18 mm across the knuckle line and the palm body. The fingertip pads are also given as the
+// two-sphere model other grasp codes use (radius 12 mm at (0, -0.024, 0.014) and (0, -0.038,
+// 0.014); thumb 15 and 12 mm).
 #pragma once
 
 #include <codex/kinematics/kinematic_tree.hpp>
@@ -165,8 +166,13 @@ class LeapHand {
         const Vector3 b = tree_.joint(tree_.joint_of_link(c[k + 1])).T_parent_joint.translation();
         capsules_.push_back({c[k], Vector3::Zero(), b, 0.011});
       }
-      capsules_.push_back(
-          {c[3], Vector3::Zero(), fingertip_point(static_cast<LeapFinger>(f)), 0.011});
+      // The fingertip capsule runs behind the pad (offset by its radius opposite the pad normal)
+      // and stops a radius short of the head point, so that the contact point itself lies outside
+      // it.
+      const Vector3 head = fingertip_point(static_cast<LeapFinger>(f));
+      const Vector3 back = -0.011 * pad_normal(static_cast<LeapFinger>(f));
+      capsules_.push_back({c[3], Vector3(0, -0.010, head.z()) + back,
+                           Vector3(0, head.y() + 0.011, head.z()) + back, 0.011});
     }
     // Palm (palm_lower frame): across the knuckle line, and two across the palm body towards the
     // thumb.

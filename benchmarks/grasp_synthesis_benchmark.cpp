@@ -1,0 +1,136 @@
+// Functional grasp synthesis over eight objects (primitives, composites with actuation points,
+// meshes): time per feasible candidate on one core (median and 90th percentile over objects),
+// restart success rate, candidates per second on both cores, time to five candidates on both cores,
+// and the distribution of l_bar.
+#include <codex/geometry/mesh_sdf.hpp>
+#include <codex/synthesis/synthesizer.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+
+#include "../tests/support/meshes.hpp"
+#include "../tests/support/tool_objects.hpp"
+
+namespace {
+
+struct Row {
+  std::string name;
+  double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
+         time_to_5_2core_s = 0;
+  int found_2core = 0;
+  std::vector<double> l_bars;
+};
+
+template <typename Object>
+Row measure(const std::string& name, const Object& object, const Eigen::AlignedBox3d& bounds,
+            std::optional<codex::ActuationSpec> act) {
+  const codex::LeapHand hand;
+  Row row;
+  row.name = name;
+  {  // One core: a fixed budget of attempts.
+    codex::SynthesisOptions o;
+    o.num_threads = 1;
+    o.candidates_wanted = 1000;
+    o.max_attempts = 200;
+    o.time_budget_s = 60;
+    o.min_palm_separation_m = 0;
+    codex::FunctionalGraspSynthesizer<Object> s(hand, object, bounds, act, o);
+    const auto r = s.run();
+    row.success_rate = double(r.stats.feasible) / r.stats.attempts;
+    row.per_candidate_1core_s = r.stats.feasible ? r.stats.total_time_s / r.stats.feasible : 1e9;
+    for (const auto& c : r.candidates) row.l_bars.push_back(c.l_bar);
+  }
+  {  // Both cores: time to five candidates (2 s budget).
+    codex::SynthesisOptions o;
+    o.num_threads = 2;
+    o.candidates_wanted = 5;
+    o.time_budget_s = 2.0;
+    o.seed = 2;
+    codex::FunctionalGraspSynthesizer<Object> s(hand, object, bounds, act, o);
+    const auto r = s.run();
+    row.found_2core = static_cast<int>(r.candidates.size());
+    row.time_to_5_2core_s = r.stats.total_time_s;
+    row.candidates_per_s_2core = r.stats.feasible / std::max(1e-9, r.stats.total_time_s);
+  }
+  return row;
+}
+
+double percentile(std::vector<double> v, double p) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(
+      std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
+}
+
+}  // namespace
+
+int main() {
+  using codex::Vector3;
+  std::vector<Row> rows;
+  rows.push_back(measure("sphere r4.5cm", codex::Sphere(0.045),
+                         {Vector3::Constant(-0.045), Vector3::Constant(0.045)}, std::nullopt));
+  const codex::Box box(Vector3(0.03, 0.04, 0.06));
+  rows.push_back(
+      measure("box 6x8x12cm", box, {-box.half_extents(), box.half_extents()}, std::nullopt));
+  rows.push_back(measure("cylinder r3 h16cm", codex::Cylinder(0.03, 0.08),
+                         {Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)}, std::nullopt));
+  rows.push_back(measure("capsule r2.5 l10cm", codex::Capsule(0.025, 0.05),
+                         {Vector3(-0.025, -0.025, -0.075), Vector3(0.025, 0.025, 0.075)},
+                         std::nullopt));
+  {
+    codex::ActuationSpec act{codex::testing::spray_bottle_p_act(),
+                             codex::testing::spray_bottle_d_act(),
+                             {codex::LeapFinger::kIndex}};
+    rows.push_back(measure("spray bottle + trigger", codex::testing::spray_bottle(),
+                           codex::testing::spray_bottle_bounds(), act));
+  }
+  {
+    // A flashlight-like composite: a long cylinder with a side button (actuated by the thumb or
+    // index).
+    codex::Composite torch;
+    torch.add(codex::Cylinder(0.02, 0.09));
+    torch.add(codex::Box(Vector3(0.004, 0.006, 0.008)),
+              codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.022, 0, 0.04)));
+    codex::ActuationSpec act{Vector3(0.026, 0, 0.04),
+                             Vector3(-1, 0, 0),
+                             {codex::LeapFinger::kThumb, codex::LeapFinger::kIndex}};
+    rows.push_back(measure("flashlight + button", torch,
+                           {Vector3(-0.02, -0.02, -0.09), Vector3(0.026, 0.02, 0.09)}, act));
+  }
+  {
+    static const auto mesh = codex::testing::uv_sphere(0.045, 24, 48);
+    static const codex::MeshSdf sdf(mesh);
+    rows.push_back(measure("mesh sphere 2.3k tris", sdf, mesh.bounds(), std::nullopt));
+  }
+  {
+    static const auto mesh = codex::testing::box_mesh(Vector3(0.025, 0.05, 0.07), 4);
+    static const codex::MeshSdf sdf(mesh);
+    codex::ActuationSpec act{Vector3(0.025, 0, 0.03),
+                             Vector3(-1, 0, 0),
+                             {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle}};
+    rows.push_back(measure("mesh box + button", sdf, mesh.bounds(), act));
+  }
+  std::printf(
+      "| object | time per feasible candidate, 1 core | restart success | candidates/s, 2 cores | "
+      "5 candidates in (2 cores) | l_bar min / median / max |\n|---|---|---|---|---|---|\n");
+  std::vector<double> per, all_l;
+  for (const auto& r : rows) {
+    per.push_back(r.per_candidate_1core_s);
+    all_l.insert(all_l.end(), r.l_bars.begin(), r.l_bars.end());
+    std::printf("| %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n", r.name.c_str(),
+                1e3 * r.per_candidate_1core_s, 100 * r.success_rate, r.candidates_per_s_2core,
+                r.found_2core >= 5
+                    ? (std::to_string(int(1e3 * r.time_to_5_2core_s)) + " ms").c_str()
+                    : (std::to_string(r.found_2core) + " found").c_str(),
+                r.l_bars.empty() ? 0.0 : percentile(r.l_bars, 0),
+                r.l_bars.empty() ? 0.0 : percentile(r.l_bars, 0.5),
+                r.l_bars.empty() ? 0.0 : percentile(r.l_bars, 1));
+  }
+  std::printf(
+      "\nover objects: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
+      "core\n",
+      1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9));
+  std::printf("l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu)\n",
+              percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size());
+  return 0;
+}

@@ -1,0 +1,367 @@
+// The functional grasp problem, Eq. 1 of the CoDex paper on FRoGGeR's formulation, for the LEAP
+// hand on a floating palm around an object given by its signed distance field (object frame):
+//
+//   maximise l*(q)
+//   s.t.  |sdf(p_i(q))| <= contact_tolerance                 every fingertip i touches the surface
+//         d_j(q) >= collision_margin                          every non-fingertip capsule vs object
+//         d_j(q) >= -fingertip_penetration                    fingertip capsules vs object
+//         d_j(q) >= table_margin                              every capsule vs the table plane
+//         lower <= q <= upper                                 joint limits (bounds)
+//         l_bar(q) >= l_bar_min                               (FRoGGeR's cutoff, 0.3)
+//         |p_{i_act}(q) - p_act| <= actuation_distance        the actuation finger on the actuator
+//         n_pad(q, i_act) . d_act >= cos(actuation_angle)     pressing along d_act
+//
+// Variables x (22): palm position t (3, m) and rotation vector r (3, rad) of T_object_palm =
+// (exp(r), t), then the 16 joints in motor-id order. Constraints are written c(x) <= 0 for NLopt,
+// and every one has an analytic gradient: fingertip and capsule points through the floating-base
+// Jacobian (rotation columns times the SO(3) left Jacobian of r), l* through dl*/dp and dl*/dn of
+// the force-closure module with dn/dp = -(I - n n') H / |grad sdf| from the field's Hessian.
+//
+// Conventions. n_pad here is the pad's outward normal (LeapHand::pad_normal, pointing from the
+// finger into what it touches), so "pressing along the inward surface normal d_act" reads n_pad .
+// d_act >= cos; the paper writes the same with its pad normal pointing into the finger, n .
+// (-d_act) >= cos. The fingertip capsules may penetrate the object by fingertip_penetration (soft
+// pads; FRoGGeR allows 3-5 mm) but other links must keep collision_margin. Capsule distances are
+// the SDF at `capsule_samples` points along the axis minus the radius
+// (HandCollisionModel::sdf_distances): non-smooth where the closest sample changes, smooth
+// elsewhere. Pyramid tangents are fixed per solve (set_contact_tangents) so that l* is smooth in q
+// within a solve.
+#pragma once
+
+#include <codex/geometry/signed_distance.hpp>
+#include <codex/grasp/min_weight.hpp>
+#include <codex/kinematics/hand_collision.hpp>
+#include <codex/kinematics/leap_hand.hpp>
+
+#include <array>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace codex {
+
+struct ActuationSpec {
+  Vector3 p_act_object = Vector3::Zero();   // actuation point on the surface (m)
+  Vector3 d_act_object = Vector3::UnitZ();  // inward surface normal there: the pressing direction
+  std::vector<LeapFinger> allowed_fingers = {LeapFinger::kIndex};
+};
+
+struct FunctionalGraspOptions {
+  FrictionModel friction{0.5, 4, 1.0};    // the paper's mu = 0.5
+  double contact_tolerance_m = 5e-4;      // paper: 0.5 mm
+  double collision_margin_m = 1e-3;       // FRoGGeR: 1 mm
+  double fingertip_penetration_m = 4e-3;  // fingertip capsules may press in (FRoGGeR: 3-5 mm)
+  double table_height_m = -1e9;           // object-frame z of the table top; default: no table
+  double table_margin_m = 2e-3;
+  double l_bar_min = 0.3;              // FRoGGeR's feasibility cutoff
+  double actuation_distance_m = 0.01;  // codex default (the paper gives no value)
+  double actuation_angle_rad = 30.0 * std::numbers::pi / 180.0;  // codex default
+  int capsule_samples = 5;
+  double palm_range_m = 0.3;  // palm position bounds: object box grown by this
+};
+
+// Every constraint's value at a configuration (each <= 0 when satisfied), for reporting and checks.
+struct ConstraintValues {
+  std::array<double, 4> contact{};       // |sdf(p_i)| - tolerance
+  std::vector<double> object_collision;  // (required distance) - d_j, per capsule
+  std::vector<double> table_collision;   // table_margin - d_j, per capsule (empty without table)
+  double force_closure = 0;              // l_bar_min - l_bar
+  double actuation_distance = 0;         // |p_act_tip - p_act| - delta (0 when no actuation)
+  double actuation_angle = 0;            // cos(delta_angle) - n_pad . d_act
+  double joint_limits = 0;               // max violation of the joint limits
+  double worst() const {
+    double w = std::max({force_closure, actuation_distance, actuation_angle, joint_limits});
+    for (double c : contact) w = std::max(w, c);
+    for (double c : object_collision) w = std::max(w, c);
+    for (double c : table_collision) w = std::max(w, c);
+    return w;
+  }
+};
+
+template <SignedDistanceField Object>
+class FunctionalGraspProblem {
+ public:
+  static constexpr int kNumVariables = 22;
+  static constexpr std::array<LeapFinger, 4> kFingers = {LeapFinger::kIndex, LeapFinger::kMiddle,
+                                                         LeapFinger::kRing, LeapFinger::kThumb};
+
+  FunctionalGraspProblem(const LeapHand& hand, const Object& object, FunctionalGraspOptions options,
+                         std::optional<ActuationSpec> actuation, LeapFinger actuation_finger)
+      : hand_(&hand),
+        object_(&object),
+        options_(options),
+        actuation_(std::move(actuation)),
+        act_finger_(actuation_finger),
+        collision_(hand),
+        metric_(options.friction),
+        state_(hand.tree().make_state()) {
+    if (actuation_) {
+      detail::require_finite("ActuationSpec::p_act_object", actuation_->p_act_object);
+      detail::require_unit("ActuationSpec::d_act_object", actuation_->d_act_object);
+    }
+    contacts_.resize(4);
+    tangent_refs_.fill(Vector3::UnitX());
+    for (std::size_t c = 0; c < collision_.size(); ++c) {
+      const int link = collision_.capsule(c).link;
+      bool tip = false;
+      for (auto f : kFingers) tip = tip || link == hand.fingertip_link(f);
+      fingertip_capsule_.push_back(tip);
+    }
+  }
+
+  // Number of inequality constraints c(x) <= 0.
+  int num_constraints() const {
+    return 8 + static_cast<int>(collision_.size()) * (has_table() ? 2 : 1) + 1 +
+           (actuation_ ? 2 : 0);
+  }
+  bool has_table() const { return options_.table_height_m > -1e8; }
+  const FunctionalGraspOptions& options() const { return options_; }
+  LeapFinger actuation_finger() const { return act_finger_; }
+
+  static Pose palm_pose(const double* x) {
+    return make_pose<double>(so3_exp(Vector3(x[3], x[4], x[5])), Vector3(x[0], x[1], x[2]));
+  }
+  static Eigen::VectorXd joints(const double* x) {
+    return Eigen::Map<const Eigen::VectorXd>(x + 6, 16);
+  }
+
+  // Fixes each contact's friction-pyramid reference axis: the coordinate axis most orthogonal to
+  // the contact's current normal.
+  void set_contact_tangents(const double* x) {
+    update(x);
+    for (int i = 0; i < 4; ++i) {
+      const Vector3 n = contact_normal(i);
+      Eigen::Index k;
+      n.cwiseAbs().minCoeff(&k);
+      tangent_refs_[static_cast<std::size_t>(i)] = Vector3::Unit(k);
+    }
+    have_x_ = false;  // rebuild the contacts with the new references
+    update(x);
+  }
+
+  // -l*(x) and its gradient (grad may be null).
+  double objective(const double* x, double* grad) {
+    update(x);
+    const MinWeightSolution& sol = grad ? metric_.evaluate_with_gradient(contacts_, contact_grad_)
+                                        : metric_.evaluate(contacts_);
+    const double l =
+        sol.status == LpStatus::kOptimal ? sol.l_star : -1.0 / (4.0 * options_.friction.num_edges);
+    if (grad) {
+      Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>> g(grad);
+      g.setZero();
+      if (sol.status == LpStatus::kOptimal) g = -l_star_gradient();
+    }
+    return -l;
+  }
+
+  // All constraints c(x) <= 0; jac (row-major m x 22) may be null.
+  void constraints(const double* x, double* c, double* jac) {
+    update(x);
+    const int m = num_constraints();
+    if (jac) std::fill(jac, jac + m * kNumVariables, 0.0);
+    const auto J_row = [jac](int r) {
+      return Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>>(jac + r * kNumVariables);
+    };
+    int row = 0;
+    // Contacts: sdf - tol <= 0 and -sdf - tol <= 0.
+    for (int i = 0; i < 4; ++i) {
+      const Vector3 p = tip_position(i);
+      const double d = object_->distance(p);
+      c[row] = d - options_.contact_tolerance_m;
+      c[row + 1] = -d - options_.contact_tolerance_m;
+      if (jac) {
+        const Eigen::Matrix<double, 1, kNumVariables> g =
+            object_->gradient(p).transpose() * tip_jacobian(i);
+        J_row(row) = g;
+        J_row(row + 1) = -g;
+      }
+      row += 2;
+    }
+    // Capsules against the object and the table.
+    for (std::size_t k = 0; k < collision_.size(); ++k) {
+      const auto [d, point_link] = capsule_object_distance(k);
+      const double required =
+          fingertip_capsule_[k] ? -options_.fingertip_penetration_m : options_.collision_margin_m;
+      c[row] = required - d;
+      if (jac) {
+        const Vector3 pw =
+            state_.T_world_link[static_cast<std::size_t>(collision_.capsule(k).link)] * point_link;
+        J_row(row) = -(object_->gradient(pw).transpose() *
+                       point_jacobian(collision_.capsule(k).link, point_link));
+      }
+      ++row;
+      if (has_table()) {
+        const auto [dt, low_link] = capsule_table_distance(k);
+        c[row] = options_.table_margin_m - dt;
+        if (jac) J_row(row) = -point_jacobian(collision_.capsule(k).link, low_link).row(2);
+        ++row;
+      }
+    }
+    // Force closure: l_bar_min - m l* <= 0.
+    {
+      const MinWeightSolution& sol = jac ? metric_.evaluate_with_gradient(contacts_, contact_grad_)
+                                         : metric_.evaluate(contacts_);
+      const double m_edges = 4.0 * options_.friction.num_edges;
+      const double l_bar = sol.status == LpStatus::kOptimal ? sol.l_bar : -1.0;
+      c[row] = options_.l_bar_min - l_bar;
+      if (jac && sol.status == LpStatus::kOptimal) J_row(row) = -m_edges * l_star_gradient();
+      ++row;
+    }
+    if (actuation_) {
+      const int f = static_cast<int>(act_finger_);
+      const Vector3 diff = tip_position(f) - actuation_->p_act_object;
+      // Squared form keeps the gradient defined at the target.
+      const double delta = options_.actuation_distance_m;
+      c[row] = (diff.squaredNorm() - delta * delta) / (2 * delta);
+      if (jac) J_row(row) = (diff.transpose() * tip_jacobian(f)) / delta;
+      ++row;
+      const Vector3 n = pad_normal(f);
+      c[row] = std::cos(options_.actuation_angle_rad) - n.dot(actuation_->d_act_object);
+      if (jac) {
+        // dn = w x n for the link's angular velocity w: d(n . d)/dx = (n x d) . w = -(d x n) . w.
+        const Eigen::Matrix<double, 3, kNumVariables> Jw =
+            link_angular_jacobian(hand_->fingertip_link(kFingers[f]));
+        J_row(row) = -(n.cross(actuation_->d_act_object)).transpose() * Jw;
+      }
+      ++row;
+    }
+  }
+
+  // Every constraint's value, computed from scratch (for candidates and independent checks).
+  ConstraintValues evaluate_constraints(const double* x) {
+    std::vector<double> c(static_cast<std::size_t>(num_constraints()));
+    constraints(x, c.data(), nullptr);
+    ConstraintValues v;
+    int row = 0;
+    for (int i = 0; i < 4; ++i, row += 2)
+      v.contact[static_cast<std::size_t>(i)] = std::max(c[row], c[row + 1]);
+    for (std::size_t k = 0; k < collision_.size(); ++k) {
+      v.object_collision.push_back(c[row++]);
+      if (has_table()) v.table_collision.push_back(c[row++]);
+    }
+    v.force_closure = c[row++];
+    if (actuation_) {
+      v.actuation_distance = c[row++];
+      v.actuation_angle = c[row++];
+    }
+    const Eigen::VectorXd q = joints(x);
+    v.joint_limits = std::max((hand_->tree().lower_limits() - q).maxCoeff(),
+                              (q - hand_->tree().upper_limits()).maxCoeff());
+    return v;
+  }
+
+  // After update(x): fingertip positions and inward normals (object frame).
+  Vector3 tip_position(int f) const {
+    return hand_->fingertip_position(state_, kFingers[static_cast<std::size_t>(f)]);
+  }
+  Vector3 pad_normal(int f) const {
+    return hand_->pad_normal_world(state_, kFingers[static_cast<std::size_t>(f)]);
+  }
+  Vector3 contact_normal(int i) const { return -object_->gradient(tip_position(i)).normalized(); }
+  const std::vector<Contact>& contacts() const { return contacts_; }
+  const KinematicState& state() const { return state_; }
+
+  // Jacobians w.r.t. x (3 x 22) after update(x): of a point fixed on a link, of a link's angular
+  // velocity, of a fingertip's contact point.
+  Eigen::Matrix<double, 3, kNumVariables> point_jacobian(int link, const Vector3& p_link) {
+    hand_->tree().floating_point_jacobian(state_, link, p_link, J6_);
+    Eigen::Matrix<double, 3, kNumVariables> J;
+    J.leftCols<3>() = J6_.block<3, 3>(0, 0);
+    J.middleCols<3>(3) = J6_.block<3, 3>(0, 3) * left_jacobian_;
+    J.rightCols<16>() = J6_.block<3, 16>(0, 6);
+    return J;
+  }
+  Eigen::Matrix<double, 3, kNumVariables> link_angular_jacobian(int link) {
+    hand_->tree().floating_point_jacobian(state_, link, Vector3::Zero(), J6_);
+    Eigen::Matrix<double, 3, kNumVariables> J;
+    J.leftCols<3>().setZero();
+    J.middleCols<3>(3) = J6_.block<3, 3>(3, 3) * left_jacobian_;
+    J.rightCols<16>() = J6_.block<3, 16>(3, 6);
+    return J;
+  }
+  Eigen::Matrix<double, 3, kNumVariables> tip_jacobian(int f) {
+    const LeapFinger finger = kFingers[static_cast<std::size_t>(f)];
+    return point_jacobian(hand_->fingertip_link(finger), LeapHand::fingertip_point(finger));
+  }
+
+  void update(const double* x) {
+    if (have_x_ && std::equal(x, x + kNumVariables, x_.begin())) return;
+    std::copy(x, x + kNumVariables, x_.begin());
+    have_x_ = true;
+    hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
+    left_jacobian_ = detail::so3_left_jacobian<double>(Vector3(x[3], x[4], x[5]));
+    for (int i = 0; i < 4; ++i) {
+      Contact& c = contacts_[static_cast<std::size_t>(i)];
+      c.p_object = tip_position(i);
+      c.n_object = contact_normal(i);
+      // The fixed reference, unless the normal has turned almost parallel to it (a fingertip
+      // crossing a box edge): then the default reference, accepting the jump in pyramid orientation
+      // there.
+      const Vector3& ref = tangent_refs_[static_cast<std::size_t>(i)];
+      c.tangent_object =
+          std::abs(ref.dot(c.n_object)) < 0.95 ? ref : default_tangent_reference(c.n_object);
+    }
+  }
+
+ private:
+  // dl*/dx from the contact gradients of the last evaluate_with_gradient.
+  Eigen::Matrix<double, 1, kNumVariables> l_star_gradient() {
+    Eigen::Matrix<double, 1, kNumVariables> g = Eigen::Matrix<double, 1, kNumVariables>::Zero();
+    for (int i = 0; i < 4; ++i) {
+      const Vector3 p = contacts_[static_cast<std::size_t>(i)].p_object;
+      const Vector3 grad = object_->gradient(p);
+      const double gn = grad.norm();
+      const Vector3 n = -grad / gn;
+      const Matrix3 dn_dp = -(Matrix3::Identity() - n * n.transpose()) * object_->hessian(p) / gn;
+      const Vector3 total = contact_grad_[static_cast<std::size_t>(i)].dl_dp +
+                            dn_dp.transpose() * contact_grad_[static_cast<std::size_t>(i)].dl_dn;
+      g += total.transpose() * tip_jacobian(i);
+    }
+    return g;
+  }
+
+  // Object distance of capsule k and the sample point (link frame) that attains it.
+  std::pair<double, Vector3> capsule_object_distance(std::size_t k) const {
+    const auto& cap = collision_.capsule(k);
+    const Pose& T = state_.T_world_link[static_cast<std::size_t>(cap.link)];
+    const int n = std::max(2, options_.capsule_samples);
+    double best = std::numeric_limits<double>::infinity();
+    Vector3 best_point = cap.a_link;
+    for (int s = 0; s < n; ++s) {
+      const Vector3 pl = cap.a_link + (cap.b_link - cap.a_link) * (double(s) / (n - 1));
+      const double d = object_->distance(T * pl);
+      if (d < best) {
+        best = d;
+        best_point = pl;
+      }
+    }
+    return {best - cap.radius, best_point};
+  }
+  std::pair<double, Vector3> capsule_table_distance(std::size_t k) const {
+    const auto& cap = collision_.capsule(k);
+    const Pose& T = state_.T_world_link[static_cast<std::size_t>(cap.link)];
+    const double za = (T * cap.a_link).z(), zb = (T * cap.b_link).z();
+    return za <= zb ? std::pair{za - options_.table_height_m - cap.radius, cap.a_link}
+                    : std::pair{zb - options_.table_height_m - cap.radius, cap.b_link};
+  }
+
+  const LeapHand* hand_;
+  const Object* object_;
+  FunctionalGraspOptions options_;
+  std::optional<ActuationSpec> actuation_;
+  LeapFinger act_finger_;
+  HandCollisionModel collision_;
+  std::vector<bool> fingertip_capsule_;
+  MinWeightMetric metric_;
+  KinematicState state_;
+  std::vector<Contact> contacts_;
+  std::vector<ContactGradient> contact_grad_;
+  std::array<Vector3, 4> tangent_refs_;
+  std::array<double, kNumVariables> x_{};
+  bool have_x_ = false;
+  Matrix3 left_jacobian_ = Matrix3::Identity();
+  KinematicTree::Jacobian J6_ = KinematicTree::Jacobian(6, 22);
+};
+
+}  // namespace codex

@@ -1,0 +1,391 @@
+// Functional grasp synthesis: restarts of NLopt's SLSQP on the FunctionalGraspProblem from
+// IK-biased initial configurations, in parallel on all cores, collected into a short list of
+// candidates sorted by l_bar.
+//
+// An attempt (numbered 0, 1, 2, ...) draws everything from a generator seeded by (seed, attempt):
+//   1. the actuation finger cycles through the allowed ones;
+//   2. the palm: with an actuation point, oriented so that the actuation finger's pad (half-closed
+//      hand) faces d_act with a random roll about it, and placed so that its tip sits 5 mm outside
+//      p_act; without one, its approach axis drawn from the object's bounding-box axes with
+//      probability proportional to the side length, perturbed by ~0.2 rad (FRoGGeR's von Mises
+//      kappa = 20), and placed so that the fingertips' centroid sits at the surface;
+//   3. fingers half closed plus noise, then a damped least-squares pass that pulls every fingertip
+//   to
+//      the surface (and the actuation finger to p_act along d_act);
+//   4. SLSQP (analytic gradients, xtol 1e-6, at most 1000 evaluations, FRoGGeR's settings);
+//   5. the result is kept only if every constraint holds when re-evaluated.
+// Attempts run in batches of one per thread; the run stops after a batch once enough candidates are
+// found, the attempt budget is spent or the time budget has passed. For a given seed and thread
+// count the result is deterministic unless the time budget cuts the run.
+#pragma once
+
+#include <codex/geometry/so3_sampling.hpp>
+#include <codex/parallel.hpp>
+#include <codex/synthesis/functional_grasp_problem.hpp>
+
+#include <nlopt.h>
+
+#include <atomic>
+#include <chrono>
+#include <random>
+
+namespace codex {
+
+struct SynthesisOptions {
+  FunctionalGraspOptions problem;
+  int candidates_wanted = 5;
+  int max_attempts = 400;
+  double time_budget_s = 20.0;
+  int num_threads = 0;  // 0 = all cores
+  std::uint64_t seed = 1;
+  int max_evaluations = 1000;
+  double xtol_rel = 1e-6;
+  double solve_time_limit_s = 2.0;
+  double initial_joint_noise_rad = 0.15;
+  double approach_noise_rad = 0.22;  // ~ von Mises kappa = 20
+  double min_palm_separation_m =
+      0.005;                       // candidates closer than this (and 5 degrees) are duplicates
+  double acceptance_slack = 1e-6;  // constraint values up to this count as satisfied
+};
+
+struct GraspCandidate {
+  Pose T_object_palm = Pose::Identity();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(16);  // motor-id order
+  std::vector<Contact> contacts;                  // fingertips: index, middle, ring, thumb
+  double l_star = 0, l_bar = 0;
+  std::optional<LeapFinger> actuation_finger;
+  ConstraintValues constraints;
+  double solve_time_s = 0;
+  int attempt = 0;
+};
+
+struct SynthesisStats {
+  int attempts = 0, solver_converged = 0, feasible = 0, duplicates = 0;
+  double total_time_s = 0;
+};
+
+struct SynthesisResult {
+  std::vector<GraspCandidate> candidates;  // sorted by l_bar, best first
+  SynthesisStats stats;
+  std::string reason;  // why there are no candidates (empty otherwise)
+};
+
+namespace detail {
+
+// C callbacks for NLopt. Exceptions must not cross NLopt's C frames: they are caught here, NLopt is
+// told to stop, and the caller rethrows or reports them.
+template <typename Problem>
+struct NloptBridge {
+  Problem* problem;
+  nlopt_opt opt = nullptr;
+  std::exception_ptr error;
+  static double objective(unsigned, const double* x, double* grad, void* data) {
+    auto* self = static_cast<NloptBridge*>(data);
+    try {
+      return self->problem->objective(x, grad);
+    } catch (...) {
+      self->error = std::current_exception();
+      nlopt_force_stop(self->opt);
+      return 0.0;
+    }
+  }
+  static void constraints(unsigned m, double* result, unsigned, const double* x, double* grad,
+                          void* data) {
+    auto* self = static_cast<NloptBridge*>(data);
+    try {
+      self->problem->constraints(x, result, grad);
+    } catch (...) {
+      self->error = std::current_exception();
+      std::fill(result, result + m, 1.0);
+      nlopt_force_stop(self->opt);
+    }
+  }
+};
+
+// Half-closed reference posture: flexion joints at 30 % of their range, abduction at 0.
+inline Eigen::VectorXd half_closed(const LeapHand& hand) {
+  Eigen::VectorXd q =
+      hand.tree().lower_limits() + 0.3 * (hand.tree().upper_limits() - hand.tree().lower_limits());
+  for (int f = 0; f < 3; ++f) q(4 * f) = 0.0;
+  return q;
+}
+
+}  // namespace detail
+
+template <SignedDistanceField Object>
+class FunctionalGraspSynthesizer {
+ public:
+  // object_bounds: the object's axis-aligned box in its frame (for the palm bounds and approach
+  // axes).
+  FunctionalGraspSynthesizer(const LeapHand& hand, const Object& object,
+                             Eigen::AlignedBox3d object_bounds,
+                             std::optional<ActuationSpec> actuation, SynthesisOptions options)
+      : hand_(&hand),
+        object_(&object),
+        bounds_(object_bounds),
+        actuation_(std::move(actuation)),
+        options_(options) {
+    if (options_.candidates_wanted < 1)
+      detail::throw_bad_argument("SynthesisOptions::candidates_wanted",
+                                 std::to_string(options_.candidates_wanted), "must be >= 1");
+    if (options_.max_attempts < 1)
+      detail::throw_bad_argument("SynthesisOptions::max_attempts",
+                                 std::to_string(options_.max_attempts), "must be >= 1");
+    if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
+      throw Error("object_bounds must be a finite, non-empty box");
+    if (actuation_) {
+      detail::require_finite("ActuationSpec::p_act_object", actuation_->p_act_object);
+      detail::require_finite("ActuationSpec::d_act_object", actuation_->d_act_object);
+      if (!(actuation_->d_act_object.norm() > 1e-9))
+        detail::throw_bad_argument("ActuationSpec::d_act_object",
+                                   detail::format_value(actuation_->d_act_object),
+                                   "must be nonzero");
+      actuation_->d_act_object.normalize();
+      if (actuation_->allowed_fingers.empty())
+        throw Error("ActuationSpec::allowed_fingers is empty: no finger may actuate");
+      for (auto f : actuation_->allowed_fingers)
+        if (static_cast<int>(f) < 0 || static_cast<int>(f) > 3)
+          detail::throw_bad_argument("ActuationSpec::allowed_fingers",
+                                     std::to_string(static_cast<int>(f)),
+                                     "must name a LEAP finger (0..3)");
+    }
+  }
+
+  template <typename Progress>
+  SynthesisResult run(Progress&& progress) {
+    SynthesisResult result;
+    if (actuation_) {
+      const double off = std::abs(object_->distance(actuation_->p_act_object));
+      if (off > 2 * options_.problem.actuation_distance_m) {
+        result.reason = "p_act is " + detail::format_value(off) +
+                        " m from the surface (more than twice actuation_distance_m)";
+        return result;
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const int threads = options_.num_threads > 0 ? options_.num_threads : default_thread_count();
+    std::vector<GraspCandidate> found;
+    int next_attempt = 0;
+    while (next_attempt < options_.max_attempts &&
+           static_cast<int>(found.size()) < options_.candidates_wanted) {
+      const int batch = std::min(threads, options_.max_attempts - next_attempt);
+      std::vector<std::optional<GraspCandidate>> outcomes(static_cast<std::size_t>(batch));
+      std::vector<int> converged(static_cast<std::size_t>(batch), 0);
+      parallel_for_chunks(static_cast<std::size_t>(batch), threads,
+                          [&](std::size_t b, std::size_t e, int) {
+                            for (std::size_t k = b; k < e; ++k) {
+                              bool ok = false;
+                              outcomes[k] = attempt(next_attempt + static_cast<int>(k), ok);
+                              converged[k] = ok;
+                            }
+                          });
+      for (int k = 0; k < batch; ++k) {
+        ++result.stats.attempts;
+        result.stats.solver_converged += converged[static_cast<std::size_t>(k)];
+        if (!outcomes[static_cast<std::size_t>(k)]) continue;
+        ++result.stats.feasible;
+        if (is_duplicate(*outcomes[static_cast<std::size_t>(k)], found)) {
+          ++result.stats.duplicates;
+          continue;
+        }
+        found.push_back(std::move(*outcomes[static_cast<std::size_t>(k)]));
+      }
+      next_attempt += batch;
+      result.stats.total_time_s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      progress(result.stats, static_cast<int>(found.size()));
+      if (result.stats.total_time_s > options_.time_budget_s) break;
+    }
+    std::stable_sort(found.begin(), found.end(),
+                     [](const auto& a, const auto& b) { return a.l_bar > b.l_bar; });
+    if (static_cast<int>(found.size()) > options_.candidates_wanted)
+      found.resize(static_cast<std::size_t>(options_.candidates_wanted));
+    result.candidates = std::move(found);
+    if (result.candidates.empty())
+      result.reason = "no feasible grasp in " + std::to_string(result.stats.attempts) +
+                      " attempts (" + std::to_string(result.stats.solver_converged) +
+                      " solver runs converged)";
+    return result;
+  }
+  SynthesisResult run() {
+    return run([](const SynthesisStats&, int) {});
+  }
+
+  // One attempt; converged says whether SLSQP stopped on its tolerances.
+  std::optional<GraspCandidate> attempt(int index, bool& converged) const {
+    converged = false;
+    std::seed_seq seq{options_.seed, static_cast<std::uint64_t>(index)};
+    std::mt19937_64 gen(seq);
+    const LeapFinger act = actuation_
+                               ? actuation_->allowed_fingers[static_cast<std::size_t>(index) %
+                                                             actuation_->allowed_fingers.size()]
+                               : LeapFinger::kIndex;
+    FunctionalGraspProblem<Object> problem(*hand_, *object_, options_.problem, actuation_, act);
+    std::array<double, 22> x = initial_guess(problem, act, gen);
+    const auto start = std::chrono::steady_clock::now();
+    problem.set_contact_tangents(x.data());
+
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, 22);
+    detail::NloptBridge<FunctionalGraspProblem<Object>> bridge{&problem, opt, nullptr};
+    std::array<double, 22> lo, hi;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = bounds_.min()(k) - options_.problem.palm_range_m;
+      hi[k] = bounds_.max()(k) + options_.problem.palm_range_m;
+      lo[3 + k] = -6.0;
+      hi[3 + k] = 6.0;
+    }
+    for (int j = 0; j < 16; ++j) {
+      lo[6 + j] = hand_->tree().lower_limits()(j);
+      hi[6 + j] = hand_->tree().upper_limits()(j);
+    }
+    for (int k = 0; k < 22; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
+    const std::vector<double> tol(static_cast<std::size_t>(problem.num_constraints()), 1e-8);
+    nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(problem.num_constraints()),
+                                     &decltype(bridge)::constraints, &bridge, tol.data());
+    nlopt_set_xtol_rel(opt, options_.xtol_rel);
+    nlopt_set_maxeval(opt, options_.max_evaluations);
+    nlopt_set_maxtime(opt, options_.solve_time_limit_s);
+    double f = 0;
+    nlopt_result rc = NLOPT_FAILURE;
+    rc = nlopt_optimize(opt, x.data(), &f);
+    nlopt_destroy(opt);
+    if (bridge.error)
+      std::rethrow_exception(bridge.error);  // a bug or bad input, not an infeasible start
+    converged = rc > 0 && rc != NLOPT_MAXEVAL_REACHED && rc != NLOPT_MAXTIME_REACHED;
+    if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+      return std::nullopt;
+
+    const ConstraintValues values = problem.evaluate_constraints(x.data());
+    if (values.worst() > options_.acceptance_slack) return std::nullopt;
+    GraspCandidate c;
+    c.T_object_palm = FunctionalGraspProblem<Object>::palm_pose(x.data());
+    c.q = FunctionalGraspProblem<Object>::joints(x.data());
+    problem.update(x.data());
+    c.contacts = problem.contacts();
+    MinWeightMetric metric(options_.problem.friction);
+    const auto sol = metric.evaluate(c.contacts);
+    c.l_star = sol.l_star;
+    c.l_bar = sol.l_bar;
+    if (actuation_) c.actuation_finger = act;
+    c.constraints = values;
+    c.solve_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    c.attempt = index;
+    return c;
+  }
+
+ private:
+  std::array<double, 22> initial_guess(FunctionalGraspProblem<Object>& problem, LeapFinger act,
+                                       std::mt19937_64& gen) const {
+    const LeapHand& hand = *hand_;
+    Eigen::VectorXd q = detail::half_closed(hand);
+    std::normal_distribution<double> noise(0.0, options_.initial_joint_noise_rad);
+    for (int j = 0; j < 16; ++j) q(j) += noise(gen);
+    q = hand.tree().clamp_to_limits(q);
+    // Fingertips and pads of the reference posture in the palm frame.
+    auto s = hand.tree().make_state();
+    hand.tree().forward_kinematics(q, Pose::Identity(), s);
+    std::array<Vector3, 4> tips;
+    Vector3 centroid = Vector3::Zero();
+    for (int f = 0; f < 4; ++f) {
+      tips[static_cast<std::size_t>(f)] = hand.fingertip_position(s, static_cast<LeapFinger>(f));
+      centroid += tips[static_cast<std::size_t>(f)] / 4.0;
+    }
+    std::uniform_real_distribution<double> u01(0.0, 1.0);
+    Matrix3 R;
+    Vector3 t;
+    if (actuation_) {
+      const Vector3 pad = hand.pad_normal_world(s, act);
+      const double roll = (u01(gen) - 0.5) * std::numbers::pi;
+      R = Eigen::AngleAxisd(roll, actuation_->d_act_object).toRotationMatrix() *
+          rotation_between(pad, actuation_->d_act_object);
+      t = actuation_->p_act_object - 0.005 * actuation_->d_act_object -
+          R * tips[static_cast<std::size_t>(static_cast<int>(act))];
+    } else {
+      const Vector3 sides = bounds_.sizes();
+      double pick = u01(gen) * sides.sum();
+      int axis = 0;
+      while (axis < 2 && pick > sides(axis)) pick -= sides(axis++);
+      Vector3 out = Vector3::Zero();
+      out(axis) = u01(gen) < 0.5 ? -1.0 : 1.0;
+      out = so3_exp(Vector3(options_.approach_noise_rad * random_normal3(gen))) * out;
+      // Palm approach: from the palm origin towards the fingertips' centroid, pointing into the
+      // object.
+      const Vector3 approach = centroid.normalized();
+      const double roll = 2 * std::numbers::pi * u01(gen);
+      R = Eigen::AngleAxisd(roll, out).toRotationMatrix() * rotation_between(approach, -out);
+      // March in from outside along -out to the surface.
+      const Vector3 center = bounds_.center();
+      Vector3 p = center + out * (bounds_.sizes().norm());
+      for (int it = 0; it < 64; ++it) {
+        const double d = object_->distance(p);
+        if (d < 1e-4) break;
+        p -= out * d;
+      }
+      t = p - R * centroid;
+    }
+    std::array<double, 22> x{};
+    const Vector3 r = so3_log(R);
+    for (int k = 0; k < 3; ++k) {
+      x[k] = t(k);
+      x[3 + k] = r(k);
+    }
+    for (int j = 0; j < 16; ++j) x[6 + j] = q(j);
+    warm_start(problem, act, x);
+    return x;
+  }
+
+  // Damped least squares on the fingertips: each to its closest surface point (the actuation finger
+  // to p_act), joints clamped to their limits.
+  void warm_start(FunctionalGraspProblem<Object>& problem, LeapFinger act,
+                  std::array<double, 22>& x) const {
+    const int n_res = 12;
+    for (int it = 0; it < 30; ++it) {
+      problem.update(x.data());
+      Eigen::Matrix<double, Eigen::Dynamic, 22> J(n_res, 22);
+      Eigen::VectorXd r(n_res);
+      for (int f = 0; f < 4; ++f) {
+        const Vector3 p = problem.tip_position(f);
+        Vector3 target;
+        if (actuation_ && f == static_cast<int>(act))
+          target = actuation_->p_act_object;
+        else
+          target = p - object_->distance(p) * object_->gradient(p);
+        r.segment<3>(3 * f) = target - p;
+        J.middleRows<3>(3 * f) = problem.tip_jacobian(f);
+      }
+      if (r.norm() < 1e-4) break;
+      const Eigen::MatrixXd JJt =
+          J * J.transpose() + 1e-4 * Eigen::MatrixXd::Identity(n_res, n_res);
+      const Eigen::VectorXd dx = J.transpose() * JJt.ldlt().solve(r);
+      const double scale = std::min(
+          1.0,
+          0.05 / std::max(1e-12, dx.head<6>().norm() + 0.2 * dx.tail<16>().cwiseAbs().maxCoeff()));
+      for (int k = 0; k < 22; ++k) x[k] += scale * dx(k);
+      for (int j = 0; j < 16; ++j)
+        x[6 + j] =
+            std::clamp(x[6 + j], hand_->tree().lower_limits()(j), hand_->tree().upper_limits()(j));
+    }
+  }
+
+  bool is_duplicate(const GraspCandidate& c, const std::vector<GraspCandidate>& found) const {
+    for (const auto& o : found) {
+      const auto d = pose_distance(c.T_object_palm, o.T_object_palm);
+      if (d.translation < options_.min_palm_separation_m &&
+          d.angle < 5.0 * std::numbers::pi / 180.0 && (c.q - o.q).cwiseAbs().maxCoeff() < 0.05)
+        return true;
+    }
+    return false;
+  }
+
+  const LeapHand* hand_;
+  const Object* object_;
+  Eigen::AlignedBox3d bounds_;
+  std::optional<ActuationSpec> actuation_;
+  SynthesisOptions options_;
+};
+
+}  // namespace codex

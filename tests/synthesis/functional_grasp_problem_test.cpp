@@ -1,0 +1,103 @@
+#include <codex/geometry/so3_sampling.hpp>
+#include <codex/synthesis/functional_grasp_problem.hpp>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace {
+
+using codex::Vector3;
+
+template <typename Object>
+void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bool with_table,
+                     std::uint64_t seed) {
+  const codex::LeapHand hand;
+  codex::FunctionalGraspOptions o;
+  if (with_table) o.table_height_m = bounds.min().z();
+  codex::ActuationSpec act;
+  act.p_act_object = Vector3(bounds.max().x(), 0, 0);
+  act.d_act_object = Vector3(-1, 0, 0);
+  codex::FunctionalGraspProblem<Object> problem(hand, object, o, act, codex::LeapFinger::kIndex);
+  const int m = problem.num_constraints();
+  std::mt19937_64 gen(seed);
+  int compared = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::array<double, 22> x{};
+    const codex::Pose palm =
+        codex::make_pose<double>(codex::random_rotation(gen),
+                                 bounds.center() + 0.12 * codex::random_normal3(gen).normalized());
+    const Vector3 r = codex::so3_log(palm.linear());
+    for (int k = 0; k < 3; ++k) {
+      x[k] = palm.translation()(k);
+      x[3 + k] = r(k);
+    }
+    for (int j = 0; j < 16; ++j)
+      x[6 + j] = hand.tree().lower_limits()(j) +
+                 std::uniform_real_distribution<double>(0.2, 0.8)(gen) *
+                     (hand.tree().upper_limits()(j) - hand.tree().lower_limits()(j));
+    problem.set_contact_tangents(x.data());
+    std::vector<double> c(m), jac(m * 22), cp(m), cm(m), c0(m);
+    problem.constraints(x.data(), c.data(), jac.data());
+    std::array<double, 22> g;
+    problem.objective(x.data(), g.data());
+    const double h = 1e-7;
+    for (int k = 0; k < 22; ++k) {
+      auto xp = x, xm = x;
+      xp[k] += h;
+      xm[k] -= h;
+      problem.constraints(xp.data(), cp.data(), nullptr);
+      problem.constraints(xm.data(), cm.data(), nullptr);
+      problem.constraints(x.data(), c0.data(), nullptr);
+      for (int i = 0; i < m; ++i) {
+        const double fwd = (cp[i] - c0[i]) / h, bwd = (c0[i] - cm[i]) / h;
+        if (std::abs(fwd - bwd) > 1e-3 * std::max({std::abs(fwd), std::abs(bwd), 1e-2}))
+          continue;  // a kink (sample switch)
+        EXPECT_NEAR(jac[i * 22 + k], (cp[i] - cm[i]) / (2 * h),
+                    1e-5 * std::max(1.0, std::abs(jac[i * 22 + k])))
+            << "constraint " << i << " variable " << k << " trial " << trial;
+        ++compared;
+      }
+      const double fp = problem.objective(xp.data(), nullptr),
+                   fm = problem.objective(xm.data(), nullptr),
+                   f0 = problem.objective(x.data(), nullptr);
+      if (std::abs((fp - f0) - (f0 - fm)) < 1e-3 * std::max(std::abs(fp - f0), 1e-9)) {
+        EXPECT_NEAR(g[k], (fp - fm) / (2 * h), 1e-5 * std::max(1.0, std::abs(g[k])))
+            << "objective variable " << k;
+      }
+    }
+  }
+  EXPECT_GT(compared, 6 * 22 * m / 2);
+}
+
+TEST(FunctionalGraspProblem, GradientsOnABoxWithATable) {
+  const codex::Box box(Vector3(0.04, 0.03, 0.06));
+  check_gradients(box, Eigen::AlignedBox3d(-box.half_extents(), box.half_extents()), true, 901);
+}
+TEST(FunctionalGraspProblem, GradientsOnASphere) {
+  const codex::Sphere sphere(0.05);
+  check_gradients(sphere, Eigen::AlignedBox3d(Vector3::Constant(-0.05), Vector3::Constant(0.05)),
+                  false, 902);
+}
+TEST(FunctionalGraspProblem, GradientsOnACylinder) {
+  const codex::Cylinder cyl(0.03, 0.08);
+  check_gradients(cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
+                  true, 903);
+}
+
+TEST(FunctionalGraspProblem, RejectsBadActuation) {
+  const codex::LeapHand hand;
+  const codex::Sphere sphere(0.05);
+  codex::ActuationSpec act;
+  act.d_act_object = Vector3(0, 0, 0);
+  EXPECT_THROW((codex::FunctionalGraspProblem<codex::Sphere>(hand, sphere, {}, act,
+                                                             codex::LeapFinger::kIndex)),
+               codex::Error);
+  act.d_act_object = Vector3(0, 0, 1);
+  act.p_act_object = Vector3(std::nan(""), 0, 0);
+  EXPECT_THROW((codex::FunctionalGraspProblem<codex::Sphere>(hand, sphere, {}, act,
+                                                             codex::LeapFinger::kIndex)),
+               codex::Error);
+}
+
+}  // namespace

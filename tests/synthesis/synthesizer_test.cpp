@@ -1,0 +1,187 @@
+#include <codex/geometry/mesh_sdf.hpp>
+#include <codex/kinematics/hand_collision.hpp>
+#include <codex/synthesis/synthesizer.hpp>
+
+#include <gtest/gtest.h>
+
+#include "../support/meshes.hpp"
+#include "../support/tool_objects.hpp"
+
+namespace {
+
+using codex::Vector3;
+
+// Re-checks a candidate from scratch: FK, SDF, normals, l*, FCL collisions, limits, actuation.
+template <typename Object>
+void recheck(const codex::GraspCandidate& c, const Object& object,
+             const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
+             const codex::SynthesisOptions& o, const std::optional<codex::ActuationSpec>& act,
+             const std::string& what) {
+  const codex::LeapHand hand;
+  auto s = hand.tree().make_state();
+  hand.tree().forward_kinematics(c.q, c.T_object_palm, s);
+  const auto& p = o.problem;
+  const double slack = 1e-6;
+  EXPECT_TRUE(hand.tree().within_limits(c.q, 1e-12)) << what;
+  ASSERT_EQ(c.contacts.size(), 4u);
+  for (int f = 0; f < 4; ++f) {
+    const Vector3 tip = hand.fingertip_position(s, static_cast<codex::LeapFinger>(f));
+    EXPECT_NEAR((tip - c.contacts[f].p_object).norm(), 0.0, 1e-12) << what;
+    EXPECT_LE(std::abs(object.distance(tip)), p.contact_tolerance_m + slack)
+        << what << " finger " << f;
+    EXPECT_NEAR((c.contacts[f].n_object + object.gradient(tip).normalized()).norm(), 0.0, 1e-9)
+        << what;
+  }
+  codex::MinWeightMetric metric(p.friction);
+  const auto sol = metric.evaluate(c.contacts);
+  EXPECT_TRUE(sol.in_force_closure) << what;
+  EXPECT_GE(sol.l_bar, p.l_bar_min - slack) << what;
+  EXPECT_NEAR(sol.l_bar, c.l_bar, 1e-12) << what;
+  // Collisions with the exact FCL distance. The optimiser samples each capsule axis at 5 points,
+  // which can overestimate the distance by at most half the sample spacing (documented); allow
+  // that.
+  const codex::HandCollisionModel model(hand);
+  for (std::size_t k = 0; k < model.size(); ++k) {
+    const auto& cap = model.capsule(k);
+    bool tip = false;
+    for (int f = 0; f < 4; ++f)
+      tip = tip || cap.link == hand.fingertip_link(static_cast<codex::LeapFinger>(f));
+    const double required = tip ? -p.fingertip_penetration_m : p.collision_margin_m;
+    const double sampling = 0.5 * (cap.b_link - cap.a_link).norm() / (p.capsule_samples - 1);
+    double d = 1e9;
+    for (const auto& [geom, T] : fcl_parts) {
+      std::vector<codex::DistanceQuery> q;
+      model.distances(s, *geom, T, q);
+      d = std::min(d, q[k].signed_distance);
+    }
+    EXPECT_GE(d, required - sampling - 1e-4) << what << " capsule " << k;
+  }
+  if (act) {
+    ASSERT_TRUE(c.actuation_finger.has_value());
+    const auto f = *c.actuation_finger;
+    EXPECT_TRUE(std::find(act->allowed_fingers.begin(), act->allowed_fingers.end(), f) !=
+                act->allowed_fingers.end());
+    EXPECT_LE((hand.fingertip_position(s, f) - act->p_act_object).norm(),
+              p.actuation_distance_m + slack)
+        << what;
+    EXPECT_GE(hand.pad_normal_world(s, f).dot(act->d_act_object.normalized()),
+              std::cos(p.actuation_angle_rad) - slack)
+        << what;
+  }
+}
+
+template <typename Object>
+void synthesize_and_check(
+    const Object& object, const Eigen::AlignedBox3d& bounds,
+    const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
+    std::optional<codex::ActuationSpec> act, const std::string& what, std::uint64_t seed) {
+  const codex::LeapHand hand;
+  codex::SynthesisOptions o;
+  o.candidates_wanted = 3;
+  o.max_attempts = 120;
+  o.num_threads = 2;
+  o.seed = seed;
+  codex::FunctionalGraspSynthesizer<Object> synth(hand, object, bounds, act, o);
+  const auto result = synth.run();
+  ASSERT_EQ(result.candidates.size(), 3u) << what << ": " << result.reason;
+  for (std::size_t i = 1; i < result.candidates.size(); ++i)
+    EXPECT_GE(result.candidates[i - 1].l_bar, result.candidates[i].l_bar);
+  for (const auto& c : result.candidates) recheck(c, object, fcl_parts, o, act, what);
+}
+
+std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>> one(
+    codex::CollisionGeometryPtr g) {
+  return {{g, codex::Pose::Identity()}};
+}
+
+TEST(Synthesizer, SphereCandidatesPassAnIndependentCheck) {
+  const codex::Sphere s(0.045);
+  synthesize_and_check(s, Eigen::AlignedBox3d(Vector3::Constant(-0.045), Vector3::Constant(0.045)),
+                       one(codex::make_collision_geometry(s)), std::nullopt, "sphere", 1);
+}
+TEST(Synthesizer, BoxCandidatesPassAnIndependentCheck) {
+  const codex::Box b(Vector3(0.03, 0.04, 0.06));
+  synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
+                       one(codex::make_collision_geometry(b)), std::nullopt, "box", 2);
+}
+TEST(Synthesizer, CylinderWithActuationPassesAnIndependentCheck) {
+  const codex::Cylinder cyl(0.03, 0.08);
+  codex::ActuationSpec act;
+  act.p_act_object = Vector3(0.03, 0, 0.04);
+  act.d_act_object = Vector3(-1, 0, 0);
+  act.allowed_fingers = {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle};
+  synthesize_and_check(cyl,
+                       Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
+                       one(codex::make_collision_geometry(cyl)), act, "cylinder", 3);
+}
+TEST(Synthesizer, SprayBottleTriggerIsPressedByTheIndexFinger) {
+  const auto tool = codex::testing::spray_bottle();
+  codex::ActuationSpec act;
+  act.p_act_object = codex::testing::spray_bottle_p_act();
+  act.d_act_object = codex::testing::spray_bottle_d_act();
+  act.allowed_fingers = {codex::LeapFinger::kIndex};
+  const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>> parts = {
+      {codex::make_collision_geometry(codex::Cylinder(0.035, 0.08)), codex::Pose::Identity()},
+      {codex::make_collision_geometry(codex::Box(Vector3(0.03, 0.02, 0.02))),
+       codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.01, 0, 0.10))},
+      {codex::make_collision_geometry(codex::Box(Vector3(0.006, 0.01, 0.02))),
+       codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.045, 0, 0.065))}};
+  synthesize_and_check(tool, codex::testing::spray_bottle_bounds(), parts, act, "spray bottle", 4);
+}
+TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {
+  const auto mesh = codex::testing::uv_sphere(0.045, 24, 48);
+  const codex::MeshSdf sdf(mesh);
+  synthesize_and_check(sdf, mesh.bounds(), one(codex::make_collision_geometry(mesh)), std::nullopt,
+                       "mesh", 5);
+}
+
+TEST(Synthesizer, SameSeedAndThreadsGiveTheSameCandidates) {
+  const codex::LeapHand hand;
+  const codex::Box b(Vector3(0.03, 0.04, 0.06));
+  codex::SynthesisOptions o;
+  o.num_threads = 2;
+  o.seed = 77;
+  o.candidates_wanted = 3;
+  codex::FunctionalGraspSynthesizer<codex::Box> s1(
+      hand, b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()), std::nullopt, o);
+  codex::FunctionalGraspSynthesizer<codex::Box> s2(
+      hand, b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()), std::nullopt, o);
+  const auto r1 = s1.run(), r2 = s2.run();
+  ASSERT_EQ(r1.candidates.size(), r2.candidates.size());
+  for (std::size_t i = 0; i < r1.candidates.size(); ++i) {
+    EXPECT_EQ(r1.candidates[i].q, r2.candidates[i].q);
+    EXPECT_EQ(r1.candidates[i].attempt, r2.candidates[i].attempt);
+  }
+}
+
+TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
+  const codex::LeapHand hand;
+  const codex::Sphere s(0.04);
+  const Eigen::AlignedBox3d box(Vector3::Constant(-0.04), Vector3::Constant(0.04));
+  codex::SynthesisOptions o;
+  codex::ActuationSpec act;
+  act.d_act_object = Vector3::Zero();
+  EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, act, o)),
+               codex::Error);
+  act.d_act_object = Vector3(std::nan(""), 0, 0);
+  EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, act, o)),
+               codex::Error);
+  act.d_act_object = Vector3(-1, 0, 0);
+  act.allowed_fingers.clear();
+  EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, act, o)),
+               codex::Error);
+  act.allowed_fingers = {static_cast<codex::LeapFinger>(7)};
+  EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, act, o)),
+               codex::Error);
+  act.allowed_fingers = {codex::LeapFinger::kIndex};
+  act.p_act_object = Vector3(0.5, 0, 0);  // far off the surface
+  codex::FunctionalGraspSynthesizer<codex::Sphere> far(hand, s, box, act, o);
+  const auto r = far.run();
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_NE(r.reason.find("from the surface"), std::string::npos) << r.reason;
+  o.candidates_wanted = 0;
+  EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, std::nullopt, o)),
+               codex::Error);
+}
+
+}  // namespace
