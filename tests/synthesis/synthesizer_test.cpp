@@ -154,6 +154,35 @@ TEST(Synthesizer, SameSeedAndThreadsGiveTheSameCandidates) {
   }
 }
 
+TEST(Synthesizer, StoppedRunsResumeWithTheSameRestarts) {
+  const codex::LeapHand hand;
+  const codex::Sphere s(0.045);
+  const Eigen::AlignedBox3d box(Vector3::Constant(-0.045), Vector3::Constant(0.045));
+  codex::SynthesisOptions o;
+  o.num_threads = 2;
+  o.candidates_wanted = 100;
+  o.max_attempts = 8;
+  o.min_palm_separation_m = 0;
+  codex::FunctionalGraspSynthesizer<codex::Sphere> whole(hand, s, box, std::nullopt, o);
+  const auto all = whole.run();
+  // Stop after the first batch (attempts 0 and 1), then resume from attempt 2.
+  codex::FunctionalGraspSynthesizer<codex::Sphere> first(hand, s, box, std::nullopt, o);
+  const auto a = first.run([](const codex::SynthesisStats&, int) { return true; });
+  EXPECT_EQ(a.stats.attempts, 2);
+  o.first_attempt = 2;
+  o.max_attempts = 6;
+  codex::FunctionalGraspSynthesizer<codex::Sphere> rest(hand, s, box, std::nullopt, o);
+  const auto b = rest.run();
+  std::vector<int> merged;
+  for (const auto& c : a.candidates) merged.push_back(c.attempt);
+  for (const auto& c : b.candidates) merged.push_back(c.attempt);
+  std::vector<int> expected;
+  for (const auto& c : all.candidates) expected.push_back(c.attempt);
+  std::sort(merged.begin(), merged.end());
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(merged, expected);
+}
+
 TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
   const codex::LeapHand hand;
   const codex::Sphere s(0.04);

@@ -15,8 +15,9 @@
 //   4. SLSQP (analytic gradients, xtol 1e-6, at most 1000 evaluations, FRoGGeR's settings);
 //   5. the result is kept only if every constraint holds when re-evaluated.
 // Attempts run in batches of one per thread; the run stops after a batch once enough candidates are
-// found, the attempt budget is spent or the time budget has passed. For a given seed and thread
-// count the result is deterministic unless the time budget cuts the run.
+// found, the attempt budget is spent, the time budget has passed or the progress callback says
+// stop. For a given seed and thread count the result is deterministic unless the time budget cuts
+// the run.
 #pragma once
 
 #include <codex/geometry/so3_sampling.hpp>
@@ -46,6 +47,9 @@ struct SynthesisOptions {
   double min_palm_separation_m =
       0.005;                       // candidates closer than this (and 5 degrees) are duplicates
   double acceptance_slack = 1e-6;  // constraint values up to this count as satisfied
+  // Attempt numbers start here: a run stopped after attempt k resumes with first_attempt = k + 1
+  // and draws exactly the restarts an uninterrupted run would have (merge the candidates yourself).
+  int first_attempt = 0;
 };
 
 struct GraspCandidate {
@@ -165,10 +169,11 @@ class FunctionalGraspSynthesizer {
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = options_.num_threads > 0 ? options_.num_threads : default_thread_count();
     std::vector<GraspCandidate> found;
-    int next_attempt = 0;
-    while (next_attempt < options_.max_attempts &&
+    int next_attempt = options_.first_attempt;
+    const int end_attempt = options_.first_attempt + options_.max_attempts;
+    while (next_attempt < end_attempt &&
            static_cast<int>(found.size()) < options_.candidates_wanted) {
-      const int batch = std::min(threads, options_.max_attempts - next_attempt);
+      const int batch = std::min(threads, end_attempt - next_attempt);
       std::vector<std::optional<GraspCandidate>> outcomes(static_cast<std::size_t>(batch));
       std::vector<int> converged(static_cast<std::size_t>(batch), 0);
       parallel_for_chunks(static_cast<std::size_t>(batch), threads,
@@ -193,7 +198,12 @@ class FunctionalGraspSynthesizer {
       next_attempt += batch;
       result.stats.total_time_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      progress(result.stats, static_cast<int>(found.size()));
+      // A progress callback may return true to stop the run after this batch.
+      if constexpr (std::is_same_v<decltype(progress(result.stats, 0)), bool>) {
+        if (progress(result.stats, static_cast<int>(found.size()))) break;
+      } else {
+        progress(result.stats, static_cast<int>(found.size()));
+      }
       if (result.stats.total_time_s > options_.time_budget_s) break;
     }
     std::stable_sort(found.begin(), found.end(),
