@@ -67,3 +67,19 @@ codex_add_test(geometry mesh_sdf)
 
 codex_add_test(synthesis functional_grasp_problem)
 codex_add_test(synthesis synthesizer)
+
+codex_add_test(primitive action)
+codex_add_test(primitive primitive)
+codex_add_test(primitive reward)
+codex_add_test(env primitive_env)
+# A backend missing a member must fail to compile with a message naming it.
+get_target_property(codex_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+set(codex_compile_fail_includes -I${PROJECT_SOURCE_DIR}/include)
+foreach(dir ${codex_eigen_includes})
+  list(APPEND codex_compile_fail_includes -I${dir})
+endforeach()
+add_test(NAME env.compile_fail.missing_object_pose
+  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DINCLUDES=${codex_compile_fail_includes}"
+          -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/missing_object_pose.cpp
+          "-DEXPECT=backend needs object_pose\\(\\)" -P ${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/run_compile_fail.cmake)
+set_tests_properties(env.compile_fail.missing_object_pose PROPERTIES LABELS "unit")

@@ -33,3 +33,9 @@
 #include <codex/kinematics/hand_collision.hpp>
 #include <codex/synthesis/functional_grasp_problem.hpp>
 #include <codex/synthesis/synthesizer.hpp>
+#include <codex/env/backend.hpp>
+#include <codex/env/executor.hpp>
+#include <codex/env/primitive_env.hpp>
+#include <codex/primitive/action.hpp>
+#include <codex/primitive/primitive.hpp>
+#include <codex/primitive/reward.hpp>

@@ -1,0 +1,111 @@
+// Runs the grasp-move-actuate primitive on any backend (Simulator or Hardware) and measures what
+// the reward needs. On Hardware the executor first checks ready(), clips every joint target to the
+// hardware's limits, and calls stop() if anything throws before rethrowing.
+#pragma once
+
+#include <codex/env/backend.hpp>
+#include <codex/primitive/primitive.hpp>
+#include <codex/primitive/reward.hpp>
+
+namespace codex {
+
+// The task side of an episode: where the object should go and where/how it is actuated (object
+// frame).
+struct PrimitiveTask {
+  Pose T_world_object_goal = Pose::Identity();
+  Vector3 p_act_object = Vector3::Zero();
+  Vector3 d_act_object = Vector3::UnitX();
+};
+
+struct EpisodeResult {
+  RewardBreakdown reward;
+  EpisodeMeasurements measurements;
+  std::vector<PrimitiveTarget> targets;  // everything commanded, in order
+};
+
+template <typename B>
+requires PrimitiveBackend<B> EpisodeResult
+execute_primitive(B& backend, const LeapHand& hand, const GraspMoveActuatePrimitive& primitive,
+                  const PrimitiveCandidate& candidate, const PrimitiveParameters& params,
+                  const PrimitiveTask& task, const RewardParams& reward_params = {}) {
+  static_assert(check_primitive_backend<B>());
+  if constexpr (Hardware<B>) {
+    const ReadyStatus status = backend.ready();
+    if (!status.ok) throw HardwareError("hardware", "not ready: " + status.why);
+  }
+  EpisodeResult result;
+  EpisodeMeasurements& m = result.measurements;
+  const auto follow = [&](const std::vector<PrimitiveTarget>& targets, double& clock,
+                          auto&& after_step) {
+    for (const auto& t : targets) {
+      Eigen::VectorXd q = t.q_target;
+      if constexpr (Hardware<B>)
+        q = q.cwiseMax(backend.joint_lower_limits()).cwiseMin(backend.joint_upper_limits());
+      backend.command(t.T_world_palm, q);
+      backend.advance(t.time_s - clock);
+      clock = t.time_s;
+      result.targets.push_back(t);
+      after_step(t);
+    }
+  };
+  const auto run = [&] {
+    m.T_world_object_start = backend.object_pose();
+    m.T_world_object_goal = task.T_world_object_goal;
+    double clock = 0;
+    const auto stages = primitive.plan(candidate, params, m.T_world_object_start,
+                                       backend.palm_pose(), backend.joint_positions());
+    Pose object_at_close_start = m.T_world_object_start;
+    bool closing = false;
+    follow(stages, clock, [&](const PrimitiveTarget& t) {
+      if (t.stage == PrimitiveStage::kClose && !closing) {
+        closing = true;
+        object_at_close_start = backend.object_pose();
+      }
+    });
+    const Pose object_after_grasp = backend.object_pose(), palm_after_grasp = backend.palm_pose();
+    m.grasp_shift_during_close_m =
+        (object_after_grasp.translation() - object_at_close_start.translation()).norm();
+    m.T_palm_object_after_grasp = inverse(palm_after_grasp) * object_after_grasp;
+    const Eigen::VectorXd q_grasp = hand.tree().clamp_to_limits(candidate.q + params.delta_j_grasp);
+    const auto carry =
+        primitive.carry(object_after_grasp, palm_after_grasp, q_grasp, task.T_world_object_goal,
+                        candidate.actuation_finger, task.d_act_object, clock);
+    follow(carry, clock, [&](const PrimitiveTarget&) {
+      const Pose o = backend.object_pose();
+      m.max_height_gain_m = std::max(
+          m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
+      // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw
+      // is free).
+      const Vector3 up0 = m.T_world_object_start.linear().col(2), up = o.linear().col(2);
+      m.max_tilt_rad = std::max(m.max_tilt_rad, std::atan2(up0.cross(up).norm(), up0.dot(up)));
+    });
+    m.T_world_object_end = backend.object_pose();
+    m.T_palm_object_end = inverse(backend.palm_pose()) * m.T_world_object_end;
+    m.p_act_world = m.T_world_object_end * task.p_act_object;
+    m.d_act_world = m.T_world_object_end.linear() * task.d_act_object;
+    if (candidate.actuation_finger) {
+      auto s = hand.tree().make_state();
+      hand.tree().forward_kinematics(hand.tree().clamp_to_limits(backend.joint_positions()),
+                                     backend.palm_pose(), s);
+      m.actuation_tip_world = hand.fingertip_position(s, *candidate.actuation_finger);
+      m.actuation_pad_normal_world = hand.pad_normal_world(s, *candidate.actuation_finger);
+      m.force_along_d_act_n =
+          backend.fingertip_force(*candidate.actuation_finger).dot(m.d_act_world);
+    }
+    m.mechanism_displacement = backend.mechanism_displacement();
+    result.reward = primitive_reward(m, reward_params);
+  };
+  if constexpr (Hardware<B>) {
+    try {
+      run();
+    } catch (...) {
+      backend.stop();
+      throw;
+    }
+  } else {
+    run();
+  }
+  return result;
+}
+
+}  // namespace codex

@@ -1,0 +1,114 @@
+// PrimitiveEnv: the grasp-move-actuate primitive as a vectorised environment for the PPO core. One
+// action per episode (every step terminates), observations from the grasp candidates, N simulators
+// stepped in parallel on worker threads.
+//
+// Each episode draws a candidate (uniformly) and a start pose (the task's nominal start perturbed
+// by start_position_noise_m and start_yaw_noise_rad about the world z axis) from the environment's
+// own generator, resets its simulator there, and observes primitive_observation(candidate).
+#pragma once
+
+#include <codex/env/executor.hpp>
+#include <codex/parallel.hpp>
+#include <codex/rl/vector_env.hpp>
+
+#include <random>
+
+namespace codex {
+
+struct PrimitiveEnvConfig {
+  PrimitiveTask task;
+  Pose T_world_object_start = Pose::Identity();
+  double start_position_noise_m = 0.01;
+  double start_yaw_noise_rad = 0.1;
+  PrimitiveActionScales scales;
+  RewardParams reward;
+  int num_threads = 0;  // 0 = all cores
+};
+
+template <Simulator Sim>
+class PrimitiveEnv {
+ public:
+  PrimitiveEnv(const LeapHand& hand, const GraspMoveActuatePrimitive& primitive,
+               std::vector<Sim> sims, std::vector<PrimitiveCandidate> candidates,
+               PrimitiveEnvConfig config)
+      : hand_(&hand),
+        primitive_(&primitive),
+        sims_(std::move(sims)),
+        candidates_(std::move(candidates)),
+        config_(std::move(config)) {
+    static_assert(check_simulator<Sim>());
+    if (sims_.empty()) throw Error("PrimitiveEnv needs at least one simulator");
+    if (candidates_.empty()) throw Error("PrimitiveEnv needs at least one grasp candidate");
+    require_rigid("PrimitiveEnvConfig::T_world_object_start", config_.T_world_object_start);
+    gens_.resize(sims_.size());
+    current_.assign(sims_.size(), 0);
+    last_.resize(sims_.size());
+  }
+
+  int num_envs() const { return static_cast<int>(sims_.size()); }
+  int observation_size() const { return kPrimitiveObservationSize; }
+  int action_size() const { return PrimitiveActionLayout::kSize; }
+  // The outcome of each environment's most recent episode.
+  const std::vector<EpisodeResult>& last_episodes() const { return last_; }
+
+  Eigen::MatrixXd reset(std::uint64_t seed) {
+    Eigen::MatrixXd obs(observation_size(), num_envs());
+    for (int i = 0; i < num_envs(); ++i) {
+      std::seed_seq seq{seed, static_cast<std::uint64_t>(i)};
+      gens_[static_cast<std::size_t>(i)].seed(seq);
+      obs.col(i) = begin_episode(static_cast<std::size_t>(i));
+    }
+    return obs;
+  }
+
+  VectorStep step(const Eigen::MatrixXd& actions) {
+    if (actions.rows() != action_size() || actions.cols() != num_envs())
+      detail::throw_bad_argument(
+          "actions", std::to_string(actions.rows()) + "x" + std::to_string(actions.cols()),
+          "must be 38 x " + std::to_string(num_envs()));
+    VectorStep out;
+    out.observations.resize(observation_size(), num_envs());
+    out.final_observations.resize(observation_size(), num_envs());
+    out.rewards.resize(num_envs());
+    out.terminated = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(num_envs(), true);
+    out.truncated = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(num_envs(), false);
+    parallel_for_chunks(sims_.size(), config_.num_threads, [&](std::size_t b, std::size_t e, int) {
+      for (std::size_t i = b; i < e; ++i) {
+        const Eigen::Index c = static_cast<Eigen::Index>(i);
+        const PrimitiveCandidate& cand = candidates_[current_[i]];
+        out.final_observations.col(c) = primitive_observation(cand);
+        const PrimitiveParameters params = decode_action(actions.col(c), config_.scales);
+        last_[i] = execute_primitive(sims_[i], *hand_, *primitive_, cand, params, config_.task,
+                                     config_.reward);
+        out.rewards(c) = last_[i].reward.reward;
+        out.observations.col(c) = begin_episode(i);
+      }
+    });
+    return out;
+  }
+
+ private:
+  Eigen::VectorXd begin_episode(std::size_t i) {
+    auto& gen = gens_[i];
+    current_[i] = std::uniform_int_distribution<std::size_t>(0, candidates_.size() - 1)(gen);
+    std::normal_distribution<double> n(0.0, 1.0);
+    Pose start = config_.T_world_object_start;
+    start.translation() += config_.start_position_noise_m * Vector3(n(gen), n(gen), 0.0);
+    start.linear() = Eigen::AngleAxisd(config_.start_yaw_noise_rad * n(gen), Vector3::UnitZ())
+                         .toRotationMatrix() *
+                     start.linear();
+    sims_[i].reset(start, gen());
+    return primitive_observation(candidates_[current_[i]]);
+  }
+
+  const LeapHand* hand_;
+  const GraspMoveActuatePrimitive* primitive_;
+  std::vector<Sim> sims_;
+  std::vector<PrimitiveCandidate> candidates_;
+  PrimitiveEnvConfig config_;
+  std::vector<std::mt19937_64> gens_;
+  std::vector<std::size_t> current_;
+  std::vector<EpisodeResult> last_;
+};
+
+}  // namespace codex

@@ -1,0 +1,134 @@
+#include <codex/env/primitive_env.hpp>
+#include <codex/rl/ppo.hpp>
+
+#include <gtest/gtest.h>
+
+#include "../support/kinematic_sim.hpp"
+
+namespace {
+
+using codex::Pose;
+using codex::Vector3;
+using Env = codex::PrimitiveEnv<codex::testing::KinematicSim>;
+
+static_assert(codex::Simulator<codex::testing::KinematicSim>);
+static_assert(codex::VectorEnvironment<Env>);
+static_assert(!codex::Hardware<codex::testing::KinematicSim>, "a simulator has no stop()/ready()");
+
+struct Fixture {
+  codex::LeapHand hand;
+  codex::GraspMoveActuatePrimitive primitive{hand};
+  codex::PrimitiveCandidate candidate;
+  codex::PrimitiveEnvConfig config;
+  Fixture() {
+    candidate.T_object_palm = codex::make_pose<double>(
+        codex::Matrix3(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitY())), Vector3(-0.08, 0, 0.05));
+    candidate.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
+    candidate.actuation_finger = codex::LeapFinger::kIndex;
+    config.T_world_object_start =
+        codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.1));
+    config.task.T_world_object_goal =
+        codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0.1, 0.3));
+    config.task.p_act_object = Vector3(0.03, 0, 0.06);
+    config.task.d_act_object = Vector3(-1, 0, 0);
+  }
+  Env make(int n, int threads) {
+    std::vector<codex::testing::KinematicSim> sims;
+    for (int i = 0; i < n; ++i)
+      sims.emplace_back(hand, candidate.q, candidate.actuation_finger, config.task.d_act_object);
+    codex::PrimitiveEnvConfig c = config;
+    c.num_threads = threads;
+    return Env(hand, primitive, std::move(sims), {candidate}, c);
+  }
+};
+
+TEST(PrimitiveEnv, OneActionPerEpisodeWithObservationsFromTheCandidate) {
+  Fixture f;
+  Env env = f.make(4, 2);
+  const Eigen::MatrixXd obs = env.reset(7);
+  ASSERT_EQ(obs.rows(), codex::kPrimitiveObservationSize);
+  EXPECT_EQ(obs.col(0), codex::primitive_observation(f.candidate));
+  EXPECT_EQ(obs(25, 0), 1.0);  // index finger one-hot
+  const auto step = env.step(Eigen::MatrixXd::Zero(38, 4));
+  EXPECT_TRUE(step.terminated.all());
+  EXPECT_FALSE(step.truncated.any());
+  for (int i = 0; i < 4; ++i) {
+    const auto& r = env.last_episodes()[i].reward;
+    EXPECT_TRUE(r.success && r.lifted && r.at_goal && r.actuated && r.grasped) << i;
+    EXPECT_EQ(step.rewards(i), r.reward);
+    EXPECT_GE(r.reward, codex::max_primitive_reward(f.config.reward) - 1.0);  // all bonuses earned
+  }
+  EXPECT_THROW(env.step(Eigen::MatrixXd::Zero(37, 4)), codex::Error);
+}
+
+TEST(PrimitiveEnv, ThreadCountDoesNotChangeResults) {
+  Fixture f;
+  Env a = f.make(6, 1), b = f.make(6, 2);
+  a.reset(3);
+  b.reset(3);
+  const Eigen::MatrixXd actions = Eigen::MatrixXd::Random(38, 6);
+  for (int k = 0; k < 3; ++k) {
+    const auto sa = a.step(actions), sb = b.step(actions);
+    EXPECT_EQ(sa.rewards, sb.rewards);
+    EXPECT_EQ(sa.observations, sb.observations);
+  }
+}
+
+TEST(PrimitiveEnv, TrainsWithThePpoCore) {
+  Fixture f;
+  Env env = f.make(4, 2);
+  codex::PpoConfig c;
+  c.num_steps = 4;
+  c.num_minibatches = 2;
+  c.update_epochs = 2;
+  c.gamma = 0.0;
+  c.actor_hidden = c.critic_hidden = {32};
+  codex::Ppo<float, Env> ppo(env, c);
+  const auto stats = ppo.iterate(1);
+  EXPECT_EQ(stats.finished_episode_returns.size(), 16u);  // every step ends an episode
+  EXPECT_TRUE(std::isfinite(stats.mean_value_loss));
+}
+
+// A hardware double: records stop(), can refuse readiness, clips.
+struct FakeHardware : codex::testing::KinematicSim {
+  using KinematicSim::KinematicSim;
+  bool is_ready = true, stopped = false;
+  int throw_after = -1;
+  Eigen::VectorXd lo = Eigen::VectorXd::Constant(16, -0.1), hi = Eigen::VectorXd::Constant(16, 0.1);
+  Eigen::VectorXd max_seen = Eigen::VectorXd::Constant(16, -1e9);
+  codex::ReadyStatus ready() const {
+    return {is_ready, is_ready ? "" : "LEAP hand: servo 7 not responding"};
+  }
+  void stop() noexcept { stopped = true; }
+  Eigen::VectorXd joint_lower_limits() const { return lo; }
+  Eigen::VectorXd joint_upper_limits() const { return hi; }
+  void command(const Pose& T, const Eigen::VectorXd& q) {
+    if (throw_after >= 0 && commands >= throw_after)
+      throw codex::HardwareError("franka", "reflex: joint 4 velocity limit");
+    max_seen = max_seen.cwiseMax(q);
+    KinematicSim::command(T, q);
+  }
+};
+static_assert(codex::Hardware<FakeHardware>);
+
+TEST(Executor, HardwareIsCheckedClippedAndStoppedOnErrors) {
+  Fixture f;
+  FakeHardware hw(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);
+  hw.reset(f.config.T_world_object_start, 1);
+  codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task);
+  EXPECT_LE(hw.max_seen.maxCoeff(), 0.1);  // every joint target clipped
+  hw.is_ready = false;
+  try {
+    codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task);
+    FAIL() << "ran on hardware that is not ready";
+  } catch (const codex::HardwareError& e) {
+    EXPECT_NE(std::string(e.what()).find("servo 7"), std::string::npos);
+  }
+  hw.is_ready = true;
+  hw.throw_after = hw.commands + 5;
+  EXPECT_THROW(codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task),
+               codex::HardwareError);
+  EXPECT_TRUE(hw.stopped);
+}
+
+}  // namespace

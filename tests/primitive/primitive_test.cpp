@@ -1,0 +1,114 @@
+#include <codex/env/executor.hpp>
+
+#include <gtest/gtest.h>
+
+#include "../support/kinematic_sim.hpp"
+
+namespace {
+
+using codex::Pose;
+using codex::PrimitiveStage;
+using codex::Vector3;
+
+struct Scene {
+  codex::LeapHand hand;
+  codex::PrimitiveCandidate candidate;
+  codex::PrimitiveTask task;
+  Pose T_world_object =
+      codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0.0, 0.1));
+  Scene() {
+    candidate.T_object_palm = codex::make_pose<double>(
+        codex::Matrix3(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitY())), Vector3(-0.08, 0, 0.05));
+    candidate.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
+    candidate.q(0) = candidate.q(4) = candidate.q(8) = 0.0;
+    candidate.actuation_finger = codex::LeapFinger::kIndex;
+    task.T_world_object_goal = codex::make_pose<double>(
+        codex::Matrix3(Eigen::AngleAxisd(0.4, Vector3::UnitZ())), Vector3(0.45, 0.1, 0.25));
+    task.p_act_object = Vector3(0.03, 0, 0.06);
+    task.d_act_object = Vector3(-1, 0, 0);
+  }
+};
+
+TEST(Primitive, StageScheduleVisitsTheRightPosesAtTheRightTimes) {
+  Scene s;
+  const codex::PrimitiveTiming timing{1.0, 0.5, 0.5, 2.0, 0.05};
+  const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
+  codex::PrimitiveParameters params;
+  params.delta_T_hand =
+      codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.0, 0.01, 0.0));
+  params.delta_j_grasp = Eigen::VectorXd::Constant(16, 0.05);
+  const Pose palm0 = codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.5));
+  const auto targets =
+      prim.plan(s.candidate, params, s.T_world_object, palm0, Eigen::VectorXd::Zero(16));
+  const Pose grasp = s.T_world_object * s.candidate.T_object_palm * params.delta_T_hand;
+  // Times are increasing; each stage ends at its cumulative duration.
+  for (std::size_t i = 1; i < targets.size(); ++i)
+    EXPECT_GT(targets[i].time_s, targets[i - 1].time_s);
+  const auto last_of = [&](PrimitiveStage st) {
+    const codex::PrimitiveTarget* t = nullptr;
+    for (const auto& x : targets)
+      if (x.stage == st) t = &x;
+    return t;
+  };
+  EXPECT_NEAR(last_of(PrimitiveStage::kPreContact)->time_s, 1.0, 1e-12);
+  EXPECT_NEAR(last_of(PrimitiveStage::kApproach)->time_s, 1.5, 1e-12);
+  EXPECT_NEAR(last_of(PrimitiveStage::kClose)->time_s, 2.0, 1e-12);
+  // Stage 1 ends backed off along the approach direction; stage 2 ends at the grasp pose.
+  const Vector3 approach = prim.approach_direction(grasp, s.candidate.q);
+  const Pose pre = last_of(PrimitiveStage::kPreContact)->T_world_palm;
+  EXPECT_NEAR((grasp.translation() - pre.translation() - 0.06 * approach).norm(), 0.0, 1e-12);
+  EXPECT_TRUE(last_of(PrimitiveStage::kApproach)->T_world_palm.isApprox(grasp, 1e-12));
+  // Fingers: pre-grasp at 50 % between open (0) and q_cand, then closed to q_cand + delta_j.
+  EXPECT_TRUE(last_of(PrimitiveStage::kPreContact)->q_target.isApprox(0.5 * s.candidate.q, 1e-12));
+  EXPECT_TRUE(last_of(PrimitiveStage::kClose)
+                  ->q_target.isApprox(
+                      s.hand.tree().clamp_to_limits(s.candidate.q + params.delta_j_grasp), 1e-12));
+  EXPECT_TRUE(last_of(PrimitiveStage::kClose)->T_world_palm.isApprox(grasp, 1e-12));
+  // The first target starts from where the palm is (smoothly).
+  EXPECT_LT(codex::pose_distance(targets.front().T_world_palm, palm0).translation, 0.01);
+}
+
+TEST(Primitive, StageFourKeepsTheObjectToHandTransformAndPressesAlongDact) {
+  Scene s;
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  const Pose palm = s.T_world_object * s.candidate.T_object_palm;
+  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
+                                s.candidate.actuation_finger, s.task.d_act_object, 2.0);
+  const Pose T_object_palm = codex::inverse(s.T_world_object) * palm;
+  ASSERT_FALSE(carry.empty());
+  EXPECT_NEAR(carry.back().time_s, 4.0, 1e-12);
+  // The final palm target carries the object exactly to T*.
+  EXPECT_TRUE((carry.back().T_world_palm * codex::inverse(T_object_palm))
+                  .isApprox(s.task.T_world_object_goal, 1e-12));
+  // The acting fingertip (palm frame) moves along d_act (palm frame) by the press depth; other
+  // fingers stay.
+  auto st = s.hand.tree().make_state();
+  s.hand.tree().forward_kinematics(s.candidate.q, Pose::Identity(), st);
+  const Vector3 tip0 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
+  s.hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
+  const Vector3 tip1 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
+  const Vector3 d_palm = T_object_palm.linear().transpose() * s.task.d_act_object;
+  EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 5e-4);
+  EXPECT_LT(((tip1 - tip0) - (tip1 - tip0).dot(d_palm) * d_palm).norm(), 1e-3);
+  for (int j = 4; j < 16; ++j) EXPECT_EQ(carry.back().q_target(j), s.candidate.q(j));
+}
+
+TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
+  Scene s;
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  codex::testing::KinematicSim sim(s.hand, s.candidate.q, s.candidate.actuation_finger,
+                                   s.task.d_act_object);
+  sim.reset(s.T_world_object, 1);
+  const auto result = codex::execute_primitive(sim, s.hand, prim, s.candidate,
+                                               codex::PrimitiveParameters{}, s.task);
+  EXPECT_EQ(sim.commands, static_cast<int>(result.targets.size()));
+  EXPECT_TRUE(result.reward.at_goal);
+  EXPECT_TRUE(result.reward.actuated);
+  EXPECT_FALSE(result.reward.dropped);
+  EXPECT_TRUE(result.reward.success);
+  EXPECT_NEAR(codex::pose_distance(sim.object_pose(), s.task.T_world_object_goal).translation, 0.0,
+              1e-9);
+  EXPECT_NEAR(sim.time(), result.targets.back().time_s, 1e-9);
+}
+
+}  // namespace
