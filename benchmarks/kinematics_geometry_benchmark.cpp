@@ -16,15 +16,8 @@ namespace {
 
 std::vector<Eigen::VectorXd> hand_configurations(const codex::LeapHand& hand) {
   std::mt19937_64 gen(1);
-  std::uniform_real_distribution<double> u(0, 1);
   std::vector<Eigen::VectorXd> qs;
-  for (int k = 0; k < 64; ++k) {
-    Eigen::VectorXd q(16);
-    for (int i = 0; i < 16; ++i)
-      q(i) = hand.tree().lower_limits()(i) +
-             u(gen) * (hand.tree().upper_limits()(i) - hand.tree().lower_limits()(i));
-    qs.push_back(q);
-  }
+  for (int k = 0; k < 64; ++k) qs.push_back(hand.tree().random_configuration(gen));
   return qs;
 }
 

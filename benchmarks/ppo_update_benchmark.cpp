@@ -40,21 +40,8 @@ void BM_PpoEpoch(benchmark::State& state) {
   for (auto _ : state) {
     std::shuffle(order.begin(), order.end(), gen);
     for (int start = 0; start + minibatch <= samples; start += minibatch) {
-      mb.observations.resize(obs, minibatch);
-      mb.actions.resize(act, minibatch);
-      mb.advantages.resize(minibatch);
-      mb.returns.resize(minibatch);
-      mb.old_values.resize(minibatch);
-      mb.old_log_probs.resize(minibatch);
-      for (int k = 0; k < minibatch; ++k) {
-        const int i = order[start + k];
-        mb.observations.col(k) = all_obs.col(i);
-        mb.actions.col(k) = all_act.col(i);
-        mb.advantages(k) = all_adv(i);
-        mb.returns(k) = all_ret(i);
-        mb.old_values(k) = all_val(i);
-        mb.old_log_probs(k) = all_logp(i);
-      }
+      codex::gather_minibatch(order, start, minibatch, all_obs, all_act, all_logp, all_adv, all_ret,
+                              all_val, mb);
       agent.loss_and_gradient(mb, options, grads, ws);
       codex::clip_gradient_norm(grads, 0.5);
       adam.step(agent.params(), grads);

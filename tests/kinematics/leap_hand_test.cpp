@@ -56,14 +56,7 @@ TEST(LeapHand, FingertipsAtZeroAndAtLimitsMatchTheReferenceChain) {
   std::vector<Eigen::VectorXd> configs = {Eigen::VectorXd::Zero(16), hand.tree().lower_limits(),
                                           hand.tree().upper_limits()};
   std::mt19937_64 gen(711);
-  std::uniform_real_distribution<double> u(0, 1);
-  for (int k = 0; k < 20; ++k) {
-    Eigen::VectorXd q(16);
-    for (int i = 0; i < 16; ++i)
-      q(i) = hand.tree().lower_limits()(i) +
-             u(gen) * (hand.tree().upper_limits()(i) - hand.tree().lower_limits()(i));
-    configs.push_back(q);
-  }
+  for (int k = 0; k < 20; ++k) configs.push_back(hand.tree().random_configuration(gen));
   for (const auto& q : configs) {
     hand.tree().forward_kinematics(q, Pose::Identity(), s);
     for (int f = 0; f < 4; ++f)

@@ -29,12 +29,7 @@ Eigen::Matrix4d dh_chain(const Eigen::VectorXd& q) {
 }
 
 Eigen::VectorXd random_q(const PandaArm& arm, std::mt19937_64& gen) {
-  std::uniform_real_distribution<double> u(0, 1);
-  Eigen::VectorXd q(7);
-  for (int i = 0; i < 7; ++i)
-    q(i) = arm.tree().lower_limits()(i) +
-           u(gen) * (arm.tree().upper_limits()(i) - arm.tree().lower_limits()(i));
-  return q;
+  return arm.tree().random_configuration(gen);
 }
 
 TEST(Panda, FlangeAtZeroIsAtTheDatasheetPosition) {

@@ -16,6 +16,7 @@
 #include <codex/error.hpp>
 #include <codex/geometry/se3.hpp>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -152,6 +153,19 @@ class KinematicTree {
   }
   Eigen::VectorXd clamp_to_limits(const Eigen::Ref<const Eigen::VectorXd>& q) const {
     return q.cwiseMax(lower_).cwiseMin(upper_);
+  }
+  // A configuration drawn uniformly within the limits (which must be finite).
+  template <typename Generator>
+  Eigen::VectorXd random_configuration(Generator& gen) const {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Eigen::VectorXd q(num_dofs_);
+    for (int i = 0; i < num_dofs_; ++i) {
+      if (!std::isfinite(upper_(i) - lower_(i)))
+        throw Error("random_configuration: coordinate " + std::to_string(i) +
+                    " has unbounded limits");
+      q(i) = lower_(i) + u(gen) * (upper_(i) - lower_(i));
+    }
+    return q;
   }
 
   // Forward kinematics of all links for configuration q and root pose T_world_root.

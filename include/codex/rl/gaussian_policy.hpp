@@ -33,6 +33,30 @@ struct PpoMinibatch {
   VectorX<Scalar> old_log_probs, advantages, returns, old_values;  // B
 };
 
+// Copies samples order[start, start + size) of a flat rollout into mb (reusing its storage).
+template <typename Scalar, typename Index>
+void gather_minibatch(const std::vector<Index>& order, Eigen::Index start, Eigen::Index size,
+                      const MatrixX<Scalar>& observations, const MatrixX<Scalar>& actions,
+                      const VectorX<Scalar>& log_probs, const VectorX<Scalar>& advantages,
+                      const VectorX<Scalar>& returns, const VectorX<Scalar>& values,
+                      PpoMinibatch<Scalar>& mb) {
+  mb.observations.resize(observations.rows(), size);
+  mb.actions.resize(actions.rows(), size);
+  mb.advantages.resize(size);
+  mb.returns.resize(size);
+  mb.old_values.resize(size);
+  mb.old_log_probs.resize(size);
+  for (Eigen::Index k = 0; k < size; ++k) {
+    const auto i = static_cast<Eigen::Index>(order[static_cast<std::size_t>(start + k)]);
+    mb.observations.col(k) = observations.col(i);
+    mb.actions.col(k) = actions.col(i);
+    mb.advantages(k) = advantages(i);
+    mb.returns(k) = returns(i);
+    mb.old_values(k) = values(i);
+    mb.old_log_probs(k) = log_probs(i);
+  }
+}
+
 struct PpoLossOptions {
   double clip_coef = 0.2;
   bool clip_value_loss = true;  // CleanRL: true; ManiSkill3: false

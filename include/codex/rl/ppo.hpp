@@ -293,7 +293,8 @@ class Ppo {
       std::iota(order.begin(), order.end(), Eigen::Index(0));
       std::shuffle(order.begin(), order.end(), gen_);
       for (Eigen::Index start = 0; start + mb_size <= total; start += mb_size) {
-        gather(order, start, mb_size, adv_flat, ret_flat, val_flat, logp_flat, mb);
+        gather_minibatch(order, start, mb_size, obs_buf_, act_buf_, logp_flat, adv_flat, ret_flat,
+                         val_flat, mb);
         const PpoLossTerms terms = agent_.loss_and_gradient(mb, config_.loss, grads, workspace_);
         clip_gradient_norm(grads, config_.max_grad_norm);
         adam_.step(agent_.params(), grads);
@@ -320,26 +321,6 @@ class Ppo {
         ((ret_flat - val_flat).array() - (ret_flat - val_flat).mean()).square().mean());
     stats.explained_variance = var_y == 0 ? std::nan("") : 1.0 - var_res / var_y;
     return stats;
-  }
-
-  void gather(const std::vector<Eigen::Index>& order, Eigen::Index start, Eigen::Index size,
-              const Vector& adv, const Vector& ret, const Vector& val, const Vector& logp,
-              PpoMinibatch<Scalar>& mb) const {
-    mb.observations.resize(obs_buf_.rows(), size);
-    mb.actions.resize(act_buf_.rows(), size);
-    mb.advantages.resize(size);
-    mb.returns.resize(size);
-    mb.old_values.resize(size);
-    mb.old_log_probs.resize(size);
-    for (Eigen::Index k = 0; k < size; ++k) {
-      const Eigen::Index i = order[static_cast<std::size_t>(start + k)];
-      mb.observations.col(k) = obs_buf_.col(i);
-      mb.actions.col(k) = act_buf_.col(i);
-      mb.advantages(k) = adv(i);
-      mb.returns(k) = ret(i);
-      mb.old_values(k) = val(i);
-      mb.old_log_probs(k) = logp(i);
-    }
   }
 
   Env* env_;
