@@ -111,4 +111,27 @@ TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
   EXPECT_NEAR(sim.time(), result.targets.back().time_s, 1e-9);
 }
 
+TEST(Primitive, LinearProfileMovesAtConstantSpeed) {
+  Scene s;
+  codex::PrimitiveTiming timing;
+  timing.profile = codex::InterpolationProfile::kLinear;
+  const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
+  const Pose palm = s.T_world_object * s.candidate.T_object_palm;
+  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
+                                std::nullopt, s.task.d_act_object, 0.0);
+  ASSERT_GE(carry.size(), 3u);
+  // The carried object's position advances by equal steps (the palm also turns with the object).
+  const Pose T_palm_object = codex::inverse(palm) * s.T_world_object;
+  const auto object_at = [&](int k) {
+    return Vector3((carry[k].T_world_palm * T_palm_object).translation());
+  };
+  const double d01 = (object_at(1) - object_at(0)).norm(),
+               d12 = (object_at(2) - object_at(1)).norm();
+  EXPECT_NEAR(d01, d12, 1e-9);
+  EXPECT_NEAR(codex::interpolation_fraction(codex::InterpolationProfile::kMinimumJerk, 0.5), 0.5,
+              1e-15);
+  EXPECT_NEAR(codex::interpolation_fraction(codex::InterpolationProfile::kMinimumJerk, 0.1),
+              0.00856, 1e-12);
+}
+
 }  // namespace

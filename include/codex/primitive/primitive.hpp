@@ -34,9 +34,16 @@ struct PrimitiveTarget {
   Eigen::VectorXd q_target = Eigen::VectorXd::Zero(16);
 };
 
+// How a stage moves from its start to its end target over normalised time s in [0, 1].
+enum class InterpolationProfile {
+  kMinimumJerk,  // 10 s^3 - 15 s^4 + 6 s^5: zero velocity and acceleration at both ends
+  kLinear,       // constant speed
+};
+
 struct PrimitiveTiming {
   double pre_contact_s = 1.0, approach_s = 0.5, close_s = 0.5, move_s = 2.0;
   double period_s = 0.05;  // spacing of the targets
+  InterpolationProfile profile = InterpolationProfile::kMinimumJerk;
 };
 
 struct PrimitiveGeometry {
@@ -52,10 +59,13 @@ struct PrimitiveCandidate {
   std::optional<LeapFinger> actuation_finger;
 };
 
-// Smooth 0 -> 1 profile (minimum-jerk polynomial) used by every stage.
 inline double minimum_jerk(double s) {
   s = std::clamp(s, 0.0, 1.0);
   return s * s * s * (10 - 15 * s + 6 * s * s);
+}
+
+inline double interpolation_fraction(InterpolationProfile p, double s) {
+  return p == InterpolationProfile::kLinear ? std::clamp(s, 0.0, 1.0) : minimum_jerk(s);
 }
 
 class GraspMoveActuatePrimitive {
@@ -122,7 +132,7 @@ class GraspMoveActuatePrimitive {
     const int n = std::max(1, static_cast<int>(std::ceil(timing_.move_s / timing_.period_s)));
     Eigen::VectorXd q = q_grasp_target;
     for (int k = 1; k <= n; ++k) {
-      const double u = minimum_jerk(double(k) / n);
+      const double u = interpolation_fraction(timing_.profile, double(k) / n);
       const Pose T_object = interpolate(T_world_object_measured, T_world_object_goal, u);
       PrimitiveTarget t;
       t.time_s = start_time_s + k * timing_.move_s / n;
@@ -132,8 +142,9 @@ class GraspMoveActuatePrimitive {
         // Press: the tip target advances along d_act (fixed in the object frame, so in the palm
         // frame too), by differential IK on the finger's own joints from the previous target.
         const Vector3 d_palm = T_object_palm.linear().transpose() * d_act_object;
-        const double step = geometry_.press_depth_m *
-                            (minimum_jerk(double(k) / n) - minimum_jerk(double(k - 1) / n));
+        const double step =
+            geometry_.press_depth_m * (interpolation_fraction(timing_.profile, double(k) / n) -
+                                       interpolation_fraction(timing_.profile, double(k - 1) / n));
         q = press_step(q, *actuation_finger, step * d_palm);
       }
       t.q_target = q;
@@ -171,7 +182,7 @@ class GraspMoveActuatePrimitive {
               const Eigen::VectorXd& q_to) const {
     const int n = std::max(1, static_cast<int>(std::ceil(duration / timing_.period_s)));
     for (int k = 1; k <= n; ++k) {
-      const double u = minimum_jerk(double(k) / n);
+      const double u = interpolation_fraction(timing_.profile, double(k) / n);
       PrimitiveTarget t;
       t.time_s = t0 + k * duration / n;
       t.stage = stage;
