@@ -83,8 +83,21 @@ struct NloptBridge {
   Problem* problem;
   nlopt_opt opt = nullptr;
   std::exception_ptr error;
+  // A non-finite iterate (SLSQP diverging) ends the attempt as infeasible, not as an error.
+  static bool diverged(const double* x, NloptBridge* self) {
+    for (int k = 0; k < 22; ++k)
+      if (!std::isfinite(x[k])) {
+        nlopt_force_stop(self->opt);
+        return true;
+      }
+    return false;
+  }
   static double objective(unsigned, const double* x, double* grad, void* data) {
     auto* self = static_cast<NloptBridge*>(data);
+    if (diverged(x, self)) {
+      if (grad) std::fill(grad, grad + 22, 0.0);
+      return 1.0;
+    }
     try {
       return self->problem->objective(x, grad);
     } catch (...) {
@@ -96,6 +109,11 @@ struct NloptBridge {
   static void constraints(unsigned m, double* result, unsigned, const double* x, double* grad,
                           void* data) {
     auto* self = static_cast<NloptBridge*>(data);
+    if (diverged(x, self)) {
+      std::fill(result, result + m, 1.0);
+      if (grad) std::fill(grad, grad + std::size_t(m) * 22, 0.0);
+      return;
+    }
     try {
       self->problem->constraints(x, result, grad);
     } catch (...) {
