@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <sstream>
+
 #include "../support/kinematic_sim.hpp"
 
 namespace {
@@ -87,6 +90,33 @@ TEST(PrimitiveEnv, TrainsWithThePpoCore) {
   const auto stats = ppo.iterate(1);
   EXPECT_EQ(stats.finished_episode_returns.size(), 16u);  // every step ends an episode
   EXPECT_TRUE(std::isfinite(stats.mean_value_loss));
+}
+
+TEST(PrimitiveEnv, ACheckpointedRunResumesBitForBit) {
+  Fixture f;
+  codex::PpoConfig c;
+  c.num_steps = 2;
+  c.num_minibatches = 2;
+  c.update_epochs = 2;
+  c.gamma = 0.0;
+  c.actor_hidden = c.critic_hidden = {16};
+  const auto path = std::filesystem::temp_directory_path() / "codex_primitive_env_resume.bin";
+  Env straight_env = f.make(3, 2), first_env = f.make(3, 2), resumed_env = f.make(3, 1);
+  codex::Ppo<double, Env> straight(straight_env, c), first(first_env, c), resumed(resumed_env, c);
+  straight.iterate(4);
+  straight.iterate(4);
+  const auto expected = straight.iterate(4);
+  first.iterate(4);
+  first.iterate(4);
+  first.save_checkpoint(path);
+  resumed.load_checkpoint(path);
+  const auto got = resumed.iterate(4);
+  EXPECT_EQ(got.finished_episode_returns, expected.finished_episode_returns);
+  EXPECT_EQ(got.mean_policy_loss, expected.mean_policy_loss);
+  std::filesystem::remove(path);
+
+  std::stringstream bad("codex-primitive-env 1 5\n");
+  EXPECT_THROW(resumed_env.load_state(bad), codex::Error);  // saved with 5 environments, not 3
 }
 
 // A hardware double: records stop(), can refuse readiness, clips.

@@ -11,6 +11,8 @@
 #include <codex/parallel.hpp>
 #include <codex/rl/vector_env.hpp>
 
+#include <istream>
+#include <ostream>
 #include <random>
 
 namespace codex {
@@ -42,6 +44,8 @@ class PrimitiveEnv {
     require_rigid("PrimitiveEnvConfig::T_world_object_start", config_.T_world_object_start);
     gens_.resize(sims_.size());
     current_.assign(sims_.size(), 0);
+    seeds_.assign(sims_.size(), 0);
+    starts_.assign(sims_.size(), Pose::Identity());
     last_.resize(sims_.size());
   }
 
@@ -50,6 +54,42 @@ class PrimitiveEnv {
   int action_size() const { return PrimitiveActionLayout::kSize; }
   // The outcome of each environment's most recent episode.
   const std::vector<EpisodeResult>& last_episodes() const { return last_; }
+  const std::vector<Sim>& simulators() const { return sims_; }
+
+  // What a resumed run needs (the PPO checkpoint calls these): each environment's generator, its
+  // current candidate, and the start pose and seed its simulator was reset with, so that loading
+  // resets every simulator to exactly where its pending episode began.
+  void save_state(std::ostream& out) const {
+    out.precision(17);
+    out << "codex-primitive-env 1 " << sims_.size() << '\n';
+    for (std::size_t i = 0; i < sims_.size(); ++i) {
+      out << gens_[i] << '\n' << current_[i] << ' ' << seeds_[i];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) out << ' ' << starts_[i].matrix()(r, c);
+      out << '\n';
+    }
+  }
+  void load_state(std::istream& in) {
+    std::string magic;
+    int version = 0;
+    std::size_t n = 0;
+    in >> magic >> version >> n;
+    if (!in || magic != "codex-primitive-env" || version != 1)
+      throw Error("PrimitiveEnv state: not a version-1 PrimitiveEnv state");
+    if (n != sims_.size())
+      throw Error("PrimitiveEnv state: saved with " + std::to_string(n) +
+                  " environments, this one has " + std::to_string(sims_.size()));
+    for (std::size_t i = 0; i < n; ++i) {
+      Pose start = Pose::Identity();
+      in >> gens_[i] >> current_[i] >> seeds_[i];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) in >> start.matrix()(r, c);
+      if (!in || current_[i] >= candidates_.size())
+        throw Error("PrimitiveEnv state: environment " + std::to_string(i) + " is unreadable");
+      starts_[i] = start;
+      sims_[i].reset(start, seeds_[i]);
+    }
+  }
 
   Eigen::MatrixXd reset(std::uint64_t seed) {
     Eigen::MatrixXd obs(observation_size(), num_envs());
@@ -97,7 +137,9 @@ class PrimitiveEnv {
     start.linear() = Eigen::AngleAxisd(config_.start_yaw_noise_rad * n(gen), Vector3::UnitZ())
                          .toRotationMatrix() *
                      start.linear();
-    sims_[i].reset(start, gen());
+    starts_[i] = start;
+    seeds_[i] = gen();
+    sims_[i].reset(start, seeds_[i]);
     return primitive_observation(candidates_[current_[i]]);
   }
 
@@ -108,6 +150,8 @@ class PrimitiveEnv {
   PrimitiveEnvConfig config_;
   std::vector<std::mt19937_64> gens_;
   std::vector<std::size_t> current_;
+  std::vector<std::uint64_t> seeds_;
+  std::vector<Pose> starts_;
   std::vector<EpisodeResult> last_;
 };
 
