@@ -2,3 +2,4 @@
 # with one line otherwise.
 add_subdirectory(grasp_metrics)
 add_subdirectory(synthesize)
+add_subdirectory(mujoco)

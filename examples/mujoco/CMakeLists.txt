@@ -1,0 +1,46 @@
+# The MuJoCo adapter, the six tasks and codex-demo. Needs Debian's libmujoco-dev (MuJoCo 2.2.2),
+# nlohmann-json3-dev, zlib1g-dev and, for PNG renders, EGL (libegl-dev with Mesa's libegl-mesa0 and
+# libgl1-mesa-dri); scripts/install_deps.sh installs them.
+find_package(mujoco QUIET)
+find_package(nlohmann_json 3 QUIET)
+find_package(ZLIB QUIET)
+find_library(CODEX_EGL_LIBRARY EGL)
+find_path(CODEX_EGL_INCLUDE_DIR EGL/egl.h)
+if(NOT mujoco_FOUND OR NOT nlohmann_json_FOUND OR NOT ZLIB_FOUND OR NOT CODEX_EGL_LIBRARY
+   OR NOT CODEX_EGL_INCLUDE_DIR)
+  message(STATUS "codex: MuJoCo example skipped (needs libmujoco-dev, nlohmann-json3-dev, zlib1g-dev, libegl-dev)")
+  return()
+endif()
+
+add_library(codex_mujoco INTERFACE)
+target_include_directories(codex_mujoco INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CODEX_EGL_INCLUDE_DIR})
+target_link_libraries(codex_mujoco INTERFACE codex::codex mujoco::mujoco nlohmann_json::nlohmann_json
+                      ZLIB::ZLIB ${CODEX_EGL_LIBRARY})
+target_compile_definitions(codex_mujoco INTERFACE
+                           CODEX_MUJOCO_TASKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tasks")
+add_library(codex::mujoco ALIAS codex_mujoco)
+
+add_executable(codex-demo codex_demo.cpp)
+target_link_libraries(codex-demo PRIVATE codex::mujoco codex_project_warnings)
+install(TARGETS codex-demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
+
+if(CODEX_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(mujoco_adapter_test ${PROJECT_SOURCE_DIR}/tests/mujoco/mujoco_adapter_test.cpp)
+  target_link_libraries(mujoco_adapter_test PRIVATE codex::mujoco codex_project_warnings GTest::gtest_main)
+  gtest_discover_tests(mujoco_adapter_test PROPERTIES LABELS "unit;mujoco" DISCOVERY_TIMEOUT 60)
+  # The whole pipeline with a tiny budget: goal pose, candidates, baseline, a few PPO updates,
+  # evaluation, report.
+  add_test(NAME examples.mujoco.demo_smoke
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;spray_plant;--budget;64;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DEXPECT=report.md" -DEXPECT_RC=0
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  add_test(NAME examples.mujoco.demo_bad_task
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;${PROJECT_SOURCE_DIR}/tests/mujoco/data/bad_task.json"
+            "-DEXPECT_ERR=object.mechanism.stiffness" -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task PROPERTIES LABELS "examples")
+endif()

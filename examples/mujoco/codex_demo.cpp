@@ -1,0 +1,517 @@
+// codex-demo: the whole CoDex pipeline on a task in MuJoCo.
+//
+//   goal pose T* (cross-entropy search, geometric scorer) -> functional grasp candidates ->
+//   "Analytical" baseline (each candidate with a zero residual action) -> PPO training of the
+//   grasp-move-actuate primitive in parallel environments, from the candidates -> evaluation of the
+//   trained policy over randomised start poses -> report (Markdown, JSON, PNG renders).
+//
+//   codex-demo --task NAME|FILE.json | --all   [--budget EPISODES] [--trials N] [--seed S]
+//              [--threads T] [--envs N] [--candidates N] [--out DIR] [--resume] [--no-render]
+//              [--tasks-dir DIR]
+//
+// Everything a task produces goes to DIR/<task>/ (default DIR = codex-demo-out), each file written
+// atomically. Training checkpoints after every PPO update; Ctrl-C stops after the current update
+// with the checkpoint saved, and --resume continues from it (and reuses the goal pose and the
+// candidates found before), so an interrupted or crashed run loses at most one update.
+#include "offscreen_renderer.hpp"
+#include "pipeline.hpp"
+
+#include <codex/rl/ppo.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <iostream>
+
+namespace {
+
+using namespace codex;
+using namespace codex::mujoco;
+using json = nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted = true; }
+
+[[noreturn]] void usage(const std::string& message) {
+  std::cerr << "codex-demo: " << message << "\n"
+            << "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
+               "                  [--seed S] [--threads T] [--envs N] [--candidates N] [--out DIR]\n"
+               "                  [--resume] [--no-render] [--tasks-dir DIR]\n";
+  std::exit(2);
+}
+
+struct Options {
+  std::string task;
+  bool all = false, resume = false, render = true;
+  long budget = 6000;  // training episodes (primitive executions), all environments together
+  int trials = 50, envs = 16, candidates = 5, threads = 0;
+  std::uint64_t seed = 1;
+  std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
+};
+
+// A one-line progress bar on stderr: redrawn in place on a terminal, every 10 % otherwise.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, long total)
+      : label_(std::move(label)), total_(std::max(1L, total)), tty_(isatty(2)) {
+    show(0, "");
+  }
+  void show(long done, const std::string& note) {
+    const int percent = static_cast<int>(100 * std::min(done, total_) / total_);
+    if (!tty_ && percent < next_percent_ && done < total_) return;
+    next_percent_ = (percent / 10 + 1) * 10;
+    const int width = 30, filled = percent * width / 100;
+    std::cerr << (tty_ ? "\r" : "") << "  " << label_ << " [" << std::string(filled, '#')
+              << std::string(width - filled, '.') << "] " << percent << "% " << note
+              << (tty_ ? "\033[K" : "\n") << std::flush;
+  }
+  void finish(const std::string& note) {
+    show(total_, note);
+    if (tty_) std::cerr << "\n";
+  }
+
+ private:
+  std::string label_;
+  long total_;
+  bool tty_;
+  int next_percent_ = 0;
+};
+
+std::string format(double v) {
+  std::ostringstream o;
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+std::string percent(double fraction) { return std::to_string(std::lround(100 * fraction)) + " %"; }
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+json pose_json(const Pose& T) {
+  const Eigen::Quaterniond q(T.linear());
+  return {{"position", {T.translation().x(), T.translation().y(), T.translation().z()}},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+Pose pose_from_json(const json& j) {
+  const auto& p = j.at("position");
+  const auto& q = j.at("quaternion_wxyz");
+  const Eigen::Quaterniond quat(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
+                                q[3].get<double>());
+  return make_pose<double>(quat.normalized().toRotationMatrix(),
+                           Vector3(p[0].get<double>(), p[1].get<double>(), p[2].get<double>()));
+}
+json summary_json(const EvaluationSummary& s) {
+  return {{"trials", s.trials},
+          {"success", s.success},
+          {"correct_movement", s.correct_movement},
+          {"correct_actuation", s.correct_actuation},
+          {"grasp_stability", s.grasp_stability},
+          {"mean_reward", s.mean_reward},
+          {"grasped", s.grasped},
+          {"lifted", s.lifted},
+          {"dropped", s.dropped}};
+}
+void write_json(const std::filesystem::path& path, const json& j) {
+  write_file_atomically(path, j.dump(2) + "\n");
+}
+json read_json(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot read '" + path.string() + "'");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw Error("'" + path.string() + "' is not valid JSON: " + e.what());
+  }
+}
+
+const char* finger_name(std::optional<LeapFinger> f) {
+  static const char* names[] = {"index", "middle", "ring", "thumb"};
+  return f ? names[static_cast<int>(*f)] : "none";
+}
+
+std::filesystem::path resolve_task(const Options& o, const std::string& name) {
+  const std::filesystem::path direct(name);
+  if (direct.extension() == ".json" || std::filesystem::exists(direct)) return direct;
+  const auto in_dir = o.tasks_dir / (name + ".json");
+  if (!std::filesystem::exists(in_dir))
+    throw Error("no task '" + name + "': looked for '" + in_dir.string() +
+                "' (give a task file, or --tasks-dir)");
+  return in_dir;
+}
+
+// Places the hand (palm pose, joints) and the object without simulating, for renders.
+void pose_scene(MujocoSim& sim, const Pose& T_world_object, const Pose& T_world_palm,
+                const Eigen::VectorXd& q) {
+  sim.reset(T_world_object, 0);
+  mjData* d = sim.data();
+  const auto& m = sim.model();
+  const Eigen::Quaterniond quat(T_world_palm.linear());
+  for (int k = 0; k < 3; ++k) d->qpos[m.palm_qpos + k] = T_world_palm.translation()(k);
+  d->qpos[m.palm_qpos + 3] = quat.w();
+  d->qpos[m.palm_qpos + 4] = quat.x();
+  d->qpos[m.palm_qpos + 5] = quat.y();
+  d->qpos[m.palm_qpos + 6] = quat.z();
+  for (int k = 0; k < 16; ++k) d->qpos[m.joint_qpos[k]] = q(k);
+  mj_forward(sim.m(), d);
+}
+
+struct TaskReport {
+  std::string name;
+  EvaluationSummary analytic_average, analytic_oracle, policy;
+  double training_s = 0, episodes_per_s = 0;
+  long training_episodes = 0;
+  bool interrupted = false;
+};
+
+TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
+  const TaskSpec task = load_task(task_file);
+  const auto dir = o.out / task.name;
+  std::filesystem::create_directories(dir);
+  const int threads = o.threads > 0 ? o.threads : default_thread_count();
+  std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
+            << "  output in " << dir.string() << ", " << threads << " threads, seed " << o.seed
+            << "\n";
+  const LeapHand hand;
+  const std::string xml = scene_mjcf(hand, task);
+  write_file_atomically(dir / "scene.xml", xml);
+  const auto model = MujocoModel::from_string(xml, task.mechanism.joint_name);
+  json report = {{"task", task.name}, {"description", task.description},
+                 {"task_file", task_file.string()}, {"seed", o.seed}, {"threads", threads}};
+
+  // 1: goal pose (reused on --resume).
+  Pose T_goal;
+  const auto goal_file = dir / "goal.json";
+  if (o.resume && std::filesystem::exists(goal_file)) {
+    T_goal = pose_from_json(read_json(goal_file).at("T_world_object_goal"));
+    std::cerr << "  goal pose: reused from " << goal_file.string() << "\n";
+  } else {
+    const auto t0 = Clock::now();
+    GoalSearchSettings gs;
+    gs.seed = o.seed;
+    ProgressBar bar("goal pose search   ", gs.rounds);
+    const auto goal = search_goal_pose(task, gs, [&](int round, int) { bar.show(round, ""); });
+    T_goal = goal.T_world_object_goal;
+    const double dt = seconds_since(t0);
+    bar.finish("score " + format(goal.terms.score) + " (anchor " + format(goal.anchor_terms.score) +
+               "), " + std::to_string(goal.evaluations) + " poses, " + format(dt) + " s");
+    write_json(goal_file, {{"T_world_object_goal", pose_json(T_goal)},
+                           {"score", goal.terms.score},
+                           {"aim_rad", goal.terms.aim_rad},
+                           {"standoff_m", goal.terms.standoff_m},
+                           {"height_m", goal.terms.height_m},
+                           {"clearance_m", goal.terms.clearance_m},
+                           {"displacement_m", goal.terms.displacement_m},
+                           {"anchor_score", goal.anchor_terms.score},
+                           {"evaluations", goal.evaluations},
+                           {"seconds", dt}});
+  }
+  report["goal"] = read_json(goal_file);
+
+  // 2: grasp candidates (reused on --resume).
+  std::vector<PrimitiveCandidate> candidates;
+  const auto cand_file = dir / "candidates.json";
+  if (o.resume && std::filesystem::exists(cand_file)) {
+    for (const auto& c : read_json(cand_file).at("candidates")) {
+      PrimitiveCandidate pc;
+      pc.T_object_palm = pose_from_json(c.at("T_object_palm"));
+      const auto q = c.at("q_motor_order").get<std::vector<double>>();
+      pc.q = Eigen::Map<const Eigen::VectorXd>(q.data(), 16);
+      const std::string f = c.at("actuation_finger").get<std::string>();
+      for (int k = 0; k < 4; ++k)
+        if (f == finger_name(static_cast<LeapFinger>(k))) pc.actuation_finger = static_cast<LeapFinger>(k);
+      candidates.push_back(pc);
+    }
+    std::cerr << "  grasp candidates: " << candidates.size() << " reused from "
+              << cand_file.string() << "\n";
+  } else {
+    const auto t0 = Clock::now();
+    GraspSettings gs;
+    gs.candidates_wanted = o.candidates;
+    gs.num_threads = threads;
+    gs.seed = o.seed;
+    ProgressBar bar("grasp synthesis    ", 2 * o.candidates);
+    const auto grasps =
+        synthesize_grasps(task, hand, T_goal, gs, [&](int found, int) { bar.show(found, ""); });
+    const double dt = seconds_since(t0);
+    bar.finish(std::to_string(grasps.grasps.size()) + " candidates from " +
+               std::to_string(grasps.stats.attempts) + " restarts, " + format(dt) + " s");
+    if (grasps.grasps.empty()) throw Error("task " + task.name + ": no grasp candidates: " + grasps.reason);
+    json list = json::array();
+    for (const auto& g : grasps.grasps) {
+      candidates.push_back(to_primitive_candidate(g));
+      list.push_back({{"T_object_palm", pose_json(g.T_object_palm)},
+                      {"q_motor_order", std::vector<double>(g.q.data(), g.q.data() + 16)},
+                      {"actuation_finger", finger_name(g.actuation_finger)},
+                      {"l_star", g.l_star},
+                      {"l_bar", g.l_bar},
+                      {"worst_constraint", g.constraints.worst()},
+                      {"solve_time_s", g.solve_time_s}});
+    }
+    write_json(cand_file, {{"candidates", list},
+                           {"restarts", grasps.stats.attempts},
+                           {"feasible", grasps.stats.feasible},
+                           {"rejected_at_goal", grasps.rejected_at_goal},
+                           {"seconds", dt}});
+  }
+  report["candidates"] = read_json(cand_file);
+
+  const GraspMoveActuatePrimitive primitive(hand);
+  const auto starts = trial_start_poses(task, o.trials, o.seed + 7919);
+  TaskReport out;
+  out.name = task.name;
+
+  // 3: the Analytical baseline: every candidate from every start pose, zero residual action.
+  {
+    std::vector<Trial> trials;
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      for (const Pose& s : starts) trials.push_back({s, c, Eigen::VectorXd::Zero(38)});
+    ProgressBar bar("analytic baseline  ", static_cast<long>(trials.size()));
+    const auto t0 = Clock::now();
+    const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
+                                   threads, [&](int n) { bar.show(n, ""); });
+    out.analytic_average = summarise(episodes);
+    json per = json::array();
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      const std::vector<EpisodeResult> mine(episodes.begin() + static_cast<long>(c * starts.size()),
+                                            episodes.begin() + static_cast<long>((c + 1) * starts.size()));
+      const auto s = summarise(mine);
+      per.push_back(summary_json(s));
+      if (c == 0 || std::tie(s.success, s.mean_reward) >
+                        std::tie(out.analytic_oracle.success, out.analytic_oracle.mean_reward))
+        out.analytic_oracle = s;
+    }
+    bar.finish("success " + percent(out.analytic_average.success) + " average, " +
+               percent(out.analytic_oracle.success) + " best candidate, " +
+               format(seconds_since(t0)) + " s");
+    report["analytic"] = {{"average", summary_json(out.analytic_average)},
+                          {"oracle", summary_json(out.analytic_oracle)},
+                          {"per_candidate", per}};
+  }
+
+  // 4: PPO training of the residual primitive parameters.
+  PrimitiveEnvConfig ec;
+  ec.task = make_primitive_task(task, T_goal);
+  ec.T_world_object_start = task.T_world_object_start;
+  ec.start_position_noise_m = task.start_position_noise_m;
+  ec.start_yaw_noise_rad = task.start_yaw_noise_rad;
+  ec.reward = make_reward_params(task);
+  ec.num_threads = threads;
+  std::vector<MujocoSim> sims;
+  for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
+  using Env = PrimitiveEnv<MujocoSim>;
+  Env env(hand, primitive, std::move(sims), candidates, ec);
+  PpoConfig pc;
+  pc.num_steps = 4;  // every step is one whole episode
+  pc.num_minibatches = 2;
+  pc.update_epochs = 8;
+  pc.gamma = 0.0;
+  pc.gae_lambda = 0.0;
+  pc.learning_rate = 3e-4;
+  pc.anneal_lr = false;
+  pc.actor_hidden = pc.critic_hidden = {64, 64};
+  pc.initial_log_std = -1.0;
+  pc.target_kl = 0.05;
+  pc.seed = o.seed;
+  Ppo<float, Env> ppo(env, pc);
+  const auto checkpoint = dir / "checkpoint.bin", train_state = dir / "training.json";
+  double trained_s = 0;
+  if (o.resume && std::filesystem::exists(checkpoint)) {
+    ppo.load_checkpoint(checkpoint);
+    if (std::filesystem::exists(train_state))
+      trained_s = read_json(train_state).value("training_seconds", 0.0);
+    std::cerr << "  training: resumed from " << checkpoint.string() << " at "
+              << ppo.global_step() << " episodes\n";
+  }
+  const long batch = long(pc.num_steps) * o.envs;
+  const long planned = std::max(1L, o.budget / batch);
+  {
+    ProgressBar bar("PPO training       ", planned);
+    double recent = 0;
+    const auto t0 = Clock::now();
+    const double trained_before = trained_s;
+    while (ppo.updates_done() < planned && !g_interrupted) {
+      const auto stats = ppo.iterate(planned);
+      double sum = 0;
+      for (double r : stats.finished_episode_returns) sum += r;
+      recent = stats.finished_episode_returns.empty() ? 0 : sum / stats.finished_episode_returns.size();
+      trained_s = trained_before + seconds_since(t0);
+      ppo.save_checkpoint(checkpoint);
+      write_json(train_state, {{"training_seconds", trained_s},
+                               {"episodes", ppo.global_step()},
+                               {"updates", ppo.updates_done()},
+                               {"last_mean_return", recent}});
+      bar.show(ppo.updates_done(), "mean return " + format(recent) + ", " +
+                                       std::to_string(ppo.global_step()) + " episodes");
+    }
+    bar.finish("mean return " + format(recent) + ", " + format(trained_s) + " s");
+  }
+  out.training_s = trained_s;
+  out.training_episodes = ppo.global_step();
+  out.episodes_per_s = trained_s > 0 ? out.training_episodes / trained_s : 0;
+  if (g_interrupted) {
+    out.interrupted = true;
+    std::cerr << "codex-demo: interrupted; the checkpoint is saved. Continue with --resume.\n";
+    return out;
+  }
+
+  // 5: the trained policy (its mean action) from the same start poses.
+  std::vector<Eigen::VectorXd> actions;
+  for (const auto& c : candidates) actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
+  std::vector<Trial> trials;
+  for (std::size_t i = 0; i < starts.size(); ++i)
+    trials.push_back({starts[i], i % candidates.size(), actions[i % candidates.size()]});
+  {
+    ProgressBar bar("policy evaluation  ", static_cast<long>(trials.size()));
+    const auto t0 = Clock::now();
+    const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
+                                   threads, [&](int n) { bar.show(n, ""); });
+    out.policy = summarise(episodes);
+    bar.finish("success " + percent(out.policy.success) + ", " + format(seconds_since(t0)) + " s");
+  }
+  report["policy"] = summary_json(out.policy);
+  report["training"] = {{"episodes", out.training_episodes},
+                        {"seconds", out.training_s},
+                        {"episodes_per_second", out.episodes_per_s},
+                        {"environments", o.envs},
+                        {"updates", ppo.updates_done()}};
+
+  // 6: renders (a machine without EGL still gets the report).
+  json renders = json::object();
+  if (o.render) {
+    try {
+      OffscreenRenderer renderer(model->get());
+      MujocoSim sim(model, make_sim_options(task));
+      const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
+                          Vector3(0, 0, 0.08);
+      const CameraView view{mid, 0.75, 135, -22};
+      pose_scene(sim, T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(16));
+      write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
+      pose_scene(sim, task.T_world_object_start,
+                 task.T_world_object_start * candidates[0].T_object_palm, candidates[0].q);
+      write_file_atomically(dir / "grasp.png",
+                            renderer.render_png(sim.data(), {task.T_world_object_start.translation() +
+                                                                 Vector3(0, 0, 0.1),
+                                                             0.5, 135, -22}));
+      sim.reset(trials[0].T_world_object_start, 1000);
+      execute_primitive(sim, hand, primitive, candidates[trials[0].candidate],
+                        decode_action(trials[0].action), ec.task, ec.reward);
+      write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
+      renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};
+    } catch (const Error& e) {
+      std::cerr << "codex-demo: no renders: " << e.what() << "\n";
+      renders = {{"error", e.what()}};
+    }
+  }
+  report["renders"] = renders;
+  write_json(dir / "report.json", report);
+
+  std::ostringstream md;
+  md << "# codex-demo: " << task.name << "\n\n" << task.description << "\n\n"
+     << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
+     << "|---|---|---|---|---|---|\n";
+  const auto row = [&](const std::string& what, const EvaluationSummary& s) {
+    md << "| " << what << " | " << s.trials << " | " << percent(s.success) << " | "
+       << percent(s.correct_movement) << " | " << percent(s.correct_actuation) << " | "
+       << percent(s.grasp_stability) << " |\n";
+  };
+  row("Analytical (average over " + std::to_string(candidates.size()) + " candidates)",
+      out.analytic_average);
+  row("Analytical (best candidate, oracle)", out.analytic_oracle);
+  row("CoDex policy (PPO)", out.policy);
+  md << "\nTraining: " << out.training_episodes << " episodes in " << format(out.training_s)
+     << " s (" << format(out.episodes_per_s) << " episodes/s, " << o.envs << " environments, "
+     << threads << " threads). Seed " << o.seed << ".\n\n";
+  if (renders.contains("goal"))
+    md << "Goal pose: ![goal](goal.png)  Chosen grasp: ![grasp](grasp.png)  Final state: "
+          "![final](final.png)\n";
+  write_file_atomically(dir / "report.md", md.str());
+  std::cerr << "codex-demo: report in " << (dir / "report.md").string() << "\n";
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    const auto integer = [&](long lo) {
+      const std::string v = value();
+      char* end = nullptr;
+      const long n = std::strtol(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || n < lo)
+        usage(a + " needs an integer >= " + std::to_string(lo) + " (got '" + v + "')");
+      return n;
+    };
+    if (a == "--task") o.task = value();
+    else if (a == "--all") o.all = true;
+    else if (a == "--budget") o.budget = integer(1);
+    else if (a == "--trials") o.trials = static_cast<int>(integer(1));
+    else if (a == "--seed") o.seed = static_cast<std::uint64_t>(integer(0));
+    else if (a == "--threads") o.threads = static_cast<int>(integer(1));
+    else if (a == "--envs") o.envs = static_cast<int>(integer(1));
+    else if (a == "--candidates") o.candidates = static_cast<int>(integer(1));
+    else if (a == "--out") o.out = value();
+    else if (a == "--tasks-dir") o.tasks_dir = value();
+    else if (a == "--resume") o.resume = true;
+    else if (a == "--no-render") o.render = false;
+    else usage("unknown argument '" + a + "'");
+  }
+  if (o.all == !o.task.empty()) usage("give exactly one of --task and --all");
+  std::signal(SIGINT, on_sigint);
+  try {
+    std::vector<std::filesystem::path> files;
+    if (o.all) {
+      for (const auto& e : std::filesystem::directory_iterator(o.tasks_dir))
+        if (e.path().extension() == ".json") files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      if (files.empty()) throw Error("no task files in '" + o.tasks_dir.string() + "'");
+    } else {
+      files.push_back(resolve_task(o, o.task));
+    }
+    std::vector<TaskReport> reports;
+    for (const auto& f : files) {
+      reports.push_back(run_task(o, f));
+      if (g_interrupted) return 130;
+    }
+    if (o.all) {
+      std::ostringstream md;
+      json rows = json::array();
+      md << "| task | Analytical avg success | Analytical best | CoDex policy success | movement | "
+            "actuation | grasp stability | training episodes | training s |\n"
+         << "|---|---|---|---|---|---|---|---|---|\n";
+      for (const auto& r : reports) {
+        md << "| " << r.name << " | " << percent(r.analytic_average.success) << " | "
+           << percent(r.analytic_oracle.success) << " | " << percent(r.policy.success) << " | "
+           << percent(r.policy.correct_movement) << " | " << percent(r.policy.correct_actuation)
+           << " | " << percent(r.policy.grasp_stability) << " | " << r.training_episodes << " | "
+           << format(r.training_s) << " |\n";
+        rows.push_back({{"task", r.name},
+                        {"analytic_average", summary_json(r.analytic_average)},
+                        {"analytic_oracle", summary_json(r.analytic_oracle)},
+                        {"policy", summary_json(r.policy)},
+                        {"training_episodes", r.training_episodes},
+                        {"training_seconds", r.training_s}});
+      }
+      std::filesystem::create_directories(o.out);
+      write_file_atomically(o.out / "summary.md", md.str());
+      write_json(o.out / "summary.json", rows);
+      std::cout << md.str();
+      std::cerr << "codex-demo: summary in " << (o.out / "summary.md").string() << "\n";
+    } else {
+      std::cout << (o.out / reports[0].name / "report.md").string() << "\n";
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "codex-demo: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,331 @@
+// codex's Simulator over MuJoCo 2.2: one shared, immutable MujocoModel (loaded once: mj_loadXML is
+// serialised by a global lock), and one MujocoSim (its own mjData) per environment, so environments
+// step in parallel without locks.
+//
+// MuJoCo errors throw codex::Error instead of exiting the process; warnings are counted per thread
+// instead of being written to MUJOCO_LOG.TXT. A simulation that goes unstable is reset by MuJoCo
+// itself (mjWARN_BADQACC); MujocoSim counts that and reports it through unstable_steps().
+//
+// Following targets: command(T, q) sets a new palm pose and joint targets; advance(dt) steps for dt
+// seconds while the mocap pose and the servo targets move linearly from the previous command to the
+// new one, so that the 20 Hz target stream of the primitive does not jerk the 500 Hz simulation.
+#pragma once
+
+#include "mjcf_scene.hpp"
+
+#include <codex/env/backend.hpp>
+
+#include <mujoco/mujoco.h>
+
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <random>
+
+namespace codex::mujoco {
+
+namespace detail {
+
+inline thread_local int warning_count = 0;
+inline thread_local std::string last_warning;
+
+[[noreturn]] inline void throw_mujoco_error(const char* message) {
+  throw Error(std::string("MuJoCo: ") + message);
+}
+inline void record_mujoco_warning(const char* message) {
+  ++warning_count;
+  last_warning = message;
+}
+
+// Installs the throwing error handler and the counting warning handler, once per process.
+inline void install_mujoco_handlers() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mju_user_error = &throw_mujoco_error;
+    mju_user_warning = &record_mujoco_warning;
+  });
+}
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+inline mjModel* load_checked(const char* filename, const mjVFS* vfs, const std::string& what) {
+  install_mujoco_handlers();
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(filename, vfs, error, sizeof(error));
+  if (!m) throw Error("MuJoCo could not load " + what + ": " + error);
+  return m;
+}
+
+}  // namespace detail
+
+// The model and the ids MujocoSim needs, looked up once by name (see mjcf_scene.hpp).
+class MujocoModel {
+ public:
+  static std::shared_ptr<const MujocoModel> from_file(const std::string& path,
+                                                      const std::string& mechanism_joint) {
+    return std::shared_ptr<const MujocoModel>(new MujocoModel(
+        detail::load_checked(path.c_str(), nullptr, "'" + path + "'"), mechanism_joint));
+  }
+  // MuJoCo 2.2 has no string loader: the text goes into a virtual file system as "model.xml".
+  static std::shared_ptr<const MujocoModel> from_string(const std::string& xml,
+                                                        const std::string& mechanism_joint) {
+    detail::install_mujoco_handlers();
+    auto vfs = std::make_unique<mjVFS>();  // ~2 MB: never on the stack
+    mj_defaultVFS(vfs.get());
+    const char* name = "model.xml";
+    if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0)
+      throw Error("MuJoCo VFS: cannot make room for the model text");
+    const int i = mj_findFileVFS(vfs.get(), name);
+    std::memcpy(vfs->filedata[i], xml.data(), xml.size());
+    mjModel* m = nullptr;
+    try {
+      m = detail::load_checked(name, vfs.get(), "the model text");
+    } catch (...) {
+      mj_deleteVFS(vfs.get());
+      throw;
+    }
+    mj_deleteVFS(vfs.get());
+    return std::shared_ptr<const MujocoModel>(new MujocoModel(m, mechanism_joint));
+  }
+
+  const mjModel* get() const { return model_.get(); }
+  double timestep() const { return model_->opt.timestep; }
+
+  int id(mjtObj type, const std::string& name) const {
+    const int i = mj_name2id(model_.get(), type, name.c_str());
+    if (i < 0) throw Error("MuJoCo model has no " + std::string(kind(type)) + " '" + name + "'");
+    return i;
+  }
+
+  int palm_body = -1, palm_qpos = -1, palm_dof = -1, mocap = -1;
+  int object_body = -1, mechanism_body = -1, object_qpos = -1, object_dof = -1;
+  int mechanism_qpos = -1, mechanism_dof = -1;
+  std::array<int, 16> joint_qpos{}, joint_dof{}, actuator{};
+  std::array<int, 4> fingertip_body{};
+
+ private:
+  MujocoModel(mjModel* m, const std::string& mechanism_joint) : model_(m) {
+    palm_body = id(mjOBJ_BODY, "palm_lower");
+    const int palm_joint = id(mjOBJ_JOINT, "palm_free");
+    palm_qpos = model_->jnt_qposadr[palm_joint];
+    palm_dof = model_->jnt_dofadr[palm_joint];
+    const int mocap_body = id(mjOBJ_BODY, "palm_target");
+    mocap = model_->body_mocapid[mocap_body];
+    if (mocap < 0) throw Error("MuJoCo model: body 'palm_target' must be a mocap body");
+    object_body = id(mjOBJ_BODY, "object");
+    mechanism_body = id(mjOBJ_BODY, "mechanism");
+    const int object_joint = id(mjOBJ_JOINT, "object_free");
+    object_qpos = model_->jnt_qposadr[object_joint];
+    object_dof = model_->jnt_dofadr[object_joint];
+    const int mech = id(mjOBJ_JOINT, mechanism_joint);
+    mechanism_qpos = model_->jnt_qposadr[mech];
+    mechanism_dof = model_->jnt_dofadr[mech];
+    for (int k = 0; k < 16; ++k) {
+      const int j = id(mjOBJ_JOINT, "leap_j" + std::to_string(k));
+      joint_qpos[k] = model_->jnt_qposadr[j];
+      joint_dof[k] = model_->jnt_dofadr[j];
+      actuator[k] = id(mjOBJ_ACTUATOR, "leap_a" + std::to_string(k));
+    }
+    const std::array<const char*, 4> tips = {"fingertip", "fingertip_2", "fingertip_3",
+                                             "thumb_fingertip"};
+    for (int f = 0; f < 4; ++f) fingertip_body[f] = id(mjOBJ_BODY, tips[f]);
+  }
+  static const char* kind(mjtObj t) {
+    switch (t) {
+      case mjOBJ_BODY: return "body";
+      case mjOBJ_JOINT: return "joint";
+      case mjOBJ_ACTUATOR: return "actuator";
+      case mjOBJ_GEOM: return "geom";
+      case mjOBJ_SITE: return "site";
+      default: return "object";
+    }
+  }
+  std::unique_ptr<mjModel, detail::ModelDeleter> model_;
+};
+
+struct MujocoSimOptions {
+  Pose T_world_palm_home = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.3));
+  Eigen::VectorXd q_home = Eigen::VectorXd::Zero(16);
+  double home_joint_noise_rad = 0.01;  // reset(T, seed) perturbs the hand's start joints by this
+};
+
+class MujocoSim {
+ public:
+  MujocoSim(std::shared_ptr<const MujocoModel> model, MujocoSimOptions options = {})
+      : model_(std::move(model)), options_(std::move(options)) {
+    if (!model_) throw Error("MujocoSim needs a model");
+    require_rigid("MujocoSimOptions::T_world_palm_home", options_.T_world_palm_home);
+    if (options_.q_home.size() != 16)
+      codex::detail::throw_bad_argument("MujocoSimOptions::q_home",
+                                 std::to_string(options_.q_home.size()) + " values",
+                                 "must have 16");
+    data_.reset(mj_makeData(m()));
+    if (!data_) throw Error("MuJoCo could not allocate mjData");
+    reset(Pose::Identity() * make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.1)), 0);
+  }
+  MujocoSim(MujocoSim&&) noexcept = default;
+  MujocoSim& operator=(MujocoSim&&) noexcept = default;
+
+  const MujocoModel& model() const { return *model_; }
+  const mjModel* m() const { return model_->get(); }
+  mjData* data() { return data_.get(); }
+  const mjData* data() const { return data_.get(); }
+
+  // Object at T_world_object (mechanism at rest, at rest velocities), hand at its home pose with
+  // joints at q_home perturbed by the seed.
+  void reset(const Pose& T_world_object, std::uint64_t seed) {
+    require_rigid("T_world_object", T_world_object);
+    mjData* d = data_.get();
+    mj_resetData(m(), d);
+    set_free_pose(model_->palm_qpos, options_.T_world_palm_home);
+    set_free_pose(model_->object_qpos, T_world_object);
+    std::mt19937_64 gen(seed);
+    std::uniform_real_distribution<double> u(-options_.home_joint_noise_rad,
+                                             options_.home_joint_noise_rad);
+    Eigen::VectorXd q = options_.q_home;
+    for (int k = 0; k < 16; ++k) q(k) += u(gen);
+    q = q.cwiseMax(lower()).cwiseMin(upper());
+    for (int k = 0; k < 16; ++k) d->qpos[model_->joint_qpos[k]] = q(k);
+    palm_from_ = palm_to_ = options_.T_world_palm_home;
+    q_from_ = q_to_ = q;
+    set_targets(palm_to_, q_to_);
+    unstable_steps_ = 0;
+    time_ = 0;
+    mj_forward(m(), d);
+  }
+
+  void command(const Pose& T_world_palm, const Eigen::VectorXd& q_target) {
+    require_rigid("T_world_palm", T_world_palm);
+    if (q_target.size() != 16 || !q_target.allFinite())
+      codex::detail::throw_bad_argument("q_target", codex::detail::format_value(q_target),
+                                 "must be 16 finite joint targets");
+    palm_from_ = palm_to_;
+    q_from_ = q_to_;
+    palm_to_ = T_world_palm;
+    q_to_ = q_target.cwiseMax(lower()).cwiseMin(upper());
+  }
+
+  void advance(double dt) {
+    if (!(dt >= 0) || !std::isfinite(dt)) codex::detail::throw_bad_argument("dt", codex::detail::format_value(dt), "must be >= 0");
+    const int steps = static_cast<int>(std::lround(dt / model_->timestep()));
+    mjData* d = data_.get();
+    for (int s = 1; s <= steps; ++s) {
+      const double u = static_cast<double>(s) / steps;
+      set_targets(interpolate(palm_from_, palm_to_, u), q_from_ + u * (q_to_ - q_from_));
+      const int bad_before = d->warning[mjWARN_BADQACC].number;
+      mj_step(m(), d);
+      if (d->warning[mjWARN_BADQACC].number != bad_before) ++unstable_steps_;
+    }
+    palm_from_ = palm_to_;
+    q_from_ = q_to_;
+    time_ += steps * model_->timestep();
+  }
+
+  Pose palm_pose() const { return free_pose(model_->palm_qpos); }
+  Pose object_pose() const { return free_pose(model_->object_qpos); }
+  Eigen::VectorXd joint_positions() const {
+    Eigen::VectorXd q(16);
+    for (int k = 0; k < 16; ++k) q(k) = data_->qpos[model_->joint_qpos[k]];
+    return q;
+  }
+  double mechanism_displacement() const { return data_->qpos[model_->mechanism_qpos]; }
+
+  // The force the fingertip exerts on the object (both its body and its mechanism), world frame.
+  Vector3 fingertip_force(LeapFinger f) const {
+    const int tip = model_->fingertip_body[static_cast<int>(f)];
+    Vector3 total = Vector3::Zero();
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const int b1 = m()->geom_bodyid[c.geom1], b2 = m()->geom_bodyid[c.geom2];
+      double sign = 0;
+      if (b1 == tip && is_object_body(b2)) sign = 1;   // force on geom2 (the object) is +frame'f
+      if (b2 == tip && is_object_body(b1)) sign = -1;  // the object is geom1
+      if (sign == 0) continue;
+      total += sign * contact_force_world(i);
+    }
+    return total;
+  }
+
+  // The total contact force body `a` exerts on body `b` (world frame), e.g. the object on the
+  // table.
+  Vector3 contact_force_between(int body_a, int body_b) const {
+    Vector3 total = Vector3::Zero();
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const int b1 = m()->geom_bodyid[c.geom1], b2 = m()->geom_bodyid[c.geom2];
+      if (b1 == body_a && b2 == body_b) total += contact_force_world(i);
+      if (b1 == body_b && b2 == body_a) total -= contact_force_world(i);
+    }
+    return total;
+  }
+
+  double time() const { return time_; }
+  int unstable_steps() const { return unstable_steps_; }
+
+ private:
+  bool is_object_body(int b) const {
+    return b == model_->object_body || b == model_->mechanism_body;
+  }
+  // The force on geom2 from geom1 of contact i, in the world frame (the contact frame's rows are its
+  // axes, normal first, pointing from geom1 to geom2).
+  Vector3 contact_force_world(int i) const {
+    mjtNum f[6];
+    mj_contactForce(m(), data_.get(), i, f);
+    const mjtNum* R = data_->contact[i].frame;
+    Vector3 out = Vector3::Zero();
+    for (int k = 0; k < 3; ++k) out += f[k] * Vector3(R[3 * k], R[3 * k + 1], R[3 * k + 2]);
+    return out;
+  }
+  Eigen::VectorXd lower() const {
+    Eigen::VectorXd v(16);
+    for (int k = 0; k < 16; ++k) v(k) = m()->actuator_ctrlrange[2 * model_->actuator[k]];
+    return v;
+  }
+  Eigen::VectorXd upper() const {
+    Eigen::VectorXd v(16);
+    for (int k = 0; k < 16; ++k) v(k) = m()->actuator_ctrlrange[2 * model_->actuator[k] + 1];
+    return v;
+  }
+  void set_targets(const Pose& T_palm, const Eigen::VectorXd& q) {
+    mjData* d = data_.get();
+    const int mc = model_->mocap;
+    for (int k = 0; k < 3; ++k) d->mocap_pos[3 * mc + k] = T_palm.translation()(k);
+    const Eigen::Quaterniond quat(T_palm.linear());
+    d->mocap_quat[4 * mc] = quat.w();
+    d->mocap_quat[4 * mc + 1] = quat.x();
+    d->mocap_quat[4 * mc + 2] = quat.y();
+    d->mocap_quat[4 * mc + 3] = quat.z();
+    for (int k = 0; k < 16; ++k) d->ctrl[model_->actuator[k]] = q(k);
+  }
+  void set_free_pose(int qpos, const Pose& T) {
+    mjData* d = data_.get();
+    for (int k = 0; k < 3; ++k) d->qpos[qpos + k] = T.translation()(k);
+    const Eigen::Quaterniond quat(T.linear());
+    d->qpos[qpos + 3] = quat.w();
+    d->qpos[qpos + 4] = quat.x();
+    d->qpos[qpos + 5] = quat.y();
+    d->qpos[qpos + 6] = quat.z();
+  }
+  Pose free_pose(int qpos) const {
+    const mjtNum* q = data_->qpos + qpos;
+    const Eigen::Quaterniond quat(q[3], q[4], q[5], q[6]);
+    return make_pose<double>(quat.normalized().toRotationMatrix(), Vector3(q[0], q[1], q[2]));
+  }
+
+  std::shared_ptr<const MujocoModel> model_;
+  MujocoSimOptions options_;
+  std::unique_ptr<mjData, detail::DataDeleter> data_;
+  Pose palm_from_ = Pose::Identity(), palm_to_ = Pose::Identity();
+  Eigen::VectorXd q_from_ = Eigen::VectorXd::Zero(16), q_to_ = Eigen::VectorXd::Zero(16);
+  int unstable_steps_ = 0;
+  double time_ = 0;
+};
+
+static_assert(check_simulator<MujocoSim>());
+
+}  // namespace codex::mujoco

@@ -1,0 +1,286 @@
+// The MuJoCo adapter against the Simulator concept's properties, and every shipped task file.
+#include "offscreen_renderer.hpp"
+#include "pipeline.hpp"
+
+#include <gtest/gtest.h>
+#include <zlib.h>
+
+namespace {
+
+using namespace codex;
+using namespace codex::mujoco;
+
+std::vector<std::filesystem::path> task_files() {
+  std::vector<std::filesystem::path> out;
+  for (const auto& e : std::filesystem::directory_iterator(CODEX_MUJOCO_TASKS_DIR))
+    if (e.path().extension() == ".json") out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+struct Scene {
+  TaskSpec task;
+  LeapHand hand;
+  std::shared_ptr<const MujocoModel> model;
+  explicit Scene(const std::filesystem::path& file) : task(load_task(file)) {
+    model = MujocoModel::from_string(scene_mjcf(hand, task), task.mechanism.joint_name);
+  }
+};
+
+std::filesystem::path spray_file() {
+  return std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "spray_plant.json";
+}
+
+TEST(MujocoTasks, SixTaskFilesLoadAndCompile) {
+  const auto files = task_files();
+  ASSERT_GE(files.size(), 6u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    Scene s(f);
+    EXPECT_EQ(s.model->get()->nu, 16);
+    EXPECT_EQ(f.stem().string(), s.task.name);
+  }
+}
+
+// Pushing the mechanism's actuation point along d_act (and the object's body the other way, so the
+// object stays put) moves the mechanism past its threshold; without the push it stays at rest.
+TEST(MujocoTasks, EachMechanismActuatesWhenPushedAndRestsOtherwise) {
+  for (const auto& f : task_files()) {
+    SCOPED_TRACE(f.string());
+    Scene s(f);
+    for (bool push : {false, true}) {
+      MujocoSim sim(s.model, make_sim_options(s.task));
+      sim.reset(s.task.T_world_object_start, 1);
+      mjData* d = sim.data();
+      for (int step = 0; step < 500; ++step) {
+        mju_zero(d->qfrc_applied, sim.m()->nv);
+        if (push) {
+          const Pose T = sim.object_pose();
+          Vector3 force = 3.0 * (T.linear() * s.task.d_act), torque = Vector3::Zero(),
+                  point = T * s.task.p_act;
+          mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(),
+                     sim.model().mechanism_body, d->qfrc_applied);
+          force = -force;
+          mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(),
+                     sim.model().object_body, d->qfrc_applied);
+        }
+        mj_step(sim.m(), d);
+      }
+      if (push)
+        EXPECT_GT(sim.mechanism_displacement(), s.task.actuation_threshold);
+      else
+        EXPECT_LT(std::abs(sim.mechanism_displacement()), 0.2 * s.task.actuation_threshold);
+      EXPECT_EQ(sim.unstable_steps(), 0);
+    }
+  }
+}
+
+TEST(MujocoSim, ResetIsDeterministicForASeed) {
+  Scene s(spray_file());
+  const auto run = [&](std::uint64_t seed) {
+    MujocoSim sim(s.model, make_sim_options(s.task));
+    sim.reset(s.task.T_world_object_start, seed);
+    sim.command(sim.palm_pose(), Eigen::VectorXd::Constant(16, 0.3));
+    sim.advance(0.3);
+    return std::vector<double>(sim.data()->qpos, sim.data()->qpos + sim.m()->nq);
+  };
+  EXPECT_EQ(run(5), run(5));
+  EXPECT_NE(run(5), run(6));  // the seed perturbs the hand's start joints
+}
+
+TEST(MujocoSim, FollowsPalmAndJointTargets) {
+  Scene s(spray_file());
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 1);
+  Pose target = sim.palm_pose();
+  target.translation() += Vector3(0.05, -0.03, 0.02);
+  target.linear() = Eigen::AngleAxisd(0.4, Vector3(0, 1, 1).normalized()).toRotationMatrix() *
+                    target.linear();
+  Eigen::VectorXd q = 0.5 * (s.hand.tree().lower_limits() + s.hand.tree().upper_limits());
+  for (int k = 1; k <= 20; ++k) {  // a 1 s ramp at 20 Hz, then hold for 0.5 s
+    sim.command(interpolate(sim.palm_pose(), target, 1.0 / (21 - k)), q);
+    sim.advance(0.05);
+  }
+  sim.command(target, q);
+  sim.advance(0.5);
+  const PoseDistance e = pose_distance(sim.palm_pose(), target);
+  EXPECT_LT(e.translation, 0.005);
+  EXPECT_LT(e.angle, 0.03);
+  EXPECT_LT((sim.joint_positions() - q).cwiseAbs().maxCoeff(), 0.1);
+  EXPECT_THROW(sim.command(target, Eigen::VectorXd::Zero(15)), Error);
+  EXPECT_THROW(sim.advance(-1), Error);
+}
+
+TEST(MujocoSim, ContactForcesOfARestingObjectBalanceItsWeight) {
+  Scene s(spray_file());
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 1);
+  sim.advance(0.5);
+  const double weight = (s.task.object_mass_kg + s.task.mechanism.mass_kg) * 9.81;
+  const Vector3 table_on_object = sim.contact_force_between(0, sim.model().object_body);
+  EXPECT_NEAR(table_on_object.z(), weight, 0.02 * weight);
+  EXPECT_LT(table_on_object.head<2>().norm(), 0.01 * weight);
+  EXPECT_EQ(sim.contact_force_between(sim.model().object_body, 0), -table_on_object);
+  for (int f = 0; f < 4; ++f)  // the hand is far above: no fingertip touches anything
+    EXPECT_EQ(sim.fingertip_force(static_cast<LeapFinger>(f)), Vector3::Zero());
+  // At rest on the table it stays where it was put.
+  EXPECT_LT(pose_distance(sim.object_pose(), s.task.T_world_object_start).translation, 1e-3);
+}
+
+// The success test on scripted states: the object placed at T* with its mechanism pressed passes;
+// at T* unpressed, or pressed at the start pose, does not.
+TEST(MujocoSim, SuccessTestOnScriptedStates) {
+  Scene s(spray_file());
+  const Pose goal = make_pose<double>(
+      Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix(), Vector3(0.02, 0.1, 0.12));
+  const RewardParams rp = make_reward_params(s.task);
+  const auto judge = [&](const Pose& where, double mechanism) {
+    MujocoSim sim(s.model, make_sim_options(s.task));
+    sim.reset(where, 0);
+    sim.data()->qpos[sim.model().mechanism_qpos] = mechanism;
+    mj_forward(sim.m(), sim.data());
+    EpisodeMeasurements m;
+    m.T_world_object_goal = goal;
+    m.T_world_object_end = sim.object_pose();
+    m.mechanism_displacement = sim.mechanism_displacement();
+    return primitive_reward(m, rp);
+  };
+  const double pressed = 1.5 * s.task.actuation_threshold;
+  EXPECT_TRUE(judge(goal, pressed).success);
+  EXPECT_FALSE(judge(goal, 0.0).success);
+  EXPECT_TRUE(judge(goal, 0.0).correct_movement);
+  EXPECT_FALSE(judge(s.task.T_world_object_start, pressed).success);
+  EXPECT_TRUE(judge(s.task.T_world_object_start, pressed).correct_actuation);
+}
+
+TEST(MujocoModel, ErrorsThrowInsteadOfExiting) {
+  EXPECT_THROW(MujocoModel::from_string("<mujoco><worldbody><geom type=\"nonsense\"/>", "x"),
+               Error);
+  EXPECT_THROW(MujocoModel::from_file("/nonexistent/model.xml", "x"), Error);
+  // A valid model without the adapter's names is refused by name.
+  try {
+    MujocoModel::from_string("<mujoco><worldbody><geom size=\"0.1\"/></worldbody></mujoco>", "x");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("palm_lower"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TaskFile, ErrorsNameTheField) {
+  std::ifstream in(spray_file());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const auto good = nlohmann::json::parse(buffer.str());
+  const auto expect_field = [&](nlohmann::json j, const std::string& field) {
+    try {
+      parse_task(j.dump(), "edited.json");
+      FAIL() << "accepted a bad " << field;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("'" + field + "'"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("edited.json"), std::string::npos) << e.what();
+    }
+  };
+  auto j = good;
+  j["object"]["mechanism"].erase("joint");
+  expect_field(j, "object.mechanism.joint");
+  j = good;
+  j["object"]["parts"][1]["shape"] = "torus";
+  expect_field(j, "object.parts[1].shape");
+  j = good;
+  j["actuation"]["d_act"] = {0, 0, 0};
+  expect_field(j, "actuation.d_act");
+  j = good;
+  j["actuation"]["fingers"] = {"index", "pinky"};
+  expect_field(j, "actuation.fingers[1]");
+  j = good;
+  j["start"]["pos"] = {0, 0, 0.05};  // floating above the table
+  expect_field(j, "start.pos");
+  j = good;
+  j["object"]["mass_kg"] = -1;
+  expect_field(j, "object.mass_kg");
+  EXPECT_THROW(parse_task("{\"name\": ", "broken.json"), Error);
+}
+
+TEST(Png, EncodesAnImageZlibCanReadBack) {
+  const int w = 5, h = 3;
+  std::vector<unsigned char> rgb(w * h * 3);
+  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<unsigned char>(i * 7);
+  const std::string png = encode_png(rgb, w, h);
+  ASSERT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(png.substr(12, 4), "IHDR");
+  EXPECT_EQ(static_cast<unsigned char>(png[19]), w);
+  EXPECT_EQ(static_cast<unsigned char>(png[23]), h);
+  // IDAT follows IHDR (8 + 25 bytes); inflate it and compare the rows.
+  const std::size_t idat = 33;
+  ASSERT_EQ(png.substr(idat + 4, 4), "IDAT");
+  const std::uint32_t n = (static_cast<unsigned char>(png[idat]) << 24) |
+                          (static_cast<unsigned char>(png[idat + 1]) << 16) |
+                          (static_cast<unsigned char>(png[idat + 2]) << 8) |
+                          static_cast<unsigned char>(png[idat + 3]);
+  std::vector<unsigned char> raw(h * (1 + 3 * w));
+  uLongf raw_size = raw.size();
+  ASSERT_EQ(uncompress(raw.data(), &raw_size,
+                       reinterpret_cast<const Bytef*>(png.data() + idat + 8), n),
+            Z_OK);
+  ASSERT_EQ(raw_size, raw.size());
+  for (int y = 0; y < h; ++y) {
+    EXPECT_EQ(raw[y * (1 + 3 * w)], 0);  // filter type none
+    for (int k = 0; k < 3 * w; ++k) EXPECT_EQ(raw[y * (1 + 3 * w) + 1 + k], rgb[y * 3 * w + k]);
+  }
+  EXPECT_THROW(encode_png(rgb, w + 1, h), Error);
+}
+
+TEST(OffscreenRenderer, RendersTheSceneHeadless) {
+  Scene s(spray_file());
+  std::unique_ptr<OffscreenRenderer> renderer;
+  try {
+    renderer = std::make_unique<OffscreenRenderer>(s.model->get());
+  } catch (const Error& e) {
+    GTEST_SKIP() << "no EGL on this machine: " << e.what();
+  }
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 0);
+  const auto image = renderer->render(sim.data(), {});
+  ASSERT_EQ(image.size(), std::size_t(640 * 480 * 3));
+  // Not one flat colour: the table, the object and the background all show.
+  std::set<int> colours;
+  for (std::size_t i = 0; i < image.size(); i += 3 * 97)
+    colours.insert(image[i] << 16 | image[i + 1] << 8 | image[i + 2]);
+  EXPECT_GT(colours.size(), 20u);
+  // The sky (top row) is darker than the lit table (bottom row).
+  const auto brightness = [&](int row) {
+    double sum = 0;
+    for (int x = 0; x < 640 * 3; ++x) sum += image[row * 640 * 3 + x];
+    return sum;
+  };
+  EXPECT_LT(brightness(0), brightness(479));
+}
+
+TEST(Pipeline, GoalPoseAimsTheFunctionAtTheTarget) {
+  const TaskSpec task = load_task(spray_file());
+  GoalSearchSettings gs;
+  const auto goal = search_goal_pose(task, gs);
+  EXPECT_GT(goal.terms.score, goal.anchor_terms.score - 1e-12);
+  EXPECT_LT(goal.terms.aim_rad, 0.3);
+  EXPECT_EQ(goal.terms.height_m, 0.0);  // the object is held clear of the table
+  EXPECT_EQ(goal.terms.standoff_m, 0.0);
+}
+
+TEST(Pipeline, EvaluationDoesNotDependOnTheThreadCount) {
+  Scene s(spray_file());
+  const GraspMoveActuatePrimitive primitive(s.hand);
+  PrimitiveCandidate c;
+  c.T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(-0.1, 0, 0.1));
+  const auto starts = trial_start_poses(s.task, 3, 4);
+  std::vector<Trial> trials;
+  for (const auto& p : starts) trials.push_back({p, 0, Eigen::VectorXd::Zero(38)});
+  const Pose goal = s.task.T_world_object_start;
+  const auto a = evaluate(s.model, s.task, s.hand, primitive, {c}, goal, trials, 1);
+  const auto b = evaluate(s.model, s.task, s.hand, primitive, {c}, goal, trials, 2);
+  ASSERT_EQ(a.size(), 3u);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    EXPECT_EQ(a[i].measurements.T_world_object_end.matrix(),
+              b[i].measurements.T_world_object_end.matrix());
+}
+
+}  // namespace
