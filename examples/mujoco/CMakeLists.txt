@@ -43,4 +43,5 @@ if(CODEX_BUILD_TESTS)
             "-DEXPECT_ERR=object.mechanism.stiffness" -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task PROPERTIES LABELS "examples")
+  set_tests_properties(examples.mujoco.demo_smoke PROPERTIES FIXTURES_SETUP codex_demo_output)
 endif()

@@ -11,8 +11,9 @@
 //
 // Hand actuators are PD position servos: torque = kp (q_target - q) - kv dq, clipped to the LEAP
 // servos' 0.95 N·m (MuJoCo 2.2 form: <general gainprm="kp" biastype="affine" biasprm="0 -kp -kv">).
-// Contact filtering: bit 1 = scenery (table, target), bit 2 = hand, bit 4 = object; the hand touches
-// object and scenery, the object touches hand and scenery, and neither collides with itself.
+// Contact filtering: bit 1 = scenery (table, target), bit 2 = hand, bit 4 = object; the hand
+// touches object and scenery, the object touches hand and scenery, and neither collides with
+// itself.
 #pragma once
 
 #include "task_spec.hpp"
@@ -21,7 +22,6 @@
 #include <iomanip>
 
 namespace codex::mujoco {
-
 
 namespace detail {
 
@@ -49,10 +49,22 @@ inline std::string geom_xml(const ShapePart& p, const Pose& T_body_frame, const 
   const Pose T = T_body_frame * p.T_frame_part;
   std::string type, size;
   switch (p.kind) {
-    case ShapeKind::kBox: type = "box"; size = xml_vec(p.size); break;
-    case ShapeKind::kCylinder: type = "cylinder"; size = xml_numbers({p.size.x(), p.size.y()}); break;
-    case ShapeKind::kSphere: type = "sphere"; size = xml_numbers({p.size.x()}); break;
-    case ShapeKind::kCapsule: type = "capsule"; size = xml_numbers({p.size.x(), p.size.y()}); break;
+    case ShapeKind::kBox:
+      type = "box";
+      size = xml_vec(p.size);
+      break;
+    case ShapeKind::kCylinder:
+      type = "cylinder";
+      size = xml_numbers({p.size.x(), p.size.y()});
+      break;
+    case ShapeKind::kSphere:
+      type = "sphere";
+      size = xml_numbers({p.size.x()});
+      break;
+    case ShapeKind::kCapsule:
+      type = "capsule";
+      size = xml_numbers({p.size.x(), p.size.y()});
+      break;
   }
   return "<geom class=\"" + cls + "\" type=\"" + type + "\" size=\"" + size + "\" " + xml_pose(T) +
          " rgba=\"" + xml_numbers({p.rgba[0], p.rgba[1], p.rgba[2], p.rgba[3]}) + "\" " + extra +
@@ -94,7 +106,8 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     << xml_numbers({o.fingertip_friction, o.torsional_friction, 0.001})
     << "\" rgba=\"0.25 0.25 0.28 1\"/><joint damping=\"" << o.joint_damping << "\" armature=\""
     << o.joint_armature << "\"/></default>\n"
-    << "    <default class=\"object\"><geom contype=\"4\" conaffinity=\"3\" condim=\"4\" friction=\""
+    << "    <default class=\"object\"><geom contype=\"4\" conaffinity=\"3\" condim=\"4\" "
+       "friction=\""
     << xml_numbers({o.object_friction, o.torsional_friction, 0.001}) << "\"/></default>\n"
     << "    <default class=\"scene\"><geom contype=\"1\" conaffinity=\"6\" condim=\"3\" friction=\""
     << xml_numbers({o.table_friction, 0.005, 0.0001}) << "\"/></default>\n"
@@ -137,11 +150,11 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     std::vector<const LinkCapsule*> caps;
     for (const auto& c : hand.collision_capsules())
       if (c.link == link) caps.push_back(&c);
-    const double mass = detail::leap_link_mass(name) / static_cast<double>(std::max<std::size_t>(1, caps.size()));
+    const double mass =
+        detail::leap_link_mass(name) / static_cast<double>(std::max<std::size_t>(1, caps.size()));
     for (const auto* c : caps)
-      x << pad << "  <geom class=\"hand\" type=\"capsule\" size=\"" << c->radius
-        << "\" fromto=\"" << xml_vec(c->a_link) << " " << xml_vec(c->b_link) << "\" mass=\""
-        << mass << "\"/>\n";
+      x << pad << "  <geom class=\"hand\" type=\"capsule\" size=\"" << c->radius << "\" fromto=\""
+        << xml_vec(c->a_link) << " " << xml_vec(c->b_link) << "\" mass=\"" << mass << "\"/>\n";
     for (int child = 1; child < tree.num_links(); ++child)
       if (tree.joint(tree.joint_of_link(child)).parent_link == link) emit(child, depth + 1);
     x << pad << "</body>\n";
@@ -153,7 +166,8 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   const double part_mass = task.object_mass_kg / static_cast<double>(task.body_parts.size());
   for (const auto& p : task.body_parts)
     x << "      "
-      << detail::geom_xml(p, Pose::Identity(), "object", "mass=\"" + xml_numbers({part_mass}) + "\"");
+      << detail::geom_xml(p, Pose::Identity(), "object",
+                          "mass=\"" + xml_numbers({part_mass}) + "\"");
   const MechanismSpec& m = task.mechanism;
   x << "      <body name=\"mechanism\" pos=\"" << xml_vec(m.position) << "\">\n"
     << "        <joint name=\"" << m.joint_name << "\" type=\"" << (m.slide ? "slide" : "hinge")

@@ -137,12 +137,18 @@ class MujocoModel {
   }
   static const char* kind(mjtObj t) {
     switch (t) {
-      case mjOBJ_BODY: return "body";
-      case mjOBJ_JOINT: return "joint";
-      case mjOBJ_ACTUATOR: return "actuator";
-      case mjOBJ_GEOM: return "geom";
-      case mjOBJ_SITE: return "site";
-      default: return "object";
+      case mjOBJ_BODY:
+        return "body";
+      case mjOBJ_JOINT:
+        return "joint";
+      case mjOBJ_ACTUATOR:
+        return "actuator";
+      case mjOBJ_GEOM:
+        return "geom";
+      case mjOBJ_SITE:
+        return "site";
+      default:
+        return "object";
     }
   }
   std::unique_ptr<mjModel, detail::ModelDeleter> model_;
@@ -162,8 +168,8 @@ class MujocoSim {
     require_rigid("MujocoSimOptions::T_world_palm_home", options_.T_world_palm_home);
     if (options_.q_home.size() != 16)
       codex::detail::throw_bad_argument("MujocoSimOptions::q_home",
-                                 std::to_string(options_.q_home.size()) + " values",
-                                 "must have 16");
+                                        std::to_string(options_.q_home.size()) + " values",
+                                        "must have 16");
     data_.reset(mj_makeData(m()));
     if (!data_) throw Error("MuJoCo could not allocate mjData");
     reset(Pose::Identity() * make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.1)), 0);
@@ -203,7 +209,7 @@ class MujocoSim {
     require_rigid("T_world_palm", T_world_palm);
     if (q_target.size() != 16 || !q_target.allFinite())
       codex::detail::throw_bad_argument("q_target", codex::detail::format_value(q_target),
-                                 "must be 16 finite joint targets");
+                                        "must be 16 finite joint targets");
     palm_from_ = palm_to_;
     q_from_ = q_to_;
     palm_to_ = T_world_palm;
@@ -211,7 +217,8 @@ class MujocoSim {
   }
 
   void advance(double dt) {
-    if (!(dt >= 0) || !std::isfinite(dt)) codex::detail::throw_bad_argument("dt", codex::detail::format_value(dt), "must be >= 0");
+    if (!(dt >= 0) || !std::isfinite(dt))
+      codex::detail::throw_bad_argument("dt", codex::detail::format_value(dt), "must be >= 0");
     const int steps = static_cast<int>(std::lround(dt / model_->timestep()));
     mjData* d = data_.get();
     for (int s = 1; s <= steps; ++s) {
@@ -271,8 +278,8 @@ class MujocoSim {
   bool is_object_body(int b) const {
     return b == model_->object_body || b == model_->mechanism_body;
   }
-  // The force on geom2 from geom1 of contact i, in the world frame (the contact frame's rows are its
-  // axes, normal first, pointing from geom1 to geom2).
+  // The force on geom2 from geom1 of contact i, in the world frame (the contact frame's rows are
+  // its axes, normal first, pointing from geom1 to geom2).
   Vector3 contact_force_world(int i) const {
     mjtNum f[6];
     mj_contactForce(m(), data_.get(), i, f);

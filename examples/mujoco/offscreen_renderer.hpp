@@ -35,10 +35,22 @@ class OffscreenRenderer {
     if (display_ == EGL_NO_DISPLAY) fail("no EGL display (is libegl-mesa0 installed?)");
     EGLint major = 0, minor = 0;
     if (!eglInitialize(display_, &major, &minor)) fail("eglInitialize failed");
-    const EGLint attributes[] = {EGL_RED_SIZE,     8,  EGL_GREEN_SIZE,      8,
-                                 EGL_BLUE_SIZE,    8,  EGL_ALPHA_SIZE,      8,
-                                 EGL_DEPTH_SIZE,   24, EGL_STENCIL_SIZE,    8,
-                                 EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+    const EGLint attributes[] = {EGL_RED_SIZE,
+                                 8,
+                                 EGL_GREEN_SIZE,
+                                 8,
+                                 EGL_BLUE_SIZE,
+                                 8,
+                                 EGL_ALPHA_SIZE,
+                                 8,
+                                 EGL_DEPTH_SIZE,
+                                 24,
+                                 EGL_STENCIL_SIZE,
+                                 8,
+                                 EGL_SURFACE_TYPE,
+                                 EGL_PBUFFER_BIT,
+                                 EGL_RENDERABLE_TYPE,
+                                 EGL_OPENGL_BIT,
                                  EGL_NONE};
     EGLConfig config;
     EGLint count = 0;
@@ -55,7 +67,8 @@ class OffscreenRenderer {
     mjr_defaultContext(&context_mj_);
     mjr_makeContext(model_, &context_mj_, mjFONTSCALE_100);
     mjr_setBuffer(mjFB_OFFSCREEN, &context_mj_);
-    if (context_mj_.currentBuffer != mjFB_OFFSCREEN) fail("MuJoCo could not use the offscreen buffer");
+    if (context_mj_.currentBuffer != mjFB_OFFSCREEN)
+      fail("MuJoCo could not use the offscreen buffer");
     width_ = context_mj_.offWidth;
     height_ = context_mj_.offHeight;
   }

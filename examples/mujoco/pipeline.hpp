@@ -1,10 +1,12 @@
 // The stages of the CoDex pipeline for one task on the MuJoCo adapter, as functions that codex-demo
 // (and the tests) call in order:
 //   1 search_goal_pose      T* by cross-entropy search on SE(3) with the geometric scorer
-//   2 synthesize_grasps     functional grasp candidates (Eq. 1) on the object's SDF, kept only if the
+//   2 synthesize_grasps     functional grasp candidates (Eq. 1) on the object's SDF, kept only if
+//   the
 //                           hand also clears the table when the object is at T*
 //   3 evaluate              primitive episodes from randomised start poses, in parallel, one
-//                           simulator per thread, with any action rule (zero residual = "Analytical")
+//                           simulator per thread, with any action rule (zero residual =
+//                           "Analytical")
 //   4 training              PrimitiveEnv<MujocoSim> + the PPO core (in codex-demo)
 #pragma once
 
@@ -47,8 +49,10 @@ inline GeometricTaskScorer make_geometric_scorer(const TaskSpec& task) {
   for (const auto& p : task.target_parts) {
     SceneBox box;
     box.T_world_box = p.T_frame_part;
-    // A part's own bounding box (in its frame) is centred on it: its max corner is the half extents.
-    box.half_extents_m = bounds_of(part_corners({ShapePart{p.kind, p.size, Pose::Identity(), p.rgba}})).max();
+    // A part's own bounding box (in its frame) is centred on it: its max corner is the half
+    // extents.
+    box.half_extents_m =
+        bounds_of(part_corners({ShapePart{p.kind, p.size, Pose::Identity(), p.rgba}})).max();
     g.scene_boxes.push_back(box);
   }
   GeometricScorerParams params;
@@ -58,31 +62,49 @@ inline GeometricTaskScorer make_geometric_scorer(const TaskSpec& task) {
   return GeometricTaskScorer(std::move(g), params);
 }
 
-template <typename Progress = std::function<void(int, int)>>
-GoalSearchOutcome search_goal_pose(const TaskSpec& task, const GoalSearchSettings& s,
-                                   Progress&& progress = [](int, int) {}) {
-  const GeometricTaskScorer scorer = make_geometric_scorer(task);
+// AnchorInit for the task: p_fnc on the line to p_tgt, mid-way through the standoff range.
+inline Pose goal_anchor(const TaskSpec& task, const GoalSearchSettings& s) {
   AnchorOptions anchor_options;
   anchor_options.standoff_m = s.anchor_standoff_m > 0
                                   ? s.anchor_standoff_m
                                   : 0.5 * (task.standoff_min_m + task.standoff_max_m);
-  const Pose anchor = anchor_init(task.T_world_object_start, {task.p_fnc, task.d_fnc},
-                                  task.p_tgt_world, anchor_options);
+  return anchor_init(task.T_world_object_start, {task.p_fnc, task.d_fnc}, task.p_tgt_world,
+                     anchor_options);
+}
+
+// The Gaussian CEM proposer on SE(3) around the anchor (4 cm, 0.25 rad).
+inline Se3GaussianProposer make_goal_proposer(const Pose& anchor, const GoalSearchSettings& s) {
   Eigen::VectorXd stds(6);
   stds << 0.04, 0.04, 0.04, 0.25, 0.25, 0.25;
   CemOptions cem;
   cem.elite_fraction = s.elite_fraction;
   cem.std_floor = 1e-3;
-  Se3GaussianProposer proposer(anchor, stds.cwiseAbs2().asDiagonal(), cem);
+  return Se3GaussianProposer(anchor, stds.cwiseAbs2().asDiagonal(), cem);
+}
+
+// Algorithm 1 with any proposer and scorer (the VLM ones among them).
+template <typename P, typename S, typename Progress>
+SearchResult<Pose> search_goal_pose_with(const Pose& anchor, P& proposer, S& scorer,
+                                         const GoalSearchSettings& s, Progress&& progress) {
   SearchOptions search;
   search.rounds = s.rounds;
   search.proposals_per_round = s.proposals_per_round;
   Rng gen(s.seed);
-  const auto result = cross_entropy_search(anchor, proposer, scorer, search, gen,
-                                           [&](const SearchProgress<Pose>& p) {
-                                             progress(p.round, s.rounds);
-                                             return false;
-                                           });
+  return cross_entropy_search(anchor, proposer, scorer, search, gen,
+                              [&](const SearchProgress<Pose>& p) {
+                                progress(p.round, s.rounds);
+                                return false;
+                              });
+}
+
+// The default: Gaussian CEM with the geometric scorer.
+template <typename Progress = std::function<void(int, int)>>
+GoalSearchOutcome search_goal_pose(
+    const TaskSpec& task, const GoalSearchSettings& s, Progress&& progress = [](int, int) {}) {
+  GeometricTaskScorer scorer = make_geometric_scorer(task);
+  const Pose anchor = goal_anchor(task, s);
+  Se3GaussianProposer proposer = make_goal_proposer(anchor, s);
+  const auto result = search_goal_pose_with(anchor, proposer, scorer, s, progress);
   GoalSearchOutcome out;
   out.T_world_object_goal = result.best.candidate;
   out.terms = scorer.terms(out.T_world_object_goal);
@@ -123,9 +145,9 @@ inline double lowest_hand_point(const LeapHand& hand, const Pose& T_world_palm,
 }
 
 template <typename Progress = std::function<void(int, int)>>
-GraspOutcome synthesize_grasps(const TaskSpec& task, const LeapHand& hand,
-                               const Pose& T_world_object_goal, const GraspSettings& s,
-                               Progress&& progress = [](int, int) {}) {
+GraspOutcome synthesize_grasps(
+    const TaskSpec& task, const LeapHand& hand, const Pose& T_world_object_goal,
+    const GraspSettings& s, Progress&& progress = [](int, int) {}) {
   const Composite sdf = object_sdf(task);
   const auto bounds = bounds_of(part_corners(task.all_object_parts()));
   SynthesisOptions o;
@@ -177,8 +199,16 @@ inline PrimitiveTask make_primitive_task(const TaskSpec& task, const Pose& T_goa
   return t;
 }
 
-inline RewardParams make_reward_params(const TaskSpec& task) {
+// The reward's tilt allowance grows by the tilt the goal itself needs (aiming a tool often means
+// tipping it), so that only tilting beyond the goal's counts against lifting.
+inline double goal_tilt_rad(const TaskSpec& task, const Pose& T_goal) {
+  const Vector3 up0 = task.T_world_object_start.linear().col(2), up = T_goal.linear().col(2);
+  return std::atan2(up0.cross(up).norm(), up0.dot(up));
+}
+
+inline RewardParams make_reward_params(const TaskSpec& task, const Pose& T_goal) {
   RewardParams r;
+  r.max_tilt_rad += goal_tilt_rad(task, T_goal);
   r.actuation_threshold = task.actuation_threshold;
   r.goal_position_tolerance_m = task.goal_position_tolerance_m;
   r.goal_angle_tolerance_rad = task.goal_angle_tolerance_rad;
@@ -202,9 +232,9 @@ inline std::vector<Pose> trial_start_poses(const TaskSpec& task, int n, std::uin
   for (int i = 0; i < n; ++i) {
     Pose p = task.T_world_object_start;
     p.translation() += task.start_position_noise_m * Vector3(g(gen), g(gen), 0.0);
-    p.linear() = Eigen::AngleAxisd(task.start_yaw_noise_rad * g(gen), Vector3::UnitZ())
-                     .toRotationMatrix() *
-                 p.linear();
+    p.linear() =
+        Eigen::AngleAxisd(task.start_yaw_noise_rad * g(gen), Vector3::UnitZ()).toRotationMatrix() *
+        p.linear();
     out.push_back(p);
   }
   return out;
@@ -232,7 +262,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
     s.success += r.success;
     s.correct_movement += r.correct_movement;
     s.correct_actuation += r.correct_actuation;
-    s.grasp_stability += r.grasped && r.lifted && !r.dropped;
+    s.grasp_stability += r.grasped && !r.dropped;  // held from closing to the end
     s.mean_reward += r.reward;
     s.grasped += r.grasped;
     s.lifted += r.lifted;
@@ -261,7 +291,7 @@ inline std::vector<EpisodeResult> evaluate(const std::shared_ptr<const MujocoMod
                                            const std::function<void(int)>& on_done = {}) {
   std::vector<EpisodeResult> out(trials.size());
   const PrimitiveTask pt = make_primitive_task(task, T_goal);
-  const RewardParams rp = make_reward_params(task);
+  const RewardParams rp = make_reward_params(task, T_goal);
   std::atomic<int> done{0};
   std::mutex progress_mutex;
   parallel_for_chunks(trials.size(), num_threads, [&](std::size_t b, std::size_t e, int) {

@@ -1,5 +1,5 @@
-// A minimal PNG encoder (8-bit RGB, no interlace, zlib from Debian's zlib1g-dev) and the atomic file
-// write every output of the examples goes through.
+// A minimal PNG encoder (8-bit RGB, no interlace, zlib from Debian's zlib1g-dev) and the atomic
+// file write every output of the examples goes through.
 #pragma once
 
 #include <codex/error.hpp>
@@ -38,7 +38,8 @@ inline std::string encode_png(const std::vector<unsigned char>& rgb, int width, 
   raw.reserve(static_cast<std::size_t>(height) * (1 + 3 * static_cast<std::size_t>(width)));
   for (int y = 0; y < height; ++y) {
     raw.push_back(0);
-    const auto* row = rgb.data() + static_cast<std::size_t>(y) * 3 * static_cast<std::size_t>(width);
+    const auto* row =
+        rgb.data() + static_cast<std::size_t>(y) * 3 * static_cast<std::size_t>(width);
     raw.insert(raw.end(), row, row + 3 * width);
   }
   uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
@@ -56,8 +57,8 @@ inline std::string encode_png(const std::vector<unsigned char>& rgb, int width, 
     std::string body(type, 4);
     body.append(reinterpret_cast<const char*>(data), n);
     out += body;
-    be32(out, static_cast<std::uint32_t>(
-                  crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()))));
+    be32(out, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
+                                               static_cast<uInt>(body.size()))));
   };
   std::string header;
   be32(header, static_cast<std::uint32_t>(width));

@@ -18,7 +18,8 @@
 //       pos, axis    joint position and axis (object frame); pressing moves it positive
 //       range        [lower, upper] travel; rest is 0
 //       stiffness, damping, mass_kg, parts[]          spring (N·m/rad or N/m), damper, moving parts
-//   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts as
+//   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
+//   as
 //              actuated, in the joint's unit), fingers ["index", ...]
 //   function:  p_fnc, d_fnc                           where and which way the function acts
 //   target:    name, p_tgt (world), parts[] (world frame, static scenery)
@@ -104,10 +105,14 @@ struct TaskSpec {
 
 inline Composite::Part to_sdf_shape(const ShapePart& p) {
   switch (p.kind) {
-    case ShapeKind::kBox: return Box(p.size);
-    case ShapeKind::kCylinder: return Cylinder(p.size.x(), p.size.y());
-    case ShapeKind::kSphere: return Sphere(p.size.x());
-    case ShapeKind::kCapsule: return Capsule(p.size.x(), p.size.y());
+    case ShapeKind::kBox:
+      return Box(p.size);
+    case ShapeKind::kCylinder:
+      return Cylinder(p.size.x(), p.size.y());
+    case ShapeKind::kSphere:
+      return Sphere(p.size.x());
+    case ShapeKind::kCapsule:
+      return Capsule(p.size.x(), p.size.y());
   }
   throw Error("unknown shape kind");
 }
@@ -125,17 +130,22 @@ inline std::vector<Vector3> part_corners(const std::vector<ShapePart>& parts) {
   for (const auto& p : parts) {
     Vector3 h = Vector3::Zero();
     switch (p.kind) {
-      case ShapeKind::kBox: h = p.size; break;
-      case ShapeKind::kCylinder: h = Vector3(p.size.x(), p.size.x(), p.size.y()); break;
-      case ShapeKind::kSphere: h = Vector3::Constant(p.size.x()); break;
+      case ShapeKind::kBox:
+        h = p.size;
+        break;
+      case ShapeKind::kCylinder:
+        h = Vector3(p.size.x(), p.size.x(), p.size.y());
+        break;
+      case ShapeKind::kSphere:
+        h = Vector3::Constant(p.size.x());
+        break;
       case ShapeKind::kCapsule:
         h = Vector3(p.size.x(), p.size.x(), p.size.y() + p.size.x());
         break;
     }
     for (int k = 0; k < 8; ++k)
-      out.push_back(p.T_frame_part *
-                    Vector3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(),
-                            (k & 4) ? h.z() : -h.z()));
+      out.push_back(p.T_frame_part * Vector3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(),
+                                             (k & 4) ? h.z() : -h.z()));
   }
   return out;
 }
@@ -174,17 +184,19 @@ class TaskReader {
     if (!std::isfinite(v)) fail(field, "must be finite");
     return v;
   }
-  double number(const nlohmann::json& parent, const std::string& path, const std::string& key) const {
+  double number(const nlohmann::json& parent, const std::string& path,
+                const std::string& key) const {
     return number(at(parent, path, key), path.empty() ? key : path + "." + key);
   }
   double positive(const nlohmann::json& parent, const std::string& path,
                   const std::string& key) const {
     const double v = number(parent, path, key);
-    if (!(v > 0)) fail(path + "." + key, "must be positive (got " + codex::detail::format_value(v) + ")");
+    if (!(v > 0))
+      fail(path + "." + key, "must be positive (got " + codex::detail::format_value(v) + ")");
     return v;
   }
-  double non_negative(const nlohmann::json& parent, const std::string& path,
-                      const std::string& key, double fallback) const {
+  double non_negative(const nlohmann::json& parent, const std::string& path, const std::string& key,
+                      double fallback) const {
     if (!has(parent, key)) return fallback;
     const double v = number(parent, path, key);
     if (v < 0) fail(path + "." + key, "must be >= 0 (got " + codex::detail::format_value(v) + ")");
@@ -195,9 +207,9 @@ class TaskReader {
     if (!j.is_array()) fail(field, "must be an array of numbers");
     if (j.size() < min_count || j.size() > max_count)
       fail(field, "must have " +
-                      (min_count == max_count ? std::to_string(min_count)
-                                              : std::to_string(min_count) + " to " +
-                                                    std::to_string(max_count)) +
+                      (min_count == max_count
+                           ? std::to_string(min_count)
+                           : std::to_string(min_count) + " to " + std::to_string(max_count)) +
                       " numbers (got " + std::to_string(j.size()) + ")");
     std::vector<double> out;
     for (std::size_t i = 0; i < j.size(); ++i)
@@ -388,13 +400,15 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     if (o.weld_time_constant_s < 2 * o.timestep_s)
       r.fail("simulation.weld_time_constant_s", "must be at least twice simulation.timestep_s");
   }
-  // The object must rest on the table: its lowest point at the start pose is at z = 0 (within 2 mm).
+  // The object must rest on the table: its lowest point at the start pose is at z = 0 (within 2
+  // mm).
   double lowest = 1e9;
   for (const auto& p : part_corners(t.all_object_parts()))
     lowest = std::min(lowest, (t.T_world_object_start * p).z());
   if (std::abs(lowest) > 2e-3)
-    r.fail("start.pos", "puts the object's lowest point at z = " + codex::detail::format_value(lowest) +
-                            " m; it must rest on the table (z = 0)");
+    r.fail("start.pos",
+           "puts the object's lowest point at z = " + codex::detail::format_value(lowest) +
+               " m; it must rest on the table (z = 0)");
   return t;
 }
 

@@ -61,8 +61,8 @@ TEST(MujocoTasks, EachMechanismActuatesWhenPushedAndRestsOtherwise) {
           mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(),
                      sim.model().mechanism_body, d->qfrc_applied);
           force = -force;
-          mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(),
-                     sim.model().object_body, d->qfrc_applied);
+          mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(), sim.model().object_body,
+                     d->qfrc_applied);
         }
         mj_step(sim.m(), d);
       }
@@ -94,8 +94,8 @@ TEST(MujocoSim, FollowsPalmAndJointTargets) {
   sim.reset(s.task.T_world_object_start, 1);
   Pose target = sim.palm_pose();
   target.translation() += Vector3(0.05, -0.03, 0.02);
-  target.linear() = Eigen::AngleAxisd(0.4, Vector3(0, 1, 1).normalized()).toRotationMatrix() *
-                    target.linear();
+  target.linear() =
+      Eigen::AngleAxisd(0.4, Vector3(0, 1, 1).normalized()).toRotationMatrix() * target.linear();
   Eigen::VectorXd q = 0.5 * (s.hand.tree().lower_limits() + s.hand.tree().upper_limits());
   for (int k = 1; k <= 20; ++k) {  // a 1 s ramp at 20 Hz, then hold for 0.5 s
     sim.command(interpolate(sim.palm_pose(), target, 1.0 / (21 - k)), q);
@@ -131,9 +131,9 @@ TEST(MujocoSim, ContactForcesOfARestingObjectBalanceItsWeight) {
 // at T* unpressed, or pressed at the start pose, does not.
 TEST(MujocoSim, SuccessTestOnScriptedStates) {
   Scene s(spray_file());
-  const Pose goal = make_pose<double>(
-      Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix(), Vector3(0.02, 0.1, 0.12));
-  const RewardParams rp = make_reward_params(s.task);
+  const Pose goal = make_pose<double>(Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix(),
+                                      Vector3(0.02, 0.1, 0.12));
+  const RewardParams rp = make_reward_params(s.task, goal);
   const auto judge = [&](const Pose& where, double mechanism) {
     MujocoSim sim(s.model, make_sim_options(s.task));
     sim.reset(where, 0);
@@ -219,9 +219,9 @@ TEST(Png, EncodesAnImageZlibCanReadBack) {
                           static_cast<unsigned char>(png[idat + 3]);
   std::vector<unsigned char> raw(h * (1 + 3 * w));
   uLongf raw_size = raw.size();
-  ASSERT_EQ(uncompress(raw.data(), &raw_size,
-                       reinterpret_cast<const Bytef*>(png.data() + idat + 8), n),
-            Z_OK);
+  ASSERT_EQ(
+      uncompress(raw.data(), &raw_size, reinterpret_cast<const Bytef*>(png.data() + idat + 8), n),
+      Z_OK);
   ASSERT_EQ(raw_size, raw.size());
   for (int y = 0; y < h; ++y) {
     EXPECT_EQ(raw[y * (1 + 3 * w)], 0);  // filter type none
