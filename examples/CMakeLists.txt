@@ -3,3 +3,5 @@
 add_subdirectory(grasp_metrics)
 add_subdirectory(synthesize)
 add_subdirectory(mujoco)
+add_subdirectory(franka_leap)
+add_subdirectory(vlm)

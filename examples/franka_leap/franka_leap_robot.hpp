@@ -1,0 +1,167 @@
+// Franka Panda + LEAP hand as one codex Hardware backend, so execute_primitive() runs a trained
+// primitive on the robot exactly as in simulation.
+//
+//   command(T_world_palm, q)  palm pose -> Panda joint target (PalmIk, continuous), hand target q
+//   advance(dt)               lets dt pass: the arm follows on its own 1 kHz loop; the hand is sent
+//                             its (clipped, rate-limited) target and read back every hand period
+//   palm_pose()               forward kinematics of the measured arm joints
+//   joint_positions()         the hand's measured joints
+//   object_pose(), mechanism_displacement(), fingertip_force()
+//                             from sensing the lab provides (callbacks); without it, the object
+//                             pose is the one last given to set_object_pose() (the known start
+//                             pose) and the other two read NaN ("not measured")
+// Arm and Hand are parameters: FrankaArm (libfranka) or DryRunArm; LeapHandDriver or DryRunHand.
+#pragma once
+
+#include "arm_motion.hpp"
+
+#include <functional>
+#include <ostream>
+#include <thread>
+
+namespace codex::franka_leap {
+
+// A stand-in arm for --dry-run: logs every target and follows it through the same motion shaper
+// the real arm uses, on a simulated clock.
+class DryRunArm {
+ public:
+  explicit DryRunArm(Vector7 q_start, std::ostream* log = nullptr) : log_(log) {
+    shaper_.reset(q_start);
+  }
+  ReadyStatus ready() const { return {true, ""}; }
+  void set_target(const Vector7& q) {
+    shaper_.set_target(q);
+    if (log_) *log_ << "arm target " << q.transpose() << "\n";
+  }
+  void wait(double dt) {
+    for (int k = 0, n = static_cast<int>(std::lround(dt / 1e-3)); k < n; ++k) shaper_.step(1e-3);
+  }
+  Vector7 joint_positions() const { return shaper_.position(); }
+  void stop() noexcept { stopped = true; }
+  bool real_time() const { return false; }
+  const JointMotionShaper& shaper() const { return shaper_; }
+  bool stopped = false;
+
+ private:
+  JointMotionShaper shaper_;
+  std::ostream* log_;
+};
+
+// A stand-in hand for --dry-run: logs, clips and rate-limits like the driver, reads back its
+// targets.
+class DryRunHand {
+ public:
+  explicit DryRunHand(std::ostream* log = nullptr, double max_speed_rad_s = 4.0)
+      : log_(log), max_speed_(max_speed_rad_s) {
+    const LeapHand hand;
+    lower_ = hand.tree().lower_limits();
+    upper_ = hand.tree().upper_limits();
+    target_ = Eigen::VectorXd::Zero(16);
+  }
+  void start() { started_ = true; }
+  bool started() const { return started_; }
+  Eigen::VectorXd command(const Eigen::VectorXd& q, double dt) {
+    const double step = max_speed_ * dt;
+    target_ += (q.cwiseMax(lower_).cwiseMin(upper_) - target_).cwiseMax(-step).cwiseMin(step);
+    if (log_) *log_ << "hand target " << target_.transpose() << "\n";
+    return target_;
+  }
+  struct State {
+    Eigen::VectorXd position_rad;
+  };
+  State read() const { return {target_}; }
+  State last_state() const { return {target_}; }
+  void stop() noexcept { started_ = false; }
+  const Eigen::VectorXd& lower_limits() const { return lower_; }
+  const Eigen::VectorXd& upper_limits() const { return upper_; }
+
+ private:
+  std::ostream* log_;
+  double max_speed_;
+  Eigen::VectorXd lower_, upper_, target_;
+  bool started_ = false;
+};
+
+struct RobotOptions {
+  PalmIkOptions ik;
+  double hand_period_s = 1.0 / 30;  // hand command + read rate (~30 Hz for all three quantities)
+};
+
+template <typename Arm, typename Hand>
+class FrankaLeapRobot {
+ public:
+  FrankaLeapRobot(Arm& arm, Hand& hand, RobotOptions options = {})
+      : arm_(&arm), hand_(&hand), options_(options), ik_(options.ik) {
+    q_arm_target_ = arm_->joint_positions();
+    q_hand_target_ = Eigen::VectorXd::Zero(16);
+  }
+
+  // Sensing the lab provides; defaults as in the file comment.
+  std::function<Pose()> object_pose_source;
+  std::function<double()> mechanism_source;
+  std::function<Vector3(LeapFinger)> fingertip_force_source;
+  void set_object_pose(const Pose& T) { object_pose_ = T; }
+
+  ReadyStatus ready() const {
+    const ReadyStatus a = arm_->ready();
+    if (!a.ok) return {false, "Franka: " + a.why};
+    if (!hand_->started()) return {false, "LEAP hand: not started (start() configures the servos)"};
+    return {true, ""};
+  }
+
+  void command(const Pose& T_world_palm, const Eigen::VectorXd& q) {
+    require_rigid("T_world_palm", T_world_palm);
+    if (q.size() != 16 || !q.allFinite())
+      detail::throw_bad_argument("q_target", detail::format_value(q), "must be 16 finite angles");
+    q_arm_target_ = ik_.solve(T_world_palm, q_arm_target_);
+    arm_->set_target(q_arm_target_);
+    q_hand_target_ = q;
+  }
+
+  void advance(double dt) {
+    if (!(dt >= 0)) detail::throw_bad_argument("dt", detail::format_value(dt), "must be >= 0");
+    const auto start = std::chrono::steady_clock::now();
+    double done = 0;
+    while (done < dt - 1e-9) {
+      const double step = std::min(options_.hand_period_s, dt - done);
+      hand_->command(q_hand_target_, step);
+      hand_->read();
+      if (arm_->real_time())
+        std::this_thread::sleep_until(start + std::chrono::duration<double>(done + step));
+      else
+        arm_->wait(step);
+      done += step;
+    }
+  }
+
+  Pose palm_pose() const { return ik_.palm_pose(arm_->joint_positions()); }
+  Eigen::VectorXd joint_positions() const { return hand_->last_state().position_rad; }
+  Pose object_pose() const { return object_pose_source ? object_pose_source() : object_pose_; }
+  double mechanism_displacement() const {
+    return mechanism_source ? mechanism_source() : std::numeric_limits<double>::quiet_NaN();
+  }
+  Vector3 fingertip_force(LeapFinger f) const {
+    return fingertip_force_source ? fingertip_force_source(f)
+                                  : Vector3::Constant(std::numeric_limits<double>::quiet_NaN());
+  }
+
+  void stop() noexcept {
+    arm_->stop();
+    hand_->stop();
+  }
+  Eigen::VectorXd joint_lower_limits() const { return hand_->lower_limits(); }
+  Eigen::VectorXd joint_upper_limits() const { return hand_->upper_limits(); }
+
+  const Vector7& arm_target() const { return q_arm_target_; }
+
+ private:
+  Arm* arm_;
+  Hand* hand_;
+  RobotOptions options_;
+  PalmIk ik_;
+  Vector7 q_arm_target_;
+  Eigen::VectorXd q_hand_target_;
+  Pose object_pose_ = Pose::Identity();
+};
+
+}  // namespace codex::franka_leap

@@ -1,0 +1,160 @@
+// The arm side without hardware (motion limits, IK continuity) and the Franka + LEAP Hardware type
+// running the primitive in dry-run and against the simulated Dynamixel bus.
+#include "../../examples/franka_leap/franka_leap_robot.hpp"
+#include "../../examples/franka_leap/leap_hand_driver.hpp"
+#include "virtual_dynamixel_bus.hpp"
+
+#include <codex/env/executor.hpp>
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+namespace {
+
+using namespace codex;
+using namespace codex::franka_leap;
+
+static_assert(Hardware<FrankaLeapRobot<DryRunArm, DryRunHand>>);
+static_assert(Hardware<FrankaLeapRobot<DryRunArm, dynamixel::LeapHandDriver>>);
+
+Vector7 ready_pose() {
+  Vector7 q;
+  q << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+  return q;
+}
+
+TEST(JointMotionShaper, StaysWithinVelocityAccelerationAndJerkLimits) {
+  const MotionLimits limits = MotionLimits::panda(0.5);
+  JointMotionShaper shaper(limits);
+  shaper.reset(ready_pose());
+  EXPECT_EQ(shaper.velocity(), Vector7::Zero());  // starts at rest, at the measured state
+  Vector7 target = ready_pose() + Vector7::Constant(0.8);
+  target(3) = ready_pose()(3) - 0.8;
+  shaper.set_target(target);
+  Vector7 v_prev = Vector7::Zero(), a_prev = Vector7::Zero();
+  const double dt = 1e-3;
+  for (int k = 0; k < 6000; ++k) {
+    if (k == 1500) shaper.set_target(ready_pose());  // reverse mid-motion
+    if (k == 3000) shaper.set_target(target);
+    shaper.step(dt);
+    const Vector7 v = shaper.velocity(), a = shaper.acceleration();
+    for (int i = 0; i < 7; ++i) {
+      ASSERT_LE(std::abs(v(i)), limits.velocity(i) + 1e-9) << k;
+      ASSERT_LE(std::abs(a(i)), limits.acceleration(i) + 1e-9) << k;
+      ASSERT_LE(std::abs(a(i) - a_prev(i)) / dt, limits.jerk(i) + 1e-6) << k;
+      // The commanded velocity is the finite difference of the positions it integrates.
+      ASSERT_LE(std::abs(v(i) - v_prev(i)) / dt, limits.acceleration(i) + 1e-6) << k;
+    }
+    v_prev = v;
+    a_prev = a;
+  }
+  EXPECT_LT((shaper.position() - target).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT(shaper.velocity().cwiseAbs().maxCoeff(), 1e-2);
+}
+
+TEST(PalmIk, FollowsAPalmPathContinuouslyAndRefusesTheUnreachable) {
+  PalmIk ik;
+  const Vector7 q0 = ready_pose();
+  const Pose start = ik.palm_pose(q0);
+  Pose goal = start;
+  goal.translation() += Vector3(0.1, 0.15, -0.1);
+  goal.linear() = Eigen::AngleAxisd(0.4, Vector3::UnitZ()).toRotationMatrix() * start.linear();
+  Vector7 q = q0;
+  for (int k = 1; k <= 20; ++k) {
+    const Pose target = interpolate(start, goal, k / 20.0);
+    const Vector7 next = ik.solve(target, q);
+    EXPECT_LT((next - q).cwiseAbs().maxCoeff(), 0.3) << k;
+    EXPECT_LT(pose_distance(ik.palm_pose(next), target).translation, 2e-4);
+    q = next;
+  }
+  Pose far = start;
+  far.translation() += Vector3(2.0, 0, 0);
+  try {
+    ik.solve(far, q);
+    FAIL();
+  } catch (const HardwareError& e) {
+    EXPECT_EQ(e.device(), "franka");
+  }
+}
+
+struct PrimitiveSetup {
+  LeapHand hand;
+  GraspMoveActuatePrimitive primitive{hand};
+  PrimitiveCandidate candidate;
+  PrimitiveTask task;
+  Pose T_object = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.05));
+  PrimitiveSetup() {
+    candidate.T_object_palm =
+        make_pose<double>(Matrix3(Eigen::AngleAxisd(M_PI, Vector3::UnitX())), Vector3(0, 0, 0.16));
+    candidate.q = Eigen::VectorXd::Constant(16, 0.3);
+    candidate.actuation_finger = LeapFinger::kIndex;
+    task.T_world_object_goal = make_pose<double>(Matrix3::Identity(), Vector3(0.05, 0.1, 0.15));
+    task.p_act_object = Vector3(0.03, 0, 0.06);
+    task.d_act_object = Vector3(-1, 0, 0);
+  }
+};
+
+TEST(FrankaLeapRobot, DryRunLogsEveryCommandAndMovesNothingReal) {
+  PrimitiveSetup s;
+  std::ostringstream log;
+  DryRunArm arm(ready_pose(), &log);
+  DryRunHand hand(&log);
+  hand.start();
+  FrankaLeapRobot robot(arm, hand);
+  robot.set_object_pose(s.T_object);
+  const auto result =
+      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+  const std::string text = log.str();
+  const auto count = [&](const std::string& what) {
+    std::size_t n = 0;
+    for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(count("arm target"), result.targets.size());  // one arm target per primitive target
+  EXPECT_GE(count("hand target"), result.targets.size());
+  // The arm reached the last palm target (its shaper had time to settle in the last stage).
+  EXPECT_LT(pose_distance(robot.palm_pose(), result.targets.back().T_world_palm).translation, 0.01);
+  EXPECT_TRUE(std::isnan(robot.mechanism_displacement()));  // not measured without a sensor
+  EXPECT_FALSE(arm.stopped);
+}
+
+TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost) {
+  PrimitiveSetup s;
+  codex::testing::VirtualDynamixelBus bus_sim;
+  dynamixel::SerialPort port(bus_sim.device(), 1000000);
+  dynamixel::DynamixelBus bus(port);
+  dynamixel::LeapHandDriver hand(bus);
+  DryRunArm arm(ready_pose());
+  FrankaLeapRobot robot(arm, hand);
+  robot.set_object_pose(s.T_object);
+  // Not started: the executor refuses before moving.
+  EXPECT_THROW(
+      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task),
+      HardwareError);
+  hand.start();
+  const auto result =
+      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+  // The servos hold the last (clipped, rate-limited) hand target.
+  const Eigen::VectorXd q_last = hand.last_target();
+  for (int id = 0; id < 16; ++id)
+    EXPECT_EQ(bus_sim.value(id, dynamixel::Xc330::kGoalPosition, 4),
+              static_cast<std::uint32_t>(dynamixel::sim_angle_to_ticks(q_last(id))));
+  EXPECT_LT((robot.joint_positions() - q_last).cwiseAbs().maxCoeff(), 2e-3);
+  (void)result;
+
+  // Unplug servo 9 mid-run: the run fails naming it, the arm is stopped, torque is off.
+  hand.start();
+  arm.stopped = false;
+  bus_sim.remove_servo(9);
+  try {
+    execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+    FAIL();
+  } catch (const dynamixel::DynamixelError& e) {
+    EXPECT_EQ(e.servo_id(), 9);
+  }
+  EXPECT_TRUE(arm.stopped);
+  EXPECT_EQ(bus_sim.value(3, dynamixel::Xc330::kTorqueEnable, 1), 0u);
+}
+
+}  // namespace
