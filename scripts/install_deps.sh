@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libfcl-dev libccd-dev libnlopt-dev libnlopt-cxx-dev libqhull-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev nlohmann-json3-dev zlib1g-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
+  libcurl4-openssl-dev
 )
 
 missing=()

@@ -7,7 +7,12 @@
 //
 //   codex-demo --task NAME|FILE.json | --all   [--budget EPISODES] [--trials N] [--seed S]
 //              [--threads T] [--envs N] [--candidates N] [--out DIR] [--resume] [--no-render]
-//              [--tasks-dir DIR]
+//              [--tasks-dir DIR] [--scorer geometric|vlm [--proposer cem|vlm] --vlm-url URL
+//              --vlm-model NAME [--vlm-prompts DIR]]
+//
+// With --scorer vlm the goal pose comes from VLM-CEM: MuJoCo renders of each candidate pose are
+// scored by any OpenAI-compatible server (CODEX_VLM_URL / CODEX_VLM_MODEL / CODEX_VLM_API_KEY in
+// the environment, or the flags); --proposer vlm lets the VLM propose the poses too.
 //
 // Everything a task produces goes to DIR/<task>/ (default DIR = codex-demo-out), each file written
 // atomically. Training checkpoints after every PPO update; Ctrl-C stops after the current update
@@ -15,6 +20,9 @@
 // candidates found before), so an interrupted or crashed run loses at most one update.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
+#ifdef CODEX_DEMO_HAS_VLM
+#include "mujoco_imager.hpp"
+#endif
 
 #include <codex/rl/ppo.hpp>
 
@@ -35,10 +43,13 @@ std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 
 [[noreturn]] void usage(const std::string& message) {
-  std::cerr << "codex-demo: " << message << "\n"
-            << "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
-               "                  [--seed S] [--threads T] [--envs N] [--candidates N] [--out DIR]\n"
-               "                  [--resume] [--no-render] [--tasks-dir DIR]\n";
+  std::cerr
+      << "codex-demo: " << message << "\n"
+      << "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
+         "                  [--seed S] [--threads T] [--envs N] [--candidates N] [--out DIR]\n"
+         "                  [--resume] [--no-render] [--tasks-dir DIR]\n"
+         "                  [--scorer geometric|vlm] [--proposer cem|vlm] [--vlm-url URL]\n"
+         "                  [--vlm-model NAME] [--vlm-prompts DIR]\n";
   std::exit(2);
 }
 
@@ -49,6 +60,12 @@ struct Options {
   int trials = 50, envs = 16, candidates = 5, threads = 0;
   std::uint64_t seed = 1;
   std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
+  std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
+#ifdef CODEX_DEMO_HAS_VLM
+  std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
+#else
+  std::filesystem::path vlm_prompts;
+#endif
 };
 
 // A one-line progress bar on stderr: redrawn in place on a terminal, every 10 % otherwise.
@@ -60,7 +77,7 @@ class ProgressBar {
   }
   void show(long done, const std::string& note) {
     const int percent = static_cast<int>(100 * std::min(done, total_) / total_);
-    if (!tty_ && percent < next_percent_ && done < total_) return;
+    if (!tty_ && (percent < next_percent_ || (done >= total_ && note.empty()))) return;
     next_percent_ = (percent / 10 + 1) * 10;
     const int width = 30, filled = percent * width / 100;
     std::cerr << (tty_ ? "\r" : "") << "  " << label_ << " [" << std::string(filled, '#')
@@ -68,6 +85,7 @@ class ProgressBar {
               << (tty_ ? "\033[K" : "\n") << std::flush;
   }
   void finish(const std::string& note) {
+    next_percent_ = 0;  // always draw the final state, once
     show(total_, note);
     if (tty_) std::cerr << "\n";
   }
@@ -179,8 +197,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   const std::string xml = scene_mjcf(hand, task);
   write_file_atomically(dir / "scene.xml", xml);
   const auto model = MujocoModel::from_string(xml, task.mechanism.joint_name);
-  json report = {{"task", task.name}, {"description", task.description},
-                 {"task_file", task_file.string()}, {"seed", o.seed}, {"threads", threads}};
+  json report = {{"task", task.name},
+                 {"description", task.description},
+                 {"task_file", task_file.string()},
+                 {"seed", o.seed},
+                 {"threads", threads}};
 
   // 1: goal pose (reused on --resume).
   Pose T_goal;
@@ -188,6 +209,66 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   if (o.resume && std::filesystem::exists(goal_file)) {
     T_goal = pose_from_json(read_json(goal_file).at("T_world_object_goal"));
     std::cerr << "  goal pose: reused from " << goal_file.string() << "\n";
+  } else if (o.scorer == "vlm") {
+#ifdef CODEX_DEMO_HAS_VLM
+    const auto t0 = Clock::now();
+    vlm::ChatOptions co = vlm::ChatOptions::from_environment();
+    if (!o.vlm_url.empty()) co.base_url = o.vlm_url;
+    if (!o.vlm_model.empty()) co.model = o.vlm_model;
+    co.seed = static_cast<int>(o.seed % 2147483647);
+    vlm::ChatClient client(co);
+    vlm::MujocoPoseImager imager(model, task);
+    const vlm::VlmTaskText text{task.description, task.target_name, task.p_tgt_world};
+    vlm::VlmPoseScorer scorer(client, text, std::ref(imager),
+                              vlm::read_prompt(o.vlm_prompts / "score_pose.txt"));
+    GoalSearchSettings gs;  // the paper's N = 6 rounds of K = 10
+    gs.seed = o.seed;
+    gs.rounds = 6;
+    gs.proposals_per_round = 10;
+    const Pose anchor = goal_anchor(task, gs);
+    ProgressBar bar("goal pose (VLM)    ", gs.rounds);
+    const auto progress = [&](int round, int) { bar.show(round, ""); };
+    SearchResult<Pose> result;
+    if (o.proposer == "vlm") {
+      vlm::VlmPoseProposer proposer(
+          client, text, vlm::read_prompt(o.vlm_prompts / "propose_poses.txt"),
+          0.5 * (task.T_world_object_start.translation() + task.p_tgt_world));
+      result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
+    } else {
+      Se3GaussianProposer proposer = make_goal_proposer(anchor, gs);
+      result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
+    }
+    T_goal = result.best.candidate;
+    json history = json::array();
+    int failures = 0;
+    for (const auto& h : result.history) {
+      failures += !h.ok();
+      history.push_back({{"round", h.round},
+                         {"pose", pose_json(h.candidate)},
+                         {"score", h.ok() ? json(h.score.value) : json(nullptr)},
+                         {"failure", h.score.failure}});
+    }
+    const double dt = seconds_since(t0);
+    bar.finish(
+        (result.found_valid ? "best score " + format(result.best.score.value) : "no valid score") +
+        ", " + std::to_string(failures) + " failed of " + std::to_string(result.history.size()) +
+        ", " + format(dt) + " s");
+    if (!result.found_valid)
+      std::cerr << "codex-demo: the VLM scored no pose validly; the anchor is the goal\n";
+    write_json(goal_file,
+               {{"T_world_object_goal", pose_json(T_goal)},
+                {"scorer", "vlm"},
+                {"proposer", o.proposer},
+                {"model", co.model},
+                {"endpoint", client.endpoint()},
+                {"score", result.found_valid ? json(result.best.score.value) : json(nullptr)},
+                {"failures", failures},
+                {"evaluations", result.history.size()},
+                {"history", history},
+                {"seconds", dt}});
+#else
+    throw Error("this codex-demo was built without the VLM adapter (install libcurl4-openssl-dev)");
+#endif
   } else {
     const auto t0 = Clock::now();
     GoalSearchSettings gs;
@@ -222,7 +303,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       pc.q = Eigen::Map<const Eigen::VectorXd>(q.data(), 16);
       const std::string f = c.at("actuation_finger").get<std::string>();
       for (int k = 0; k < 4; ++k)
-        if (f == finger_name(static_cast<LeapFinger>(k))) pc.actuation_finger = static_cast<LeapFinger>(k);
+        if (f == finger_name(static_cast<LeapFinger>(k)))
+          pc.actuation_finger = static_cast<LeapFinger>(k);
       candidates.push_back(pc);
     }
     std::cerr << "  grasp candidates: " << candidates.size() << " reused from "
@@ -239,7 +321,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     const double dt = seconds_since(t0);
     bar.finish(std::to_string(grasps.grasps.size()) + " candidates from " +
                std::to_string(grasps.stats.attempts) + " restarts, " + format(dt) + " s");
-    if (grasps.grasps.empty()) throw Error("task " + task.name + ": no grasp candidates: " + grasps.reason);
+    if (grasps.grasps.empty())
+      throw Error("task " + task.name + ": no grasp candidates: " + grasps.reason);
     json list = json::array();
     for (const auto& g : grasps.grasps) {
       candidates.push_back(to_primitive_candidate(g));
@@ -276,8 +359,9 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     out.analytic_average = summarise(episodes);
     json per = json::array();
     for (std::size_t c = 0; c < candidates.size(); ++c) {
-      const std::vector<EpisodeResult> mine(episodes.begin() + static_cast<long>(c * starts.size()),
-                                            episodes.begin() + static_cast<long>((c + 1) * starts.size()));
+      const std::vector<EpisodeResult> mine(
+          episodes.begin() + static_cast<long>(c * starts.size()),
+          episodes.begin() + static_cast<long>((c + 1) * starts.size()));
       const auto s = summarise(mine);
       per.push_back(summary_json(s));
       if (c == 0 || std::tie(s.success, s.mean_reward) >
@@ -298,7 +382,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   ec.T_world_object_start = task.T_world_object_start;
   ec.start_position_noise_m = task.start_position_noise_m;
   ec.start_yaw_noise_rad = task.start_yaw_noise_rad;
-  ec.reward = make_reward_params(task);
+  ec.reward = make_reward_params(task, T_goal);
   ec.num_threads = threads;
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
@@ -323,8 +407,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     ppo.load_checkpoint(checkpoint);
     if (std::filesystem::exists(train_state))
       trained_s = read_json(train_state).value("training_seconds", 0.0);
-    std::cerr << "  training: resumed from " << checkpoint.string() << " at "
-              << ppo.global_step() << " episodes\n";
+    std::cerr << "  training: resumed from " << checkpoint.string() << " at " << ppo.global_step()
+              << " episodes\n";
   }
   const long batch = long(pc.num_steps) * o.envs;
   const long planned = std::max(1L, o.budget / batch);
@@ -337,7 +421,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const auto stats = ppo.iterate(planned);
       double sum = 0;
       for (double r : stats.finished_episode_returns) sum += r;
-      recent = stats.finished_episode_returns.empty() ? 0 : sum / stats.finished_episode_returns.size();
+      recent =
+          stats.finished_episode_returns.empty() ? 0 : sum / stats.finished_episode_returns.size();
       trained_s = trained_before + seconds_since(t0);
       ppo.save_checkpoint(checkpoint);
       write_json(train_state, {{"training_seconds", trained_s},
@@ -360,7 +445,19 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
 
   // 5: the trained policy (its mean action) from the same start poses.
   std::vector<Eigen::VectorXd> actions;
-  for (const auto& c : candidates) actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
+  for (const auto& c : candidates)
+    actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
+  // The policy's observation depends only on the candidate, so its deterministic output is one
+  // action per candidate: saved for running on the robot (codex-run-policy).
+  {
+    json list = json::array();
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      list.push_back({{"candidate", c},
+                      {"action", std::vector<double>(actions[c].data(),
+                                                     actions[c].data() + actions[c].size())}});
+    write_json(dir / "policy.json",
+               {{"actions", list}, {"layout", "codex PrimitiveActionLayout (38)"}});
+  }
   std::vector<Trial> trials;
   for (std::size_t i = 0; i < starts.size(); ++i)
     trials.push_back({starts[i], i % candidates.size(), actions[i % candidates.size()]});
@@ -392,10 +489,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
       pose_scene(sim, task.T_world_object_start,
                  task.T_world_object_start * candidates[0].T_object_palm, candidates[0].q);
-      write_file_atomically(dir / "grasp.png",
-                            renderer.render_png(sim.data(), {task.T_world_object_start.translation() +
-                                                                 Vector3(0, 0, 0.1),
-                                                             0.5, 135, -22}));
+      write_file_atomically(
+          dir / "grasp.png",
+          renderer.render_png(
+              sim.data(),
+              {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
       sim.reset(trials[0].T_world_object_start, 1000);
       execute_primitive(sim, hand, primitive, candidates[trials[0].candidate],
                         decode_action(trials[0].action), ec.task, ec.reward);
@@ -410,7 +508,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   write_json(dir / "report.json", report);
 
   std::ostringstream md;
-  md << "# codex-demo: " << task.name << "\n\n" << task.description << "\n\n"
+  md << "# codex-demo: " << task.name << "\n\n"
+     << task.description << "\n\n"
      << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
      << "|---|---|---|---|---|---|\n";
   const auto row = [&](const std::string& what, const EvaluationSummary& s) {
@@ -451,21 +550,47 @@ int main(int argc, char** argv) {
         usage(a + " needs an integer >= " + std::to_string(lo) + " (got '" + v + "')");
       return n;
     };
-    if (a == "--task") o.task = value();
-    else if (a == "--all") o.all = true;
-    else if (a == "--budget") o.budget = integer(1);
-    else if (a == "--trials") o.trials = static_cast<int>(integer(1));
-    else if (a == "--seed") o.seed = static_cast<std::uint64_t>(integer(0));
-    else if (a == "--threads") o.threads = static_cast<int>(integer(1));
-    else if (a == "--envs") o.envs = static_cast<int>(integer(1));
-    else if (a == "--candidates") o.candidates = static_cast<int>(integer(1));
-    else if (a == "--out") o.out = value();
-    else if (a == "--tasks-dir") o.tasks_dir = value();
-    else if (a == "--resume") o.resume = true;
-    else if (a == "--no-render") o.render = false;
-    else usage("unknown argument '" + a + "'");
+    if (a == "--task")
+      o.task = value();
+    else if (a == "--all")
+      o.all = true;
+    else if (a == "--budget")
+      o.budget = integer(1);
+    else if (a == "--trials")
+      o.trials = static_cast<int>(integer(1));
+    else if (a == "--seed")
+      o.seed = static_cast<std::uint64_t>(integer(0));
+    else if (a == "--threads")
+      o.threads = static_cast<int>(integer(1));
+    else if (a == "--envs")
+      o.envs = static_cast<int>(integer(1));
+    else if (a == "--candidates")
+      o.candidates = static_cast<int>(integer(1));
+    else if (a == "--out")
+      o.out = value();
+    else if (a == "--tasks-dir")
+      o.tasks_dir = value();
+    else if (a == "--resume")
+      o.resume = true;
+    else if (a == "--no-render")
+      o.render = false;
+    else if (a == "--scorer")
+      o.scorer = value();
+    else if (a == "--proposer")
+      o.proposer = value();
+    else if (a == "--vlm-url")
+      o.vlm_url = value();
+    else if (a == "--vlm-model")
+      o.vlm_model = value();
+    else if (a == "--vlm-prompts")
+      o.vlm_prompts = value();
+    else
+      usage("unknown argument '" + a + "'");
   }
   if (o.all == !o.task.empty()) usage("give exactly one of --task and --all");
+  if (o.scorer != "geometric" && o.scorer != "vlm") usage("--scorer must be geometric or vlm");
+  if (o.proposer != "cem" && o.proposer != "vlm") usage("--proposer must be cem or vlm");
+  if (o.proposer == "vlm" && o.scorer != "vlm") usage("--proposer vlm needs --scorer vlm");
   std::signal(SIGINT, on_sigint);
   try {
     std::vector<std::filesystem::path> files;
