@@ -1,15 +1,25 @@
 #!/usr/bin/env bash
-# The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer, in build-sanitize/. Any finding
-# aborts the test that made it, so the run fails.
+# The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer, in build-sanitize/: the
+# library's, then the hardware adapter's (the Dynamixel driver, its fuzzed packet parser and the
+# simulated bus). Any finding aborts the test that made it, so the run fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 jobs=$(nproc)
-cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-  -DCODEX_BUILD_EXAMPLES=OFF -DCODEX_BUILD_BENCHMARKS=OFF \
+configure() {
+  cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug \
+  -DCODEX_BUILD_EXAMPLES="$1" -DCODEX_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+}
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+configure OFF
 cmake --build build-sanitize --parallel "$jobs"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1 \
-UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-sanitize --output-on-failure --parallel "$jobs" -L unit
+ctest --test-dir build-sanitize --output-on-failure --parallel "$jobs" -L unit
+# The hardware adapter's tests need only POSIX (no MuJoCo, no GL), so they run sanitized too.
+configure ON
+cmake --build build-sanitize --parallel "$jobs" --target franka_leap_dynamixel_test franka_leap_robot_test
+for t in franka_leap_dynamixel_test franka_leap_robot_test; do
+  "build-sanitize/examples/franka_leap/$t" --gtest_brief=1
+done
