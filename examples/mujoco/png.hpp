@@ -1,7 +1,8 @@
-// A minimal PNG encoder (8-bit RGB, no interlace, zlib from Debian's zlib1g-dev) and the atomic
-// file write every output of the examples goes through.
+// A minimal PNG encoder (8-bit RGB, no interlace, zlib from Debian's zlib1g-dev). Files are written
+// with codex::write_file_atomically.
 #pragma once
 
+#include <codex/atomic_file.hpp>
 #include <codex/error.hpp>
 
 #include <zlib.h>
@@ -14,19 +15,7 @@
 
 namespace codex::mujoco {
 
-// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a reader
-// never sees a half-written file.
-inline void write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot open '" + tmp.string() + "' for writing");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) throw Error("cannot write '" + tmp.string() + "'");
-  }
-  std::filesystem::rename(tmp, path);
-}
+using codex::write_file_atomically;
 
 // PNG bytes of an RGB image given top row first (width * height * 3 bytes).
 inline std::string encode_png(const std::vector<unsigned char>& rgb, int width, int height) {

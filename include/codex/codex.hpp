@@ -1,6 +1,7 @@
 // Everything in codex. Include single modules (codex/grasp/..., codex/rl/...) to depend on less.
 #pragma once
 
+#include <codex/atomic_file.hpp>
 #include <codex/cem/anchor.hpp>
 #include <codex/cem/cem_proposer.hpp>
 #include <codex/cem/geometric_scorer.hpp>

@@ -9,6 +9,7 @@
 // run bit for bit.
 #pragma once
 
+#include <codex/atomic_file.hpp>
 #include <codex/rl/adam.hpp>
 #include <codex/rl/gae.hpp>
 #include <codex/rl/gaussian_policy.hpp>
@@ -424,21 +425,7 @@ class ByteReader {
 inline constexpr char kCheckpointMagic[8] = {'C', 'O', 'D', 'E', 'X', 'P', 'P', 'O'};
 inline constexpr std::uint32_t kCheckpointVersion = 1;
 
-// Writes bytes to path atomically: a temporary file beside it, flushed, then renamed over it.
-inline void write_file_atomically(const std::filesystem::path& path, const std::string& bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw Error("cannot write '" + tmp.string() + "'");
-    out.write(bytes.data(), std::streamsize(bytes.size()));
-    out.flush();
-    if (!out) throw Error("writing '" + tmp.string() + "' failed");
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw Error("cannot rename '" + tmp.string() + "' to '" + path.string() + "': " + ec.message());
-}
+using codex::write_file_atomically;
 
 }  // namespace detail
 
