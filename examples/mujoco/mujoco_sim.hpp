@@ -170,6 +170,12 @@ class MujocoSim {
       codex::detail::throw_bad_argument("MujocoSimOptions::q_home",
                                         std::to_string(options_.q_home.size()) + " values",
                                         "must have 16");
+    lower_.resize(16);
+    upper_.resize(16);
+    for (int k = 0; k < 16; ++k) {  // the servos' control range: the joint limits
+      lower_(k) = m()->actuator_ctrlrange[2 * model_->actuator[k]];
+      upper_(k) = m()->actuator_ctrlrange[2 * model_->actuator[k] + 1];
+    }
     data_.reset(mj_makeData(m()));
     if (!data_) throw Error("MuJoCo could not allocate mjData");
     reset(Pose::Identity() * make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.1)), 0);
@@ -288,16 +294,8 @@ class MujocoSim {
     for (int k = 0; k < 3; ++k) out += f[k] * Vector3(R[3 * k], R[3 * k + 1], R[3 * k + 2]);
     return out;
   }
-  Eigen::VectorXd lower() const {
-    Eigen::VectorXd v(16);
-    for (int k = 0; k < 16; ++k) v(k) = m()->actuator_ctrlrange[2 * model_->actuator[k]];
-    return v;
-  }
-  Eigen::VectorXd upper() const {
-    Eigen::VectorXd v(16);
-    for (int k = 0; k < 16; ++k) v(k) = m()->actuator_ctrlrange[2 * model_->actuator[k] + 1];
-    return v;
-  }
+  const Eigen::VectorXd& lower() const { return lower_; }
+  const Eigen::VectorXd& upper() const { return upper_; }
   void set_targets(const Pose& T_palm, const Eigen::VectorXd& q) {
     mjData* d = data_.get();
     const int mc = model_->mocap;
@@ -327,6 +325,7 @@ class MujocoSim {
   std::shared_ptr<const MujocoModel> model_;
   MujocoSimOptions options_;
   std::unique_ptr<mjData, detail::DataDeleter> data_;
+  Eigen::VectorXd lower_, upper_;
   Pose palm_from_ = Pose::Identity(), palm_to_ = Pose::Identity();
   Eigen::VectorXd q_from_ = Eigen::VectorXd::Zero(16), q_to_ = Eigen::VectorXd::Zero(16);
   int unstable_steps_ = 0;
