@@ -14,6 +14,7 @@
 #pragma once
 
 #include "arm_motion.hpp"
+#include "leap_hand_driver.hpp"
 
 #include <functional>
 #include <ostream>
@@ -61,8 +62,7 @@ class DryRunHand {
   void start() { started_ = true; }
   bool started() const { return started_; }
   Eigen::VectorXd command(const Eigen::VectorXd& q, double dt) {
-    const double step = max_speed_ * dt;
-    target_ += (q.cwiseMax(lower_).cwiseMin(upper_) - target_).cwiseMax(-step).cwiseMin(step);
+    target_ = dynamixel::clip_and_rate_limit(target_, q, lower_, upper_, max_speed_ * dt);
     if (log_) *log_ << "hand target " << target_.transpose() << "\n";
     return target_;
   }

@@ -44,6 +44,15 @@ struct LeapHandState {
   Eigen::VectorXd current_ma = Eigen::VectorXd::Zero(16);
 };
 
+// A hand target clipped to [lower, upper] and moved at most max_step from the previous target.
+inline Eigen::VectorXd clip_and_rate_limit(const Eigen::VectorXd& previous,
+                                           const Eigen::VectorXd& target,
+                                           const Eigen::VectorXd& lower,
+                                           const Eigen::VectorXd& upper, double max_step) {
+  const Eigen::VectorXd clipped = target.cwiseMax(lower).cwiseMin(upper);
+  return previous + (clipped - previous).cwiseMax(-max_step).cwiseMin(max_step);
+}
+
 inline std::int32_t sim_angle_to_ticks(double sim_rad) {
   return static_cast<std::int32_t>(std::lround((sim_rad + std::numbers::pi) * Xc330::kTicksPerRad));
 }
@@ -127,9 +136,8 @@ class LeapHandDriver {
 
   // The clipping and rate limiting of command(), without sending.
   Eigen::VectorXd limited_target(const Eigen::VectorXd& q_target, double dt) const {
-    const Eigen::VectorXd clipped = q_target.cwiseMax(lower_).cwiseMin(upper_);
-    const double step = options_.max_speed_rad_s * std::max(0.0, dt);
-    return last_target_ + (clipped - last_target_).cwiseMax(-step).cwiseMin(step);
+    return clip_and_rate_limit(last_target_, q_target, lower_, upper_,
+                               options_.max_speed_rad_s * std::max(0.0, dt));
   }
 
   // One SYNC_READ at Present Current (126), 10 bytes: current (2), velocity (4), position (4).
