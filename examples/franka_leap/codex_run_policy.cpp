@@ -8,6 +8,7 @@
 // DIR is codex-demo's output folder for the task (goal.json, candidates.json, policy.json). The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
 // Without libfranka compiled in, the arm always runs dry; the hand is real unless --dry-run.
+#include "../mujoco/run_files.hpp"
 #include "../mujoco/task_spec.hpp"
 #include "franka_leap_robot.hpp"
 #include "leap_hand_driver.hpp"
@@ -25,6 +26,7 @@ namespace {
 
 using namespace codex;
 using json = nlohmann::json;
+using mujoco::pose_from_json;
 
 [[noreturn]] void usage(const std::string& m) {
   std::cerr << "codex-run-policy: " << m
@@ -32,25 +34,6 @@ using json = nlohmann::json;
                "       [--hand-device DEV] [--baud B] [--goal-current MA] [--robot-ip IP]\n"
                "       [--base X,Y,Z] [--object X,Y,Z,YAW_DEG] [--log FILE]\n";
   std::exit(2);
-}
-
-json read_json(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  if (!in)
-    throw Error("cannot read '" + p.string() + "' (is --run codex-demo's folder for the task?)");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error("'" + p.string() + "' is not valid JSON: " + e.what());
-  }
-}
-
-Pose pose_from_json(const json& j) {
-  const auto p = j.at("position").get<std::vector<double>>();
-  const auto q = j.at("quaternion_wxyz").get<std::vector<double>>();
-  return make_pose<double>(
-      Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
-      Vector3(p[0], p[1], p[2]));
 }
 
 std::vector<double> numbers(const std::string& s, std::size_t n, const std::string& what) {
@@ -127,9 +110,10 @@ int main(int argc, char** argv) {
   try {
     const mujoco::TaskSpec task = mujoco::load_task(task_file);
     const std::filesystem::path dir(run_dir);
-    const Pose T_goal = pose_from_json(read_json(dir / "goal.json").at("T_world_object_goal"));
-    const json candidates = read_json(dir / "candidates.json").at("candidates");
-    const json actions = read_json(dir / "policy.json").at("actions");
+    const Pose T_goal =
+        pose_from_json(mujoco::read_json(dir / "goal.json").at("T_world_object_goal"));
+    const json candidates = mujoco::read_json(dir / "candidates.json").at("candidates");
+    const json actions = mujoco::read_json(dir / "policy.json").at("actions");
     if (candidate_index < 0 || candidate_index >= static_cast<int>(candidates.size()))
       usage("--candidate must be in [0, " + std::to_string(candidates.size()) + ")");
     const json& c = candidates[static_cast<std::size_t>(candidate_index)];

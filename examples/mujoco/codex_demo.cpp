@@ -20,6 +20,7 @@
 // candidates found before), so an interrupted or crashed run loses at most one update.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
+#include "run_files.hpp"
 #ifdef CODEX_DEMO_HAS_VLM
 #include "mujoco_imager.hpp"
 #endif
@@ -109,19 +110,6 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-json pose_json(const Pose& T) {
-  const Eigen::Quaterniond q(T.linear());
-  return {{"position", {T.translation().x(), T.translation().y(), T.translation().z()}},
-          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
-}
-Pose pose_from_json(const json& j) {
-  const auto& p = j.at("position");
-  const auto& q = j.at("quaternion_wxyz");
-  const Eigen::Quaterniond quat(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(),
-                                q[3].get<double>());
-  return make_pose<double>(quat.normalized().toRotationMatrix(),
-                           Vector3(p[0].get<double>(), p[1].get<double>(), p[2].get<double>()));
-}
 json summary_json(const EvaluationSummary& s) {
   return {{"trials", s.trials},
           {"success", s.success},
@@ -135,15 +123,6 @@ json summary_json(const EvaluationSummary& s) {
 }
 void write_json(const std::filesystem::path& path, const json& j) {
   write_file_atomically(path, j.dump(2) + "\n");
-}
-json read_json(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw Error("cannot read '" + path.string() + "'");
-  try {
-    return json::parse(in);
-  } catch (const json::exception& e) {
-    throw Error("'" + path.string() + "' is not valid JSON: " + e.what());
-  }
 }
 
 const char* finger_name(std::optional<LeapFinger> f) {
