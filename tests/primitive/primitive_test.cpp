@@ -93,6 +93,47 @@ TEST(Primitive, StageFourKeepsTheObjectToHandTransformAndPressesAlongDact) {
   for (int j = 4; j < 16; ++j) EXPECT_EQ(carry.back().q_target(j), s.candidate.q(j));
 }
 
+TEST(Primitive, DelayedPressHoldsTheFingerUntilItsStartThenPressesTheFullDepth) {
+  Scene s;
+  codex::PrimitiveTiming timing;
+  timing.press_start_fraction = 0.5;
+  const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
+  const Pose palm = s.T_world_object * s.candidate.T_object_palm;
+  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
+                                s.candidate.actuation_finger, s.task.d_act_object, 2.0);
+  ASSERT_EQ(carry.size(), 40u);
+  // Through the first half of the move the acting finger's targets stay at the grasp.
+  for (std::size_t k = 0; k < 20; ++k) EXPECT_EQ(carry[k].q_target, s.candidate.q) << k;
+  EXPECT_NE(carry[20].q_target, s.candidate.q);
+  // By the end the tip has travelled the whole press depth along d_act, as without the delay.
+  auto st = s.hand.tree().make_state();
+  s.hand.tree().forward_kinematics(s.candidate.q, Pose::Identity(), st);
+  const Vector3 tip0 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
+  s.hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
+  const Vector3 tip1 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
+  const Vector3 d_palm =
+      (codex::inverse(s.T_world_object) * palm).linear().transpose() * s.task.d_act_object;
+  EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 5e-4);
+  // The press fraction is the profile restarted at the press start.
+  EXPECT_DOUBLE_EQ(prim.press_fraction(0.25), 0.0);
+  EXPECT_DOUBLE_EQ(prim.press_fraction(0.75), 0.5);
+  EXPECT_DOUBLE_EQ(prim.press_fraction(1.0), 1.0);
+}
+
+TEST(Primitive, PressStartOutsideTheMoveIsRefusedByName) {
+  const codex::LeapHand hand;
+  for (double f : {-0.1, 1.0, std::nan("")}) {
+    codex::PrimitiveTiming timing;
+    timing.press_start_fraction = f;
+    try {
+      const codex::GraspMoveActuatePrimitive prim(hand, timing);
+      ADD_FAILURE() << "accepted press_start_fraction " << f;
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("press_start_fraction"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
   Scene s;
   const codex::GraspMoveActuatePrimitive prim(s.hand);

@@ -11,7 +11,8 @@
 //                  T(s) interpolating from the measured object pose to T*, with
 //                  T_object_palm_measured the object-to-hand transform measured at the end of stage
 //                  3; meanwhile the actuation finger's joint targets move its tip press_depth along
-//                  d_act (differential IK on that finger's four joints, tip target moving linearly)
+//                  d_act (differential IK on that finger's four joints, tip target moving linearly;
+//                  PrimitiveTiming::press_start_fraction delays the press to later in the move)
 // Stage 4 needs that measurement, so plan() gives stages 1-3 and carry() gives stage 4.
 #pragma once
 
@@ -44,6 +45,10 @@ struct PrimitiveTiming {
   double pre_contact_s = 1.0, approach_s = 0.5, close_s = 0.5, move_s = 2.0;
   double period_s = 0.05;  // spacing of the targets
   InterpolationProfile profile = InterpolationProfile::kMinimumJerk;
+  // When, as a fraction of stage 4, the press begins: 0 presses all the way through the move; 0.5
+  // carries the object for the first half and presses in the second (the press then has its own
+  // profile over the remaining time). In [0, 1).
+  double press_start_fraction = 0.0;
 };
 
 struct PrimitiveGeometry {
@@ -76,6 +81,10 @@ class GraspMoveActuatePrimitive {
     for (double d : {timing_.pre_contact_s, timing_.approach_s, timing_.close_s, timing_.move_s,
                      timing_.period_s})
       detail::require_positive("PrimitiveTiming durations", d);
+    if (!(timing_.press_start_fraction >= 0.0 && timing_.press_start_fraction < 1.0))
+      detail::throw_bad_argument("PrimitiveTiming::press_start_fraction",
+                                 detail::format_value(timing_.press_start_fraction),
+                                 "must be in [0, 1)");
     if (geometry_.q_open.size() != 16)
       detail::throw_bad_argument("PrimitiveGeometry::q_open",
                                  std::to_string(geometry_.q_open.size()) + " values",
@@ -143,8 +152,7 @@ class GraspMoveActuatePrimitive {
         // frame too), by differential IK on the finger's own joints from the previous target.
         const Vector3 d_palm = T_object_palm.linear().transpose() * d_act_object;
         const double step =
-            geometry_.press_depth_m * (interpolation_fraction(timing_.profile, double(k) / n) -
-                                       interpolation_fraction(timing_.profile, double(k - 1) / n));
+            geometry_.press_depth_m * (press_fraction(double(k) / n) - press_fraction(double(k - 1) / n));
         q = press_step(q, *actuation_finger, step * d_palm);
       }
       t.q_target = q;
@@ -169,6 +177,12 @@ class GraspMoveActuatePrimitive {
     Eigen::VectorXd out = q;
     for (int k = 0; k < 4; ++k) out(joints[k]) += dq(k);
     return hand_->tree().clamp_to_limits(out);
+  }
+
+  // How much of the press is done at normalised stage-4 time s.
+  double press_fraction(double s) const {
+    const double f = timing_.press_start_fraction;
+    return interpolation_fraction(timing_.profile, (s - f) / (1.0 - f));
   }
 
   static std::array<int, 4> finger_joints(LeapFinger f) {
