@@ -42,6 +42,15 @@ if(CODEX_BUILD_TESTS)
             "-DARGS=--task;${PROJECT_SOURCE_DIR}/tests/mujoco/data/bad_task.json"
             "-DEXPECT_ERR=object.mechanism.stiffness" -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
-  set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task PROPERTIES LABELS "examples")
+  # Resuming the smoke run with a larger budget reuses its goal pose and candidates and continues
+  # training from its checkpoint.
+  add_test(NAME examples.mujoco.demo_resume
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;spray_plant;--budget;128;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes" -DEXPECT_RC=0
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task
+                       examples.mujoco.demo_resume PROPERTIES LABELS "examples")
   set_tests_properties(examples.mujoco.demo_smoke PROPERTIES FIXTURES_SETUP codex_demo_output)
+  set_tests_properties(examples.mujoco.demo_resume PROPERTIES FIXTURES_REQUIRED codex_demo_output)
 endif()

@@ -275,7 +275,10 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   std::vector<PrimitiveCandidate> candidates;
   const auto cand_file = dir / "candidates.json";
   if (o.resume && std::filesystem::exists(cand_file)) {
-    for (const auto& c : read_json(cand_file).at("candidates")) {
+    // Keep the parsed file alive for the loop: a range-for over read_json(...).at(...) would
+    // iterate a member of a destroyed temporary.
+    const json saved = read_json(cand_file);
+    for (const auto& c : saved.at("candidates")) {
       PrimitiveCandidate pc;
       pc.T_object_palm = pose_from_json(c.at("T_object_palm"));
       const auto q = c.at("q_motor_order").get<std::vector<double>>();
