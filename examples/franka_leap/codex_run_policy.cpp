@@ -5,7 +5,8 @@
 //                    [--hand-device /dev/ttyUSB0] [--baud 4000000] [--goal-current MA]
 //                    [--robot-ip IP] [--base X,Y,Z] [--object X,Y,Z,YAW_DEG] [--log FILE]
 //
-// DIR is codex-demo's output folder for the task (goal.json, candidates.json, policy.json). The
+// DIR is codex-demo's output folder for the task (goal.json, candidates.json, policy.json); without
+// --candidate the grasp codex-demo chose for the policy runs. The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
 // Without libfranka compiled in, the arm always runs dry; the hand is real unless --dry-run.
 #include "../mujoco/run_files.hpp"
@@ -54,7 +55,8 @@ int run(Robot& robot, const mujoco::TaskSpec& task, const PrimitiveCandidate& ca
         const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
   robot.set_object_pose(T_object);
   const LeapHand hand;
-  const GraspMoveActuatePrimitive primitive(hand);
+  // The primitive exactly as codex-demo trained it (the task's press depth and timing).
+  const GraspMoveActuatePrimitive primitive = mujoco::make_primitive(hand, task);
   PrimitiveTask pt;
   pt.T_world_object_goal = T_goal;
   pt.p_act_object = task.p_act;
@@ -70,7 +72,7 @@ int run(Robot& robot, const mujoco::TaskSpec& task, const PrimitiveCandidate& ca
 
 int main(int argc, char** argv) {
   std::string task_file, run_dir, device = "/dev/ttyUSB0", robot_ip, log_file;
-  int candidate_index = 0, baud = 4000000, goal_current = 350;
+  int candidate_index = -1, baud = 4000000, goal_current = 350;
   bool dry_run = false;
   std::optional<Vector3> base;
   std::optional<std::vector<double>> object;
@@ -114,6 +116,14 @@ int main(int argc, char** argv) {
         pose_from_json(mujoco::read_json(dir / "goal.json").at("T_world_object_goal"));
     const json candidates = mujoco::read_json(dir / "candidates.json").at("candidates");
     const json actions = mujoco::read_json(dir / "policy.json").at("actions");
+    // Without --candidate: the grasp codex-demo chose for the policy (older runs: the first).
+    if (candidate_index < 0) {
+      const json policy = mujoco::read_json(dir / "policy.json");
+      candidate_index = policy.value("chosen_candidate", 0);
+      std::cerr << "codex-run-policy: candidate " << candidate_index
+                << (policy.contains("chosen_candidate") ? " (the policy's chosen grasp)\n"
+                                                        : " (the first)\n");
+    }
     if (candidate_index < 0 || candidate_index >= static_cast<int>(candidates.size()))
       usage("--candidate must be in [0, " + std::to_string(candidates.size()) + ")");
     const json& c = candidates[static_cast<std::size_t>(candidate_index)];

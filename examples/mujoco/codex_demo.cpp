@@ -158,7 +158,10 @@ void pose_scene(MujocoSim& sim, const Pose& T_world_object, const Pose& T_world_
 
 struct TaskReport {
   std::string name;
-  EvaluationSummary analytic_average, analytic_oracle, policy;
+  EvaluationSummary analytic_average, analytic_oracle;
+  EvaluationSummary policy;                  // the policy with its chosen grasp
+  EvaluationSummary policy_every_candidate;  // the policy with each candidate in turn
+  std::size_t chosen_candidate = 0;
   double training_s = 0, episodes_per_s = 0;
   long training_episodes = 0;
   bool interrupted = false;
@@ -324,7 +327,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   }
   report["candidates"] = read_json(cand_file);
 
-  const GraspMoveActuatePrimitive primitive(hand);
+  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
   const auto starts = trial_start_poses(task, o.trials, o.seed + 7919);
   TaskReport out;
   out.name = task.name;
@@ -430,28 +433,58 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   for (const auto& c : candidates)
     actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
   // The policy's observation depends only on the candidate, so its deterministic output is one
-  // action per candidate: saved for running on the robot (codex-run-policy).
+  // action per candidate, and deploying it means choosing a grasp: the candidate whose action
+  // does best on validation starts of their own (never the test starts below).
+  const int validation_starts = 10;
+  CandidateChoice choice;
+  {
+    ProgressBar bar("grasp choice       ", 1);
+    const auto t0 = Clock::now();
+    choice = choose_candidate(model, task, hand, primitive, candidates, actions, T_goal,
+                              validation_starts, o.seed + 104729, threads);
+    out.chosen_candidate = choice.chosen;
+    bar.finish("candidate " + std::to_string(choice.chosen) + " (validation success " +
+               percent(choice.validation[choice.chosen].success) + " over " +
+               std::to_string(validation_starts) + " starts), " + format(seconds_since(t0)) +
+               " s");
+  }
+  // Saved for running on the robot (codex-run-policy), with the chosen candidate.
   {
     json list = json::array();
     for (std::size_t c = 0; c < candidates.size(); ++c)
       list.push_back({{"candidate", c},
                       {"action", std::vector<double>(actions[c].data(),
-                                                     actions[c].data() + actions[c].size())}});
-    write_json(dir / "policy.json",
-               {{"actions", list}, {"layout", "codex PrimitiveActionLayout (38)"}});
+                                                     actions[c].data() + actions[c].size())},
+                      {"validation", summary_json(choice.validation[c])}});
+    write_json(dir / "policy.json", {{"actions", list},
+                                     {"chosen_candidate", choice.chosen},
+                                     {"layout", "codex PrimitiveActionLayout (38)"}});
   }
-  std::vector<Trial> trials;
-  for (std::size_t i = 0; i < starts.size(); ++i)
-    trials.push_back({starts[i], i % candidates.size(), actions[i % candidates.size()]});
+  // Test trials: the chosen grasp from every start, and every candidate in turn (as the
+  // Analytical average does) to show what the choice is worth.
+  std::vector<Trial> trials, trials_every;
+  for (std::size_t i = 0; i < starts.size(); ++i) {
+    trials.push_back({starts[i], choice.chosen, actions[choice.chosen]});
+    trials_every.push_back({starts[i], i % candidates.size(), actions[i % candidates.size()]});
+  }
   {
-    ProgressBar bar("policy evaluation  ", static_cast<long>(trials.size()));
+    ProgressBar bar("policy evaluation  ", static_cast<long>(trials.size() + trials_every.size()));
     const auto t0 = Clock::now();
     const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
                                    threads, [&](int n) { bar.show(n, ""); });
     out.policy = summarise(episodes);
-    bar.finish("success " + percent(out.policy.success) + ", " + format(seconds_since(t0)) + " s");
+    const auto every = evaluate(
+        model, task, hand, primitive, candidates, T_goal, trials_every, threads,
+        [&](int n) { bar.show(static_cast<long>(trials.size()) + n, ""); });
+    out.policy_every_candidate = summarise(every);
+    bar.finish("success " + percent(out.policy.success) + " with its chosen grasp, " +
+               percent(out.policy_every_candidate.success) + " over every candidate, " +
+               format(seconds_since(t0)) + " s");
   }
   report["policy"] = summary_json(out.policy);
+  report["policy"]["chosen_candidate"] = choice.chosen;
+  report["policy"]["validation_starts"] = validation_starts;
+  report["policy_every_candidate"] = summary_json(out.policy_every_candidate);
   report["training"] = {{"episodes", out.training_episodes},
                         {"seconds", out.training_s},
                         {"episodes_per_second", out.episodes_per_s},
@@ -469,8 +502,9 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const CameraView view{mid, 0.75, 135, -22};
       pose_scene(sim, T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(16));
       write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
-      pose_scene(sim, task.T_world_object_start,
-                 task.T_world_object_start * candidates[0].T_object_palm, candidates[0].q);
+      const PrimitiveCandidate& shown = candidates[choice.chosen];
+      pose_scene(sim, task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
+                 shown.q);
       write_file_atomically(
           dir / "grasp.png",
           renderer.render_png(
@@ -502,10 +536,15 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   row("Analytical (average over " + std::to_string(candidates.size()) + " candidates)",
       out.analytic_average);
   row("Analytical (best candidate, oracle)", out.analytic_oracle);
-  row("CoDex policy (PPO)", out.policy);
+  row("CoDex policy (PPO), its chosen grasp (candidate " + std::to_string(out.chosen_candidate) +
+          ")",
+      out.policy);
+  row("CoDex policy (PPO), every candidate in turn", out.policy_every_candidate);
   md << "\nTraining: " << out.training_episodes << " episodes in " << format(out.training_s)
      << " s (" << format(out.episodes_per_s) << " episodes/s, " << o.envs << " environments, "
-     << threads << " threads). Seed " << o.seed << ".\n\n";
+     << threads << " threads). Seed " << o.seed << ". The policy's grasp is the candidate whose "
+     << "action did best on " << validation_starts
+     << " validation starts, drawn apart from the test starts.\n\n";
   if (renders.contains("goal"))
     md << "Goal pose: ![goal](goal.png)  Chosen grasp: ![grasp](grasp.png)  Final state: "
           "![final](final.png)\n";
@@ -593,18 +632,22 @@ int main(int argc, char** argv) {
       std::ostringstream md;
       json rows = json::array();
       md << "| task | Analytical avg success | Analytical best | CoDex policy success | movement | "
-            "actuation | grasp stability | training episodes | training s |\n"
-         << "|---|---|---|---|---|---|---|---|---|\n";
+            "actuation | grasp stability | policy, every candidate | training episodes | "
+            "training s |\n"
+         << "|---|---|---|---|---|---|---|---|---|---|\n";
       for (const auto& r : reports) {
         md << "| " << r.name << " | " << percent(r.analytic_average.success) << " | "
            << percent(r.analytic_oracle.success) << " | " << percent(r.policy.success) << " | "
            << percent(r.policy.correct_movement) << " | " << percent(r.policy.correct_actuation)
-           << " | " << percent(r.policy.grasp_stability) << " | " << r.training_episodes << " | "
+           << " | " << percent(r.policy.grasp_stability) << " | "
+           << percent(r.policy_every_candidate.success) << " | " << r.training_episodes << " | "
            << format(r.training_s) << " |\n";
         rows.push_back({{"task", r.name},
                         {"analytic_average", summary_json(r.analytic_average)},
                         {"analytic_oracle", summary_json(r.analytic_oracle)},
                         {"policy", summary_json(r.policy)},
+                        {"chosen_candidate", r.chosen_candidate},
+                        {"policy_every_candidate", summary_json(r.policy_every_candidate)},
                         {"training_episodes", r.training_episodes},
                         {"training_seconds", r.training_s}});
       }

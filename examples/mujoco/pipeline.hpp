@@ -21,6 +21,7 @@
 #include <atomic>
 #include <functional>
 #include <mutex>
+#include <tuple>
 
 namespace codex::mujoco {
 
@@ -208,6 +209,12 @@ inline double goal_tilt_rad(const TaskSpec& task, const Pose& T_goal) {
 
 inline RewardParams make_reward_params(const TaskSpec& task, const Pose& T_goal) {
   RewardParams r;
+  r.w_stability = task.reward.w_stability;
+  r.w_lifting = task.reward.w_lifting;
+  r.w_alignment = task.reward.w_alignment;
+  r.w_force = task.reward.w_force;
+  r.alignment_scale_m = task.reward.alignment_scale_m;
+  r.required_force_n = task.reward.required_force_n;
   r.max_tilt_rad += goal_tilt_rad(task, T_goal);
   r.actuation_threshold = task.actuation_threshold;
   r.goal_position_tolerance_m = task.goal_position_tolerance_m;
@@ -308,6 +315,47 @@ inline std::vector<EpisodeResult> evaluate(const std::shared_ptr<const MujocoMod
       }
     }
   });
+  return out;
+}
+
+// The trained policy's grasp choice. Its action depends only on the candidate, so deploying it
+// means picking one candidate: the one whose deterministic action does best (success rate, then
+// mean reward) over validation start poses drawn from their own seed, apart from the test trials.
+struct CandidateChoice {
+  std::size_t chosen = 0;
+  std::vector<EvaluationSummary> validation;  // one per candidate
+};
+
+inline CandidateChoice choose_candidate(const std::shared_ptr<const MujocoModel>& model,
+                                        const TaskSpec& task, const LeapHand& hand,
+                                        const GraspMoveActuatePrimitive& primitive,
+                                        const std::vector<PrimitiveCandidate>& candidates,
+                                        const std::vector<Eigen::VectorXd>& actions,
+                                        const Pose& T_goal, int validation_starts,
+                                        std::uint64_t seed, int num_threads) {
+  if (candidates.empty() || candidates.size() != actions.size())
+    throw Error("choose_candidate: " + std::to_string(candidates.size()) + " candidates and " +
+                std::to_string(actions.size()) + " actions (need one action per candidate)");
+  if (validation_starts < 1)
+    throw Error("choose_candidate: validation_starts must be >= 1 (got " +
+                std::to_string(validation_starts) + ")");
+  const auto starts = trial_start_poses(task, validation_starts, seed);
+  std::vector<Trial> trials;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    for (const Pose& s : starts) trials.push_back({s, c, actions[c]});
+  const auto episodes =
+      evaluate(model, task, hand, primitive, candidates, T_goal, trials, num_threads);
+  CandidateChoice out;
+  const auto n = static_cast<long>(starts.size());
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const std::vector<EpisodeResult> mine(episodes.begin() + static_cast<long>(c) * n,
+                                          episodes.begin() + static_cast<long>(c + 1) * n);
+    out.validation.push_back(summarise(mine));
+    const EvaluationSummary& best = out.validation[out.chosen];
+    const EvaluationSummary& s = out.validation.back();
+    if (std::tie(s.success, s.mean_reward) > std::tie(best.success, best.mean_reward))
+      out.chosen = c;
+  }
   return out;
 }
 

@@ -19,18 +19,25 @@
 //       range        [lower, upper] travel; rest is 0
 //       stiffness, damping, mass_kg, parts[]          spring (N·m/rad or N/m), damper, moving parts
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
-//   as
-//              actuated, in the joint's unit), fingers ["index", ...]
+//              as actuated, in the joint's unit), fingers ["index", ...]; optional press_depth_m
+//              (the acting fingertip's travel along d_act, default 0.012) and press_start_fraction
+//              (when in the move the press begins, in [0, 1), default 0: all through the move)
 //   function:  p_fnc, d_fnc                           where and which way the function acts
 //   target:    name, p_tgt (world), parts[] (world frame, static scenery)
 //   start:     pos (object origin, world), yaw_deg, position_noise_m, yaw_noise_deg
 //   success:   goal_position_tolerance_m, goal_angle_tolerance_deg
 //   goal_search (optional): standoff_min_m, standoff_max_m
+//   reward (optional): w_stability, w_lifting, w_alignment, w_force (the shaped terms' weights),
+//              alignment_scale_m (how far from p_act the alignment term still pays),
+//              required_force_n (the force along d_act that earns the whole force term)
+//   simulation (optional): physics overrides, see SceneOptions
 // The table top is the plane z = 0.
 #pragma once
 
 #include <codex/geometry/signed_distance.hpp>
 #include <codex/kinematics/leap_hand.hpp>
+#include <codex/primitive/primitive.hpp>
+#include <codex/primitive/reward.hpp>
 
 #include <nlohmann/json.hpp>
 
@@ -84,6 +91,8 @@ struct TaskSpec {
   Vector3 p_act = Vector3::Zero(), d_act = -Vector3::UnitX();
   double actuation_threshold = 0.1;
   std::vector<LeapFinger> actuation_fingers{LeapFinger::kIndex};
+  double press_depth_m = PrimitiveGeometry{}.press_depth_m;
+  double press_start_fraction = PrimitiveTiming{}.press_start_fraction;
   Vector3 p_fnc = Vector3::Zero(), d_fnc = Vector3::UnitX();
   std::string target_name = "target";
   Vector3 p_tgt_world = Vector3::Zero();
@@ -94,6 +103,7 @@ struct TaskSpec {
   double standoff_min_m = 0.10, standoff_max_m = 0.25;
   double goal_min_height_m = 0.05;  // the object's lowest point at T* is at least this high
   SceneOptions simulation;
+  RewardParams reward;  // only the fields under "reward" are the task's; the rest are defaults
 
   // Every part of the object at rest (body and mechanism), object frame.
   std::vector<ShapePart> all_object_parts() const {
@@ -351,6 +361,13 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     }
   }
 
+  if (r.has(act, "press_depth_m")) t.press_depth_m = r.positive(act, "actuation", "press_depth_m");
+  t.press_start_fraction =
+      r.non_negative(act, "actuation", "press_start_fraction", t.press_start_fraction);
+  if (t.press_start_fraction >= 1.0)
+    r.fail("actuation.press_start_fraction",
+           "must be below 1 (got " + codex::detail::format_value(t.press_start_fraction) + ")");
+
   const auto& fn = r.at(root, "", "function");
   t.p_fnc = r.vector3(fn, "function", "p_fnc");
   t.d_fnc = r.unit3(fn, "function", "d_fnc");
@@ -381,6 +398,20 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     if (t.standoff_max_m < t.standoff_min_m)
       r.fail("goal_search.standoff_max_m", "must be >= standoff_min_m");
     t.goal_min_height_m = r.non_negative(g, "goal_search", "min_height_m", t.goal_min_height_m);
+  }
+  if (r.has(root, "reward")) {
+    const auto& j = root["reward"];
+    RewardParams& w = t.reward;
+    w.w_stability = r.non_negative(j, "reward", "w_stability", w.w_stability);
+    w.w_lifting = r.non_negative(j, "reward", "w_lifting", w.w_lifting);
+    w.w_alignment = r.non_negative(j, "reward", "w_alignment", w.w_alignment);
+    w.w_force = r.non_negative(j, "reward", "w_force", w.w_force);
+    if (!(w.w_stability + w.w_lifting + w.w_alignment + w.w_force > 0))
+      r.fail("reward", "needs at least one positive weight");
+    if (r.has(j, "alignment_scale_m"))
+      w.alignment_scale_m = r.positive(j, "reward", "alignment_scale_m");
+    if (r.has(j, "required_force_n"))
+      w.required_force_n = r.positive(j, "reward", "required_force_n");
   }
   if (r.has(root, "simulation")) {
     const auto& j = root["simulation"];
@@ -418,6 +449,16 @@ inline TaskSpec load_task(const std::filesystem::path& path) {
   std::stringstream text;
   text << in.rdbuf();
   return parse_task(text.str(), path.string());
+}
+
+// The grasp-move-actuate primitive as this task runs it (its press depth and press timing); the
+// trainer and the robot program must both build it this way.
+inline GraspMoveActuatePrimitive make_primitive(const LeapHand& hand, const TaskSpec& task) {
+  PrimitiveTiming timing;
+  timing.press_start_fraction = task.press_start_fraction;
+  PrimitiveGeometry geometry;
+  geometry.press_depth_m = task.press_depth_m;
+  return GraspMoveActuatePrimitive(hand, timing, geometry);
 }
 
 }  // namespace codex::mujoco

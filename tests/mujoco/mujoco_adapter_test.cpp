@@ -198,6 +198,18 @@ TEST(TaskFile, ErrorsNameTheField) {
   j = good;
   j["object"]["mass_kg"] = -1;
   expect_field(j, "object.mass_kg");
+  j = good;
+  j["actuation"]["press_start_fraction"] = 1.0;
+  expect_field(j, "actuation.press_start_fraction");
+  j = good;
+  j["actuation"]["press_depth_m"] = 0.0;
+  expect_field(j, "actuation.press_depth_m");
+  j = good;
+  j["reward"] = {{"w_force", -1.0}};
+  expect_field(j, "reward.w_force");
+  j = good;
+  j["reward"] = {{"alignment_scale_m", "wide"}};
+  expect_field(j, "reward.alignment_scale_m");
   EXPECT_THROW(parse_task("{\"name\": ", "broken.json"), Error);
 }
 
@@ -281,6 +293,65 @@ TEST(Pipeline, EvaluationDoesNotDependOnTheThreadCount) {
   for (std::size_t i = 0; i < a.size(); ++i)
     EXPECT_EQ(a[i].measurements.T_world_object_end.matrix(),
               b[i].measurements.T_world_object_end.matrix());
+}
+
+TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
+  std::ifstream in(spray_file());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto j = nlohmann::json::parse(buffer.str());
+  j["actuation"]["press_start_fraction"] = 0.4;
+  j["actuation"]["press_depth_m"] = 0.02;
+  j["reward"] = {{"w_force", 2.5}, {"alignment_scale_m", 0.03}};
+  const TaskSpec task = parse_task(j.dump(), "edited.json");
+  const RewardParams reward = make_reward_params(task, task.T_world_object_start);
+  EXPECT_EQ(reward.w_force, 2.5);
+  EXPECT_EQ(reward.alignment_scale_m, 0.03);
+  EXPECT_EQ(reward.w_alignment, RewardParams{}.w_alignment);
+  EXPECT_EQ(reward.actuation_threshold, task.actuation_threshold);
+  const LeapHand hand;
+  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+  EXPECT_EQ(primitive.timing().press_start_fraction, 0.4);
+  // The acting fingertip's targets travel the task's press depth by the end of the move.
+  PrimitiveCandidate c;
+  c.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
+  c.actuation_finger = LeapFinger::kIndex;
+  const Pose object = Pose::Identity();
+  const auto carry = primitive.carry(object, object, c.q, object, c.actuation_finger,
+                                     Vector3::UnitX(), 0.0);
+  auto st = hand.tree().make_state();
+  hand.tree().forward_kinematics(c.q, Pose::Identity(), st);
+  const Vector3 tip0 = hand.fingertip_position(st, LeapFinger::kIndex);
+  hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
+  EXPECT_NEAR((hand.fingertip_position(st, LeapFinger::kIndex) - tip0).x(), 0.02, 1e-3);
+  // A task file without them keeps the primitive's defaults.
+  const TaskSpec plain = load_task(spray_file());
+  EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 0.0);
+}
+
+TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
+  Scene s(spray_file());
+  const GraspMoveActuatePrimitive primitive(s.hand);
+  std::vector<PrimitiveCandidate> candidates(2);
+  candidates[0].T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(-0.1, 0, 0.1));
+  candidates[1].T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(0.0, -0.12, 0.08));
+  const std::vector<Eigen::VectorXd> actions(2, Eigen::VectorXd::Zero(38));
+  const Pose goal = s.task.T_world_object_start;
+  const auto choice =
+      choose_candidate(s.model, s.task, s.hand, primitive, candidates, actions, goal, 2, 5, 2);
+  ASSERT_EQ(choice.validation.size(), 2u);
+  for (const auto& v : choice.validation) EXPECT_EQ(v.trials, 2);
+  const auto key = [&](std::size_t c) {
+    return std::make_pair(choice.validation[c].success, choice.validation[c].mean_reward);
+  };
+  EXPECT_GE(key(choice.chosen), key(1 - choice.chosen));
+  // One action per candidate, and at least one validation start, or a clear error.
+  EXPECT_THROW(choose_candidate(s.model, s.task, s.hand, primitive, candidates,
+                                {Eigen::VectorXd::Zero(38)}, goal, 2, 5, 2),
+               Error);
+  EXPECT_THROW(
+      choose_candidate(s.model, s.task, s.hand, primitive, candidates, actions, goal, 0, 5, 2),
+      Error);
 }
 
 }  // namespace
