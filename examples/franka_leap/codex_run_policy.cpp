@@ -115,10 +115,10 @@ int main(int argc, char** argv) {
     const Pose T_goal =
         pose_from_json(mujoco::read_json(dir / "goal.json").at("T_world_object_goal"));
     const json candidates = mujoco::read_json(dir / "candidates.json").at("candidates");
-    const json actions = mujoco::read_json(dir / "policy.json").at("actions");
+    const json policy = mujoco::read_json(dir / "policy.json");
+    const json& actions = policy.at("actions");
     // Without --candidate: the grasp codex-demo chose for the policy (older runs: the first).
     if (candidate_index < 0) {
-      const json policy = mujoco::read_json(dir / "policy.json");
       candidate_index = policy.value("chosen_candidate", 0);
       std::cerr << "codex-run-policy: candidate " << candidate_index
                 << (policy.contains("chosen_candidate") ? " (the policy's chosen grasp)\n"

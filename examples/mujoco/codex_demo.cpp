@@ -342,17 +342,10 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
                                    threads, [&](int n) { bar.show(n, ""); });
     out.analytic_average = summarise(episodes);
+    const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
+    out.analytic_oracle = per_candidate[best_candidate(per_candidate)];
     json per = json::array();
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      const std::vector<EpisodeResult> mine(
-          episodes.begin() + static_cast<long>(c * starts.size()),
-          episodes.begin() + static_cast<long>((c + 1) * starts.size()));
-      const auto s = summarise(mine);
-      per.push_back(summary_json(s));
-      if (c == 0 || std::tie(s.success, s.mean_reward) >
-                        std::tie(out.analytic_oracle.success, out.analytic_oracle.mean_reward))
-        out.analytic_oracle = s;
-    }
+    for (const auto& s : per_candidate) per.push_back(summary_json(s));
     bar.finish("success " + percent(out.analytic_average.success) + " average, " +
                percent(out.analytic_oracle.success) + " best candidate, " +
                format(seconds_since(t0)) + " s");

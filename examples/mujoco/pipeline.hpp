@@ -208,13 +208,7 @@ inline double goal_tilt_rad(const TaskSpec& task, const Pose& T_goal) {
 }
 
 inline RewardParams make_reward_params(const TaskSpec& task, const Pose& T_goal) {
-  RewardParams r;
-  r.w_stability = task.reward.w_stability;
-  r.w_lifting = task.reward.w_lifting;
-  r.w_alignment = task.reward.w_alignment;
-  r.w_force = task.reward.w_force;
-  r.alignment_scale_m = task.reward.alignment_scale_m;
-  r.required_force_n = task.reward.required_force_n;
+  RewardParams r = task.reward;  // the task's weights and scales
   r.max_tilt_rad += goal_tilt_rad(task, T_goal);
   r.actuation_threshold = task.actuation_threshold;
   r.goal_position_tolerance_m = task.goal_position_tolerance_m;
@@ -318,6 +312,32 @@ inline std::vector<EpisodeResult> evaluate(const std::shared_ptr<const MujocoMod
   return out;
 }
 
+// Episodes laid out candidate by candidate (n_starts each), summarised per candidate.
+inline std::vector<EvaluationSummary> summarise_per_candidate(
+    const std::vector<EpisodeResult>& episodes, std::size_t n_candidates) {
+  const std::size_t n = n_candidates > 0 ? episodes.size() / n_candidates : 0;
+  if (n_candidates == 0 || n * n_candidates != episodes.size())
+    throw Error("summarise_per_candidate: " + std::to_string(episodes.size()) +
+                " episodes do not split evenly over " + std::to_string(n_candidates) +
+                " candidates");
+  std::vector<EvaluationSummary> out;
+  for (std::size_t c = 0; c < n_candidates; ++c)
+    out.push_back(summarise(std::vector<EpisodeResult>(
+        episodes.begin() + static_cast<long>(c * n),
+        episodes.begin() + static_cast<long>((c + 1) * n))));
+  return out;
+}
+
+// The best summary: highest success rate, then highest mean reward; the first on a tie.
+inline std::size_t best_candidate(const std::vector<EvaluationSummary>& per_candidate) {
+  std::size_t best = 0;
+  for (std::size_t c = 1; c < per_candidate.size(); ++c) {
+    const EvaluationSummary &s = per_candidate[c], &b = per_candidate[best];
+    if (std::tie(s.success, s.mean_reward) > std::tie(b.success, b.mean_reward)) best = c;
+  }
+  return best;
+}
+
 // The trained policy's grasp choice. Its action depends only on the candidate, so deploying it
 // means picking one candidate: the one whose deterministic action does best (success rate, then
 // mean reward) over validation start poses drawn from their own seed, apart from the test trials.
@@ -346,16 +366,8 @@ inline CandidateChoice choose_candidate(const std::shared_ptr<const MujocoModel>
   const auto episodes =
       evaluate(model, task, hand, primitive, candidates, T_goal, trials, num_threads);
   CandidateChoice out;
-  const auto n = static_cast<long>(starts.size());
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    const std::vector<EpisodeResult> mine(episodes.begin() + static_cast<long>(c) * n,
-                                          episodes.begin() + static_cast<long>(c + 1) * n);
-    out.validation.push_back(summarise(mine));
-    const EvaluationSummary& best = out.validation[out.chosen];
-    const EvaluationSummary& s = out.validation.back();
-    if (std::tie(s.success, s.mean_reward) > std::tie(best.success, best.mean_reward))
-      out.chosen = c;
-  }
+  out.validation = summarise_per_candidate(episodes, candidates.size());
+  out.chosen = best_candidate(out.validation);
   return out;
 }
 
