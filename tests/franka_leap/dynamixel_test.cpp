@@ -261,9 +261,12 @@ TEST(LeapHandDriver, JointOrderMapsToMotorIds) {
   Eigen::VectorXd q = Eigen::VectorXd::Zero(16);
   q(2) = 0.3;
   for (int k = 0; k < 50; ++k) hand.command(q, 0.01);
+  // SYNC_WRITE has no reply, so the virtual servos may still be working through the last writes
+  // when command() returns; the read's round trip comes after them on the bus.
+  const double position = hand.read().position_rad(2);
   EXPECT_EQ(f.virtual_bus.value(13, Xc330::kGoalPosition, 4),
             static_cast<std::uint32_t>(sim_angle_to_ticks(0.3)));
-  EXPECT_NEAR(hand.read().position_rad(2), 0.3, 2e-3);
+  EXPECT_NEAR(position, 0.3, 2e-3);
 }
 
 TEST(LeapHandDriver, MissingServosAndALostBusStopTheHand) {
