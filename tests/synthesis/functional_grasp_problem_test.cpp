@@ -11,13 +11,14 @@ using codex::Vector3;
 
 template <typename Object>
 void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bool with_table,
-                     std::uint64_t seed) {
+                     std::uint64_t seed, bool exclude_actuation_finger = false) {
   const codex::LeapHand hand;
   codex::FunctionalGraspOptions o;
   if (with_table) o.table_height_m = bounds.min().z();
   codex::ActuationSpec act;
   act.p_act_object = Vector3(bounds.max().x(), 0, 0);
   act.d_act_object = Vector3(-1, 0, 0);
+  act.exclude_from_force_closure = exclude_actuation_finger;
   codex::FunctionalGraspProblem<Object> problem(hand, object, o, act, codex::LeapFinger::kIndex);
   const int m = problem.num_constraints();
   std::mt19937_64 gen(seed);
@@ -83,6 +84,58 @@ TEST(FunctionalGraspProblem, GradientsOnACylinder) {
   const codex::Cylinder cyl(0.03, 0.08);
   check_gradients(cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
                   true, 903);
+}
+
+TEST(FunctionalGraspProblem, GradientsWithoutTheActuationFingerInForceClosure) {
+  const codex::Cylinder cyl(0.03, 0.08);
+  check_gradients(cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
+                  true, 904, true);
+}
+
+// With exclude_from_force_closure, l* (objective and constraint) is the metric over the three
+// other fingertips; without it, over all four.
+TEST(FunctionalGraspProblem, ForceClosureLeavesOutTheActuationFingerWhenAsked) {
+  const codex::LeapHand hand;
+  const codex::Sphere sphere(0.04);
+  codex::FunctionalGraspOptions o;
+  codex::ActuationSpec act;
+  act.p_act_object = Vector3(0.04, 0, 0);
+  act.d_act_object = Vector3(-1, 0, 0);
+  std::array<double, 22> x{};
+  x[0] = -0.05;
+  x[2] = 0.09;
+  for (int j = 0; j < 16; ++j)
+    x[6 + j] = 0.5 * (hand.tree().lower_limits()(j) + hand.tree().upper_limits()(j));
+  codex::MinWeightMetric metric(o.friction);
+  for (const auto finger : {codex::LeapFinger::kMiddle, codex::LeapFinger::kThumb}) {
+    for (const bool exclude : {false, true}) {
+      act.exclude_from_force_closure = exclude;
+      codex::FunctionalGraspProblem<codex::Sphere> problem(hand, sphere, o, act, finger);
+      problem.set_contact_tangents(x.data());
+      const auto& all = problem.contacts();
+      const auto& held = problem.force_closure_contacts();
+      ASSERT_EQ(all.size(), 4u);
+      ASSERT_EQ(held.size(), exclude ? 3u : 4u);
+      std::vector<codex::Contact> expected;
+      for (int i = 0; i < 4; ++i)
+        if (!exclude || codex::FunctionalGraspProblem<codex::Sphere>::kFingers[static_cast<std::size_t>(i)] != finger)
+          expected.push_back(all[static_cast<std::size_t>(i)]);
+      for (std::size_t k = 0; k < held.size(); ++k)
+        EXPECT_EQ((held[k].p_object - expected[k].p_object).norm(), 0.0) << k;
+      EXPECT_DOUBLE_EQ(problem.num_wrench_edges(), double(held.size()) * o.friction.num_edges);
+      // A grasp that is not in force closure gives the LP's infeasible fallback; one that is
+      // gives -l*. Either way the objective must match an independent evaluation.
+      const auto sol = metric.evaluate(expected);
+      const double f = problem.objective(x.data(), nullptr);
+      if (sol.status == codex::LpStatus::kOptimal)
+        EXPECT_NEAR(f, -sol.l_star, 1e-12);
+      else
+        EXPECT_NEAR(f, 1.0 / problem.num_wrench_edges(), 1e-12);
+      const auto values = problem.evaluate_constraints(x.data());
+      const double l_bar = sol.status == codex::LpStatus::kOptimal ? sol.l_bar : -1.0;
+      EXPECT_NEAR(values.force_closure, o.l_bar_min - l_bar, 1e-12);
+    }
+  }
 }
 
 TEST(FunctionalGraspProblem, RejectsBadActuation) {

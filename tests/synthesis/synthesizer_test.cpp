@@ -33,7 +33,15 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
         << what;
   }
   codex::MinWeightMetric metric(p.friction);
-  const auto sol = metric.evaluate(c.contacts);
+  // Force closure over the four fingertips, or over the three that hold when the actuation finger
+  // is excluded.
+  std::vector<codex::Contact> holding;
+  for (int f = 0; f < 4; ++f)
+    if (!(act && act->exclude_from_force_closure && c.actuation_finger &&
+          static_cast<int>(*c.actuation_finger) == f))
+      holding.push_back(c.contacts[static_cast<std::size_t>(f)]);
+  EXPECT_EQ(holding.size(), act && act->exclude_from_force_closure ? 3u : 4u) << what;
+  const auto sol = metric.evaluate(holding);
   EXPECT_TRUE(sol.in_force_closure) << what;
   EXPECT_GE(sol.l_bar, p.l_bar_min - slack) << what;
   EXPECT_NEAR(sol.l_bar, c.l_bar, 1e-12) << what;
@@ -113,6 +121,18 @@ TEST(Synthesizer, CylinderWithActuationPassesAnIndependentCheck) {
   synthesize_and_check(cyl,
                        Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
                        one(codex::make_collision_geometry(cyl)), act, "cylinder", 3);
+}
+// A top button pressed along the cylinder's axis: the three other fingertips alone must hold.
+TEST(Synthesizer, TopButtonGraspsHoldWithoutTheActuationFinger) {
+  const codex::Cylinder cyl(0.03, 0.08);
+  codex::ActuationSpec act;
+  act.p_act_object = Vector3(0, 0, 0.08);
+  act.d_act_object = Vector3(0, 0, -1);
+  act.allowed_fingers = {codex::LeapFinger::kIndex, codex::LeapFinger::kThumb};
+  act.exclude_from_force_closure = true;
+  synthesize_and_check(cyl,
+                       Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
+                       one(codex::make_collision_geometry(cyl)), act, "cylinder top button", 6);
 }
 TEST(Synthesizer, SprayBottleTriggerIsPressedByTheIndexFinger) {
   const auto tool = codex::testing::spray_bottle();

@@ -11,6 +11,9 @@
 //         |p_{i_act}(q) - p_act| <= actuation_distance        the actuation finger on the actuator
 //         n_pad(q, i_act) . d_act >= cos(actuation_angle)     pressing along d_act
 //
+// l* is the min-weight metric over the four fingertip contacts, or over the three other than the
+// actuation finger's when ActuationSpec::exclude_from_force_closure is set.
+//
 // Variables x (22): palm position t (3, m) and rotation vector r (3, rad) of T_object_palm =
 // (exp(r), t), then the 16 joints in motor-id order. Constraints are written c(x) <= 0 for NLopt,
 // and every one has an analytic gradient: fingertip and capsule points through the floating-base
@@ -45,6 +48,12 @@ struct ActuationSpec {
   Vector3 p_act_object = Vector3::Zero();   // actuation point on the surface (m)
   Vector3 d_act_object = Vector3::UnitZ();  // inward surface normal there: the pressing direction
   std::vector<LeapFinger> allowed_fingers = {LeapFinger::kIndex};
+  // The paper's Eq. 1 takes force closure over all four fingertips, the actuation finger's among
+  // them. When true, l* is taken over the other three only: the grasp must hold the object without
+  // the actuation finger, so that the finger can press (and the mechanism give way under it) without
+  // breaking the grasp. A codex option for actuators pressed along the axis the hand holds the
+  // object by (a top button); the actuation finger must still touch p_act.
+  bool exclude_from_force_closure = false;
 };
 
 struct FunctionalGraspOptions {
@@ -101,6 +110,11 @@ class FunctionalGraspProblem {
       detail::require_unit("ActuationSpec::d_act_object", actuation_->d_act_object);
     }
     contacts_.resize(4);
+    for (int i = 0; i < 4; ++i)
+      if (!(actuation_ && actuation_->exclude_from_force_closure &&
+            kFingers[static_cast<std::size_t>(i)] == act_finger_))
+        holding_.push_back(i);
+    holding_contacts_.resize(holding_.size());
     tangent_refs_.fill(Vector3::UnitX());
     for (std::size_t c = 0; c < collision_.size(); ++c) {
       const int link = collision_.capsule(c).link;
@@ -143,10 +157,11 @@ class FunctionalGraspProblem {
   // -l*(x) and its gradient (grad may be null).
   double objective(const double* x, double* grad) {
     update(x);
-    const MinWeightSolution& sol = grad ? metric_.evaluate_with_gradient(contacts_, contact_grad_)
-                                        : metric_.evaluate(contacts_);
+    const MinWeightSolution& sol =
+        grad ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
+             : metric_.evaluate(holding_contacts_);
     const double l =
-        sol.status == LpStatus::kOptimal ? sol.l_star : -1.0 / (4.0 * options_.friction.num_edges);
+        sol.status == LpStatus::kOptimal ? sol.l_star : -1.0 / num_wrench_edges();
     if (grad) {
       Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>> g(grad);
       g.setZero();
@@ -200,9 +215,10 @@ class FunctionalGraspProblem {
     }
     // Force closure: l_bar_min - m l* <= 0.
     {
-      const MinWeightSolution& sol = jac ? metric_.evaluate_with_gradient(contacts_, contact_grad_)
-                                         : metric_.evaluate(contacts_);
-      const double m_edges = 4.0 * options_.friction.num_edges;
+      const MinWeightSolution& sol =
+          jac ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
+              : metric_.evaluate(holding_contacts_);
+      const double m_edges = num_wrench_edges();
       const double l_bar = sol.status == LpStatus::kOptimal ? sol.l_bar : -1.0;
       c[row] = options_.l_bar_min - l_bar;
       if (jac && sol.status == LpStatus::kOptimal) J_row(row) = -m_edges * l_star_gradient();
@@ -259,7 +275,14 @@ class FunctionalGraspProblem {
     return hand_->pad_normal_world(state_, kFingers[static_cast<std::size_t>(f)]);
   }
   Vector3 contact_normal(int i) const { return -object_->gradient(tip_position(i)).normalized(); }
+  // All four fingertip contacts, and the ones force closure is taken over (all four, or the three
+  // other than the actuation finger's with ActuationSpec::exclude_from_force_closure).
   const std::vector<Contact>& contacts() const { return contacts_; }
+  const std::vector<Contact>& force_closure_contacts() const { return holding_contacts_; }
+  // Number of friction-pyramid edges over the force-closure contacts (the m of l_bar = m l*).
+  double num_wrench_edges() const {
+    return static_cast<double>(holding_.size()) * options_.friction.num_edges;
+  }
   const KinematicState& state() const { return state_; }
 
   // Jacobians w.r.t. x (3 x 22) after update(x): of a point fixed on a link, of a link's angular
@@ -302,20 +325,22 @@ class FunctionalGraspProblem {
       c.tangent_object =
           std::abs(ref.dot(c.n_object)) < 0.95 ? ref : default_tangent_reference(c.n_object);
     }
+    for (std::size_t k = 0; k < holding_.size(); ++k)
+      holding_contacts_[k] = contacts_[static_cast<std::size_t>(holding_[k])];
   }
 
  private:
   // dl*/dx from the contact gradients of the last evaluate_with_gradient.
   Eigen::Matrix<double, 1, kNumVariables> l_star_gradient() {
     Eigen::Matrix<double, 1, kNumVariables> g = Eigen::Matrix<double, 1, kNumVariables>::Zero();
-    for (int i = 0; i < 4; ++i) {
+    for (std::size_t k = 0; k < holding_.size(); ++k) {
+      const int i = holding_[k];
       const Vector3 p = contacts_[static_cast<std::size_t>(i)].p_object;
       const Vector3 grad = object_->gradient(p);
       const double gn = grad.norm();
       const Vector3 n = -grad / gn;
       const Matrix3 dn_dp = -(Matrix3::Identity() - n * n.transpose()) * object_->hessian(p) / gn;
-      const Vector3 total = contact_grad_[static_cast<std::size_t>(i)].dl_dp +
-                            dn_dp.transpose() * contact_grad_[static_cast<std::size_t>(i)].dl_dn;
+      const Vector3 total = contact_grad_[k].dl_dp + dn_dp.transpose() * contact_grad_[k].dl_dn;
       g += total.transpose() * tip_jacobian(i);
     }
     return g;
@@ -356,6 +381,8 @@ class FunctionalGraspProblem {
   MinWeightMetric metric_;
   KinematicState state_;
   std::vector<Contact> contacts_;
+  std::vector<int> holding_;  // indices into kFingers of the force-closure contacts
+  std::vector<Contact> holding_contacts_;
   std::vector<ContactGradient> contact_grad_;
   std::array<Vector3, 4> tangent_refs_;
   std::array<double, kNumVariables> x_{};

@@ -56,7 +56,7 @@ struct GraspCandidate {
   Pose T_object_palm = Pose::Identity();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(16);  // motor-id order
   std::vector<Contact> contacts;                  // fingertips: index, middle, ring, thumb
-  double l_star = 0, l_bar = 0;
+  double l_star = 0, l_bar = 0;  // over the force-closure contacts (see ActuationSpec)
   std::optional<LeapFinger> actuation_finger;
   ConstraintValues constraints;
   double solve_time_s = 0;
@@ -294,7 +294,7 @@ class FunctionalGraspSynthesizer {
     problem.update(x.data());
     c.contacts = problem.contacts();
     MinWeightMetric metric(options_.problem.friction);
-    const auto sol = metric.evaluate(c.contacts);
+    const auto sol = metric.evaluate(problem.force_closure_contacts());
     c.l_star = sol.l_star;
     c.l_bar = sol.l_bar;
     if (actuation_) c.actuation_finger = act;
