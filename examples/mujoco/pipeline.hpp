@@ -159,7 +159,8 @@ GraspOutcome synthesize_grasps(
   o.seed = s.seed;
   // The table in the object frame at the (upright) start pose.
   o.problem.table_height_m = -task.T_world_object_start.translation().z();
-  const ActuationSpec act{task.p_act, task.d_act, task.actuation_fingers};
+  const ActuationSpec act{task.p_act, task.d_act, task.actuation_fingers,
+                          task.actuation_finger_excluded_from_force_closure};
   GraspOutcome out;
   // Ask for more than wanted: some are dropped by the goal-pose check below.
   o.candidates_wanted = 2 * s.candidates_wanted;

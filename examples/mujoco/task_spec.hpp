@@ -22,6 +22,8 @@
 //              as actuated, in the joint's unit), fingers ["index", ...]; optional press_depth_m
 //              (the acting fingertip's travel along d_act, default 0.012) and press_start_fraction
 //              (when in the move the press begins, in [0, 1), default 0: all through the move)
+//              and exclude_from_force_closure (true: grasps must hold without the acting finger,
+//              for buttons pressed along the axis the object is held by; default false)
 //   function:  p_fnc, d_fnc                           where and which way the function acts
 //   target:    name, p_tgt (world), parts[] (world frame, static scenery)
 //   start:     pos (object origin, world), yaw_deg, position_noise_m, yaw_noise_deg
@@ -93,6 +95,8 @@ struct TaskSpec {
   std::vector<LeapFinger> actuation_fingers{LeapFinger::kIndex};
   double press_depth_m = PrimitiveGeometry{}.press_depth_m;
   double press_start_fraction = PrimitiveTiming{}.press_start_fraction;
+  // Synthesis takes force closure without the actuation finger (ActuationSpec's option).
+  bool actuation_finger_excluded_from_force_closure = false;
   Vector3 p_fnc = Vector3::Zero(), d_fnc = Vector3::UnitX();
   std::string target_name = "target";
   Vector3 p_tgt_world = Vector3::Zero();
@@ -187,6 +191,13 @@ class TaskReader {
   }
   bool has(const nlohmann::json& j, const std::string& key) const {
     return j.is_object() && j.contains(key);
+  }
+  bool boolean(const nlohmann::json& parent, const std::string& path, const std::string& key,
+               bool fallback) const {
+    if (!has(parent, key)) return fallback;
+    const auto& v = parent[key];
+    if (!v.is_boolean()) fail(path + "." + key, "must be true or false");
+    return v.get<bool>();
   }
   double number(const nlohmann::json& j, const std::string& field) const {
     if (!j.is_number()) fail(field, "must be a number");
@@ -361,6 +372,8 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     }
   }
 
+  t.actuation_finger_excluded_from_force_closure = r.boolean(
+      act, "actuation", "exclude_from_force_closure", t.actuation_finger_excluded_from_force_closure);
   if (r.has(act, "press_depth_m")) t.press_depth_m = r.positive(act, "actuation", "press_depth_m");
   t.press_start_fraction =
       r.non_negative(act, "actuation", "press_start_fraction", t.press_start_fraction);
