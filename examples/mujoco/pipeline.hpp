@@ -225,20 +225,14 @@ inline MujocoSimOptions make_sim_options(const TaskSpec& task) {
   return o;
 }
 
-// Randomised start poses, as PrimitiveEnv draws them (nominal start, Gaussian position noise in
-// the table plane, Gaussian yaw), from their own seed.
+// n randomised start poses drawn as PrimitiveEnv draws them (StartPoseSampler), from their own
+// seed.
 inline std::vector<Pose> trial_start_poses(const TaskSpec& task, int n, std::uint64_t seed) {
   std::mt19937_64 gen(seed);
-  std::normal_distribution<double> g(0.0, 1.0);
+  StartPoseSampler sample(task.T_world_object_start, task.start_position_noise_m,
+                          task.start_yaw_noise_rad);
   std::vector<Pose> out;
-  for (int i = 0; i < n; ++i) {
-    Pose p = task.T_world_object_start;
-    p.translation() += task.start_position_noise_m * Vector3(g(gen), g(gen), 0.0);
-    p.linear() =
-        Eigen::AngleAxisd(task.start_yaw_noise_rad * g(gen), Vector3::UnitZ()).toRotationMatrix() *
-        p.linear();
-    out.push_back(p);
-  }
+  for (int i = 0; i < n; ++i) out.push_back(sample(gen));
   return out;
 }
 

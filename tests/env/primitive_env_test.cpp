@@ -141,6 +141,55 @@ struct FakeHardware : codex::testing::KinematicSim {
 };
 static_assert(codex::Hardware<FakeHardware>);
 
+// The draws are y, x, yaw from one standard normal, whatever the compiler's argument order.
+TEST(StartPoseSampler, DrawsInAFixedOrderAboutTheNominalPose) {
+  const Pose nominal = codex::make_pose<double>(
+      codex::Matrix3(Eigen::AngleAxisd(0.4, Vector3(1, 2, 3).normalized())), Vector3(0.1, -0.2, 0.3));
+  codex::StartPoseSampler sample(nominal, 0.01, 0.2);
+  std::mt19937_64 gen(42), reference(42);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int i = 0; i < 5; ++i) {
+    const Pose p = sample(gen);
+    const double dy = normal(reference), dx = normal(reference), yaw = normal(reference);
+    EXPECT_NEAR((p.translation() - nominal.translation() - 0.01 * Vector3(dx, dy, 0)).norm(), 0,
+                1e-15);
+    const codex::Matrix3 turn = p.linear() * nominal.linear().transpose();
+    EXPECT_NEAR((turn - codex::Matrix3(Eigen::AngleAxisd(0.2 * yaw, Vector3::UnitZ()))).norm(), 0,
+                1e-14);
+  }
+}
+
+TEST(StartPoseSampler, NoiseHasTheRequestedSpreadAndNoneGivesTheNominalPose) {
+  const Pose nominal = codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0, 0, 0.02));
+  std::mt19937_64 gen(7);
+  codex::StartPoseSampler still(nominal, 0.0, 0.0);
+  EXPECT_EQ((still(gen).matrix() - nominal.matrix()).norm(), 0.0);
+  codex::StartPoseSampler sample(nominal, 0.01, 0.1);
+  const int n = 20000;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sq = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Pose p = sample(gen);
+    EXPECT_DOUBLE_EQ(p.translation().z(), 0.02);  // stays on the table
+    EXPECT_NEAR(p.linear()(2, 2), 1.0, 1e-12);    // turned about z only
+    const Eigen::Vector3d v(p.translation().x(), p.translation().y(),
+                            std::atan2(p.linear()(1, 0), p.linear()(0, 0)));
+    sum += v;
+    sq += v.cwiseProduct(v);
+  }
+  const Eigen::Vector3d mean = sum / n;
+  const Eigen::Vector3d sd = (sq / n - mean.cwiseProduct(mean)).cwiseSqrt();
+  const Eigen::Vector3d sigma(0.01, 0.01, 0.1);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(mean(k), 0.0, 5 * sigma(k) / std::sqrt(double(n))) << k;
+    EXPECT_NEAR(sd(k), sigma(k), 0.03 * sigma(k)) << k;
+  }
+}
+
+TEST(StartPoseSampler, RefusesNegativeOrNonFiniteNoise) {
+  EXPECT_THROW(codex::StartPoseSampler(Pose::Identity(), -0.01, 0.1), codex::Error);
+  EXPECT_THROW(codex::StartPoseSampler(Pose::Identity(), 0.01, std::nan("")), codex::Error);
+}
+
 TEST(Executor, HardwareIsCheckedClippedAndStoppedOnErrors) {
   Fixture f;
   FakeHardware hw(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);

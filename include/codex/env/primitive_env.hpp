@@ -17,6 +17,41 @@
 
 namespace codex {
 
+// Randomised start poses: the nominal pose shifted in the table plane by Gaussian noise of
+// position_noise_m per axis and turned about the world z axis by Gaussian noise of yaw_noise_rad.
+// One sampler draws a sequence from one standard-normal distribution (which caches the second value
+// of each pair, so a fresh sampler per pose and one sampler for many give different sequences). The
+// draws are made in a fixed order, y then x then yaw, so every compiler gives the same poses for a
+// generator state; that order is the one the earlier inline code got from GCC.
+class StartPoseSampler {
+ public:
+  StartPoseSampler(const Pose& nominal, double position_noise_m, double yaw_noise_rad)
+      : nominal_(nominal), position_noise_m_(position_noise_m), yaw_noise_rad_(yaw_noise_rad) {
+    require_rigid("StartPoseSampler nominal pose", nominal);
+    for (double v : {position_noise_m, yaw_noise_rad})
+      if (!(std::isfinite(v) && v >= 0))
+        detail::throw_bad_argument("StartPoseSampler noise", detail::format_value(v),
+                                   "must be finite and >= 0");
+  }
+
+  template <class Generator>
+  Pose operator()(Generator& gen) {
+    const double dy = normal_(gen);
+    const double dx = normal_(gen);
+    const double yaw = normal_(gen);
+    Pose p = nominal_;
+    p.translation() += position_noise_m_ * Vector3(dx, dy, 0.0);
+    p.linear() =
+        Eigen::AngleAxisd(yaw_noise_rad_ * yaw, Vector3::UnitZ()).toRotationMatrix() * p.linear();
+    return p;
+  }
+
+ private:
+  Pose nominal_;
+  double position_noise_m_, yaw_noise_rad_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
 struct PrimitiveEnvConfig {
   PrimitiveTask task;
   Pose T_world_object_start = Pose::Identity();
@@ -131,12 +166,9 @@ class PrimitiveEnv {
   Eigen::VectorXd begin_episode(std::size_t i) {
     auto& gen = gens_[i];
     current_[i] = std::uniform_int_distribution<std::size_t>(0, candidates_.size() - 1)(gen);
-    std::normal_distribution<double> n(0.0, 1.0);
-    Pose start = config_.T_world_object_start;
-    start.translation() += config_.start_position_noise_m * Vector3(n(gen), n(gen), 0.0);
-    start.linear() = Eigen::AngleAxisd(config_.start_yaw_noise_rad * n(gen), Vector3::UnitZ())
-                         .toRotationMatrix() *
-                     start.linear();
+    const Pose start = StartPoseSampler(config_.T_world_object_start,
+                                        config_.start_position_noise_m,
+                                        config_.start_yaw_noise_rad)(gen);
     starts_[i] = start;
     seeds_[i] = gen();
     sims_[i].reset(start, seeds_[i]);
