@@ -205,6 +205,9 @@ TEST(TaskFile, ErrorsNameTheField) {
   j["actuation"]["press_depth_m"] = 0.0;
   expect_field(j, "actuation.press_depth_m");
   j = good;
+  j["actuation"]["exclude_from_force_closure"] = "yes";
+  expect_field(j, "actuation.exclude_from_force_closure");
+  j = good;
   j["reward"] = {{"w_force", -1.0}};
   expect_field(j, "reward.w_force");
   j = good;
@@ -327,6 +330,32 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   // A task file without them keeps the primitive's defaults.
   const TaskSpec plain = load_task(spray_file());
   EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 0.0);
+}
+
+// pump_soap asks for grasps that hold without the acting finger: each candidate's l_bar is the
+// metric over the other three fingertips, and those three alone are in force closure.
+TEST(Pipeline, TheTasksForceClosureSettingReachesSynthesis) {
+  const TaskSpec task = load_task(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "pump_soap.json");
+  ASSERT_TRUE(task.actuation_finger_excluded_from_force_closure);
+  EXPECT_FALSE(load_task(spray_file()).actuation_finger_excluded_from_force_closure);
+  const LeapHand hand;
+  GraspSettings settings;
+  settings.candidates_wanted = 2;
+  settings.num_threads = 2;
+  const Pose goal = task.T_world_object_start;
+  const GraspOutcome out = synthesize_grasps(task, hand, goal, settings);
+  ASSERT_FALSE(out.grasps.empty()) << out.reason;
+  MinWeightMetric metric(FunctionalGraspOptions{}.friction);
+  for (const auto& g : out.grasps) {
+    ASSERT_TRUE(g.actuation_finger.has_value());
+    std::vector<Contact> holding;
+    for (int f = 0; f < 4; ++f)
+      if (f != static_cast<int>(*g.actuation_finger))
+        holding.push_back(g.contacts[static_cast<std::size_t>(f)]);
+    const auto sol = metric.evaluate(holding);
+    EXPECT_TRUE(sol.in_force_closure);
+    EXPECT_NEAR(sol.l_bar, g.l_bar, 1e-12);
+  }
 }
 
 TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
