@@ -141,21 +141,6 @@ std::filesystem::path resolve_task(const Options& o, const std::string& name) {
 }
 
 // Places the hand (palm pose, joints) and the object without simulating, for renders.
-void pose_scene(MujocoSim& sim, const Pose& T_world_object, const Pose& T_world_palm,
-                const Eigen::VectorXd& q) {
-  sim.reset(T_world_object, 0);
-  mjData* d = sim.data();
-  const auto& m = sim.model();
-  const Eigen::Quaterniond quat(T_world_palm.linear());
-  for (int k = 0; k < 3; ++k) d->qpos[m.palm_qpos + k] = T_world_palm.translation()(k);
-  d->qpos[m.palm_qpos + 3] = quat.w();
-  d->qpos[m.palm_qpos + 4] = quat.x();
-  d->qpos[m.palm_qpos + 5] = quat.y();
-  d->qpos[m.palm_qpos + 6] = quat.z();
-  for (int k = 0; k < 16; ++k) d->qpos[m.joint_qpos[k]] = q(k);
-  mj_forward(sim.m(), d);
-}
-
 struct TaskReport {
   std::string name;
   EvaluationSummary analytic_average, analytic_oracle;
@@ -493,11 +478,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
                           Vector3(0, 0, 0.08);
       const CameraView view{mid, 0.75, 135, -22};
-      pose_scene(sim, T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(16));
+      sim.place(T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(16));
       write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
       const PrimitiveCandidate& shown = candidates[choice.chosen];
-      pose_scene(sim, task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
-                 shown.q);
+      sim.place(task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
+                shown.q);
       write_file_atomically(
           dir / "grasp.png",
           renderer.render_png(

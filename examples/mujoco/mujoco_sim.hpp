@@ -211,6 +211,25 @@ class MujocoSim {
     mj_forward(m(), d);
   }
 
+  // A posed scene, for renders and scripted states: reset(T_world_object, 0), then the palm at
+  // T_world_palm and the joints at q (clamped to their limits), with the targets there too so that
+  // stepping holds the pose. Contacts are not resolved: the hand may overlap the object.
+  void place(const Pose& T_world_object, const Pose& T_world_palm, const Eigen::VectorXd& q) {
+    require_rigid("T_world_palm", T_world_palm);
+    if (q.size() != 16 || !q.allFinite())
+      codex::detail::throw_bad_argument("q", codex::detail::format_value(q),
+                                        "must be 16 finite joint positions");
+    reset(T_world_object, 0);
+    mjData* d = data_.get();
+    set_free_pose(model_->palm_qpos, T_world_palm);
+    const Eigen::VectorXd q_clamped = q.cwiseMax(lower()).cwiseMin(upper());
+    for (int k = 0; k < 16; ++k) d->qpos[model_->joint_qpos[k]] = q_clamped(k);
+    palm_from_ = palm_to_ = T_world_palm;
+    q_from_ = q_to_ = q_clamped;
+    set_targets(palm_to_, q_to_);
+    mj_forward(m(), d);
+  }
+
   void command(const Pose& T_world_palm, const Eigen::VectorXd& q_target) {
     require_rigid("T_world_palm", T_world_palm);
     if (q_target.size() != 16 || !q_target.allFinite())

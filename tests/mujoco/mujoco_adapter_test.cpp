@@ -111,6 +111,29 @@ TEST(MujocoSim, FollowsPalmAndJointTargets) {
   EXPECT_THROW(sim.advance(-1), Error);
 }
 
+TEST(MujocoSim, PlacePosesTheSceneAndHoldsIt) {
+  Scene s(spray_file());
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  const Pose object = s.task.T_world_object_start;
+  Pose palm = make_sim_options(s.task).T_world_palm_home;
+  palm.translation() += Vector3(0.03, 0.02, 0.05);  // clear of the object
+  palm.linear() = Eigen::AngleAxisd(0.3, Vector3::UnitX()).toRotationMatrix() * palm.linear();
+  Eigen::VectorXd q = 0.3 * s.hand.tree().lower_limits() + 0.7 * s.hand.tree().upper_limits();
+  sim.place(object, palm, q);
+  EXPECT_LT(pose_distance(sim.palm_pose(), palm).translation, 1e-12);
+  EXPECT_LT(pose_distance(sim.palm_pose(), palm).angle, 1e-9);
+  EXPECT_LT(pose_distance(sim.object_pose(), object).translation, 1e-12);
+  EXPECT_LT((sim.joint_positions() - q).cwiseAbs().maxCoeff(), 1e-12);
+  sim.advance(0.2);  // the targets are the placed pose: it stays
+  EXPECT_LT(pose_distance(sim.palm_pose(), palm).translation, 0.005);
+  EXPECT_LT((sim.joint_positions() - q).cwiseAbs().maxCoeff(), 0.03);
+  Eigen::VectorXd beyond = q;
+  beyond(0) = s.hand.tree().upper_limits()(0) + 1.0;
+  sim.place(object, palm, beyond);
+  EXPECT_EQ(sim.joint_positions()(0), s.hand.tree().upper_limits()(0));
+  EXPECT_THROW(sim.place(object, palm, Eigen::VectorXd::Zero(15)), Error);
+}
+
 TEST(MujocoSim, ContactForcesOfARestingObjectBalanceItsWeight) {
   Scene s(spray_file());
   MujocoSim sim(s.model, make_sim_options(s.task));
