@@ -3,13 +3,16 @@
 //   codex-synthesize --object sphere:R | box:HX,HY,HZ | cylinder:R,HALF_HEIGHT |
 //   capsule:R,HALF_LENGTH
 //                    | mesh:PATH[,SCALE]
-//                    [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]]
+//                    [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]
+//                     [--hold-without-actuation-finger]]
 //                    [--count N] [--seed S] [--threads T] [--table-height Z] [--out FILE]
 //
 // Sizes are metres (half extents for boxes); a mesh is OBJ or STL, scaled by SCALE (default 1).
 // With
 // --p-act the candidates press the actuation point along --d-act (the inward surface normal) with
-// one of --fingers (default index). The JSON goes to stdout, or atomically to FILE with --out.
+// one of --fingers (default index); with --hold-without-actuation-finger, force closure (and l*,
+// l_bar) is taken over the other three fingertips. The JSON goes to stdout, or atomically to FILE
+// with --out.
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 
@@ -27,8 +30,8 @@ namespace {
             << "\n"
                "usage: codex-synthesize --object "
                "sphere:R|box:HX,HY,HZ|cylinder:R,HH|capsule:R,HL|mesh:PATH[,SCALE]\n"
-               "       [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]] [--count "
-               "N] [--seed S]\n"
+               "       [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]\n"
+               "        [--hold-without-actuation-finger]] [--count N] [--seed S]\n"
                "       [--threads T] [--table-height Z] [--out FILE]\n";
   std::exit(2);
 }
@@ -111,6 +114,7 @@ int main(int argc, char** argv) {
   std::string object_arg, out_path;
   std::optional<codex::Vector3> p_act, d_act;
   std::vector<codex::LeapFinger> fingers = {codex::LeapFinger::kIndex};
+  bool hold_without_actuation_finger = false;
   codex::SynthesisOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -140,7 +144,9 @@ int main(int argc, char** argv) {
         else
           usage("unknown finger '" + f + "' (index, middle, ring, thumb)");
       }
-    } else if (a == "--count")
+    } else if (a == "--hold-without-actuation-finger")
+      hold_without_actuation_finger = true;
+    else if (a == "--count")
       options.candidates_wanted = static_cast<int>(numbers(value(), "--count").at(0));
     else if (a == "--seed")
       options.seed = static_cast<std::uint64_t>(numbers(value(), "--seed").at(0));
@@ -156,7 +162,9 @@ int main(int argc, char** argv) {
   if (object_arg.empty()) usage("--object is required");
   if (p_act.has_value() != d_act.has_value()) usage("--p-act and --d-act go together");
   std::optional<codex::ActuationSpec> act;
-  if (p_act) act = codex::ActuationSpec{*p_act, *d_act, fingers};
+  if (hold_without_actuation_finger && !p_act)
+    usage("--hold-without-actuation-finger needs --p-act and --d-act");
+  if (p_act) act = codex::ActuationSpec{*p_act, *d_act, fingers, hold_without_actuation_finger};
   try {
     const auto colon = object_arg.find(':');
     if (colon == std::string::npos) usage("--object must be KIND:SIZES");
