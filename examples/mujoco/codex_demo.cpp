@@ -140,7 +140,6 @@ std::filesystem::path resolve_task(const Options& o, const std::string& name) {
   return in_dir;
 }
 
-// Places the hand (palm pose, joints) and the object without simulating, for renders.
 struct TaskReport {
   std::string name;
   EvaluationSummary analytic_average, analytic_oracle;
