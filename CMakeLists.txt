@@ -44,10 +44,30 @@ else()
   message(STATUS "codex: qhull not found, Ferrari-Canny epsilon skipped (install libqhull-dev)")
 endif()
 
+# Optional: the run-file readers and writers (codex/io/run_files.hpp) through nlohmann/json. The
+# target codex::io adds the library, so only users who read or write run files need it.
+find_package(nlohmann_json 3 QUIET)
+if(nlohmann_json_FOUND)
+  add_library(codex_io INTERFACE)
+  add_library(codex::io ALIAS codex_io)
+  target_link_libraries(codex_io INTERFACE codex nlohmann_json::nlohmann_json)
+  set_target_properties(codex_io PROPERTIES EXPORT_NAME io)
+  list(APPEND codex_export_targets codex_io)
+  message(STATUS "codex: nlohmann_json found, run-file readers enabled (codex::io)")
+else()
+  message(STATUS "codex: nlohmann_json not found, codex/io/run_files.hpp unusable (install nlohmann-json3-dev)")
+endif()
+
 # Warning flags for codex's own tests, examples and benchmarks (never forced on users).
 add_library(codex_project_warnings INTERFACE)
 target_compile_options(codex_project_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${CODEX_WARNINGS_AS_ERRORS}>:-Werror>)
+# GCC 12's -Wrestrict fires on std::string concatenation inside libstdc++ at -O3 (GCC bug 105329,
+# fixed in 13): a false positive in the standard library's code, not ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(codex_project_warnings INTERFACE -Wno-restrict)
+endif()
 
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/codex DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -64,6 +64,7 @@ codex_add_test(kinematics hand_collision)
 codex_add_test(geometry signed_distance)
 codex_add_test(geometry triangle_mesh)
 codex_add_test(geometry mesh_sdf)
+codex_add_test(geometry segment_distance)
 
 codex_add_test(synthesis functional_grasp_problem)
 codex_add_test(synthesis synthesizer)
@@ -83,3 +84,8 @@ add_test(NAME env.compile_fail.missing_object_pose
           -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/missing_object_pose.cpp
           "-DEXPECT=backend needs object_pose\\(\\)" -P ${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/run_compile_fail.cmake)
 set_tests_properties(env.compile_fail.missing_object_pose PROPERTIES LABELS "unit")
+
+if(TARGET codex::io)
+  codex_add_test(io run_files LIBS codex::io)
+  codex_add_test(io utf8 LIBS codex::io)
+endif()

@@ -28,6 +28,8 @@
 
 #include <array>
 #include <numbers>
+#include <optional>
+#include <string_view>
 
 namespace codex {
 
@@ -56,6 +58,18 @@ struct LinkSphere {
 };
 
 enum class LeapFinger { kIndex = 0, kMiddle = 1, kRing = 2, kThumb = 3 };
+
+// The fingers' names in files and on command lines: "index", "middle", "ring", "thumb".
+inline const char* leap_finger_name(LeapFinger f) {
+  static constexpr const char* kNames[] = {"index", "middle", "ring", "thumb"};
+  return kNames[static_cast<int>(f)];
+}
+// The finger named `name`, or nothing when no finger has that name.
+inline std::optional<LeapFinger> leap_finger_from_name(std::string_view name) {
+  for (int f = 0; f < 4; ++f)
+    if (name == leap_finger_name(static_cast<LeapFinger>(f))) return static_cast<LeapFinger>(f);
+  return std::nullopt;
+}
 
 class LeapHand {
  public:

@@ -1,0 +1,346 @@
+// The run files codex's programs write into a task's run folder and read back: goal.json (the goal
+// pose T*), candidates.json (the grasp candidates), policy.json (the trained policy's action per
+// candidate and its chosen grasp) and training.json (the training record). One validated reader per
+// file, shared by every program, so that nothing read back reaches a simulator or a robot unchecked:
+//   - sizes are checked against the hand model (joints) and the primitive's action layout;
+//   - every number must be finite, every joint angle within the hand's limits, every quaternion a
+//     unit quaternion (to 1e-6, as written), every finger a finger the hand has;
+//   - every error is a codex::Error naming the file and the field ("candidates[1].q_motor_order");
+//   - each file records which task it was made for (name and content fingerprint), and
+//     check_run_provenance() refuses a file made for another task or another version of it.
+//
+// Needs nlohmann/json (Debian nlohmann-json3-dev); CMake users link codex::io.
+//
+// Pose format: {"position": [x, y, z], "quaternion_wxyz": [w, x, y, z]}.
+// Candidate format (codex-demo and codex-synthesize write it):
+//   {"T_object_palm": pose, "q_motor_order": [16 angles], "actuation_finger": "index"|...|"none",
+//    optional extra fields (l_star, l_bar, contacts, ...) that readers ignore}
+#pragma once
+
+#include <codex/error.hpp>
+#include <codex/geometry/se3.hpp>
+#include <codex/kinematics/leap_hand.hpp>
+#include <codex/primitive/action.hpp>
+#include <codex/primitive/primitive.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace codex::io {
+
+using Json = nlohmann::json;
+
+// ---- Task provenance ----
+
+// A fingerprint of a task file's content: FNV-1a (64 bit) of its JSON in canonical form (parsed and
+// re-serialised, so whitespace and key order do not matter; any change of a value does). It
+// detects a run folder made for another version of a task; it is not a cryptographic hash.
+inline std::string task_fingerprint(const Json& task) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : task.dump()) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+// Which task a run file was made for.
+struct RunProvenance {
+  std::string task_name;
+  std::string task_fingerprint;  // task_fingerprint() of the task file
+};
+
+inline Json provenance_json(const RunProvenance& p) {
+  return {{"name", p.task_name}, {"fingerprint", p.task_fingerprint}};
+}
+
+// ---- Reading with errors that name the file and the field ----
+
+class RunFileReader {
+ public:
+  // Reads and parses `path`; throws Error naming it when it cannot be read or is not JSON.
+  explicit RunFileReader(std::filesystem::path path) : path_(std::move(path)) {
+    std::ifstream in(path_, std::ios::binary);
+    if (!in) throw Error("cannot read '" + path_.string() + "'");
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    try {
+      root_ = Json::parse(bytes.str());
+    } catch (const Json::exception& e) {
+      throw Error("'" + path_.string() + "' is not valid JSON: " + e.what());
+    }
+  }
+  // Parses bytes already read (for tests); `name` stands in for the file name in errors.
+  RunFileReader(std::filesystem::path name, const std::string& bytes) : path_(std::move(name)) {
+    try {
+      root_ = Json::parse(bytes);
+    } catch (const Json::exception& e) {
+      throw Error("'" + path_.string() + "' is not valid JSON: " + e.what());
+    }
+  }
+
+  const Json& root() const { return root_; }
+  const std::filesystem::path& path() const { return path_; }
+
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw Error("'" + path_.string() + "': " +
+                (field.empty() ? std::string("the file") : "field '" + field + "'") + " " + why);
+  }
+
+  const Json& member(const Json& parent, const std::string& parent_field,
+                     const std::string& key) const {
+    if (!parent.is_object())
+      fail(parent_field, "must be a JSON object (it is " + type_name(parent) + ")");
+    const auto it = parent.find(key);
+    if (it == parent.end()) fail(join(parent_field, key), "is missing");
+    return *it;
+  }
+  bool has(const Json& parent, const std::string& key) const {
+    return parent.is_object() && parent.contains(key);
+  }
+
+  double number(const Json& v, const std::string& field) const {
+    if (!v.is_number()) fail(field, "must be a number (it is " + type_name(v) + ")");
+    const double x = v.get<double>();
+    if (!std::isfinite(x)) fail(field, "must be finite");
+    return x;
+  }
+  long long integer(const Json& v, const std::string& field, long long lo, long long hi) const {
+    if (!v.is_number_integer())
+      fail(field, "must be an integer (it is " + (v.is_number() ? "a non-integer number "
+                                                                    "(" + v.dump() + ")"
+                                                                  : type_name(v)) + ")");
+    long long x = 0;
+    if (v.is_number_unsigned()) {
+      const auto u = v.get<std::uint64_t>();
+      if (u > static_cast<std::uint64_t>(hi)) fail(field, out_of(lo, hi, v.dump()));
+      x = static_cast<long long>(u);
+    } else {
+      x = v.get<long long>();
+    }
+    if (x < lo || x > hi) fail(field, out_of(lo, hi, v.dump()));
+    return x;
+  }
+  std::string string(const Json& v, const std::string& field) const {
+    if (!v.is_string()) fail(field, "must be a string (it is " + type_name(v) + ")");
+    return v.get<std::string>();
+  }
+  // An array of exactly `size` finite numbers.
+  Eigen::VectorXd vector(const Json& v, const std::string& field, Eigen::Index size) const {
+    if (!v.is_array()) fail(field, "must be an array of " + std::to_string(size) + " numbers");
+    if (static_cast<Eigen::Index>(v.size()) != size)
+      fail(field, "must have " + std::to_string(size) + " values (it has " +
+                      std::to_string(v.size()) + ")");
+    Eigen::VectorXd out(size);
+    for (Eigen::Index i = 0; i < size; ++i)
+      out(i) = number(v[static_cast<std::size_t>(i)], field + "[" + std::to_string(i) + "]");
+    return out;
+  }
+  // {"position": [3], "quaternion_wxyz": [4]} with a unit quaternion (to 1e-6).
+  Pose pose(const Json& v, const std::string& field) const {
+    const Eigen::VectorXd p = vector(member(v, field, "position"), field + ".position", 3);
+    const Eigen::VectorXd q =
+        vector(member(v, field, "quaternion_wxyz"), field + ".quaternion_wxyz", 4);
+    if (std::abs(q.norm() - 1.0) > 1e-6)
+      fail(field + ".quaternion_wxyz",
+           "must be a unit quaternion (its norm is " + detail::format_value(q.norm()) + ")");
+    const Eigen::Quaterniond quat = Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
+    return make_pose<double>(quat.toRotationMatrix(), Vector3(p(0), p(1), p(2)));
+  }
+  // "index" | "middle" | "ring" | "thumb", or "none" (allowed only when `allow_none`).
+  std::optional<LeapFinger> finger(const Json& v, const std::string& field,
+                                   bool allow_none) const {
+    const std::string name = string(v, field);
+    if (allow_none && name == "none") return std::nullopt;
+    const auto f = leap_finger_from_name(name);
+    if (!f)
+      fail(field, "names no finger of the hand: '" + name + "' (index, middle, ring, thumb" +
+                      (allow_none ? ", or none)" : ")"));
+    return f;
+  }
+  RunProvenance provenance() const {
+    const Json& t = member(root_, "", "task");
+    return {string(member(t, "task", "name"), "task.name"),
+            string(member(t, "task", "fingerprint"), "task.fingerprint")};
+  }
+
+ private:
+  static std::string join(const std::string& a, const std::string& b) {
+    return a.empty() ? b : a + "." + b;
+  }
+  static std::string type_name(const Json& v) {
+    if (v.is_null()) return "null";
+    if (v.is_boolean()) return "a boolean";
+    if (v.is_number()) return "a number";
+    if (v.is_string()) return "a string";
+    if (v.is_array()) return "an array";
+    return "an object";
+  }
+  static std::string out_of(long long lo, long long hi, const std::string& got) {
+    return "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (it is " + got +
+           ")";
+  }
+
+  std::filesystem::path path_;
+  Json root_;
+};
+
+// Refuses a run file made for another task, or for another version of this task's file.
+inline void check_run_provenance(const RunFileReader& file, const RunProvenance& expected) {
+  if (!file.has(file.root(), "task"))
+    file.fail("task", "is missing: the file records no task, so it cannot be checked against '" +
+                          expected.task_name + "' (it predates task fingerprints; re-run codex-demo "
+                          "for this task)");
+  const RunProvenance got = file.provenance();
+  if (got.task_name != expected.task_name)
+    file.fail("task.name", "is '" + got.task_name + "': this run folder was made for another task "
+                           "than '" + expected.task_name + "'");
+  if (got.task_fingerprint != expected.task_fingerprint)
+    file.fail("task.fingerprint",
+              "is " + got.task_fingerprint + " but task '" + expected.task_name +
+                  "' is now " + expected.task_fingerprint +
+                  ": the task file changed after this run was made; re-run codex-demo");
+}
+
+// ---- Writing ----
+
+inline Json pose_json(const Pose& T) {
+  const Eigen::Quaterniond q(T.linear());
+  return {{"position", {T.translation().x(), T.translation().y(), T.translation().z()}},
+          {"quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}}};
+}
+
+// The fields every program reads of a candidate; writers add their own (l_star, contacts, ...).
+inline Json candidate_json(const PrimitiveCandidate& c) {
+  return {{"T_object_palm", pose_json(c.T_object_palm)},
+          {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
+          {"actuation_finger", c.actuation_finger ? leap_finger_name(*c.actuation_finger) : "none"}};
+}
+
+// ---- The files ----
+
+struct GoalFile {
+  Pose T_world_object_goal = Pose::Identity();
+  std::optional<RunProvenance> provenance;  // absent in files from before provenance was recorded
+};
+
+inline GoalFile read_goal_file(const RunFileReader& f) {
+  GoalFile out;
+  out.T_world_object_goal =
+      f.pose(f.member(f.root(), "", "T_world_object_goal"), "T_world_object_goal");
+  if (f.has(f.root(), "task")) out.provenance = f.provenance();
+  return out;
+}
+inline GoalFile read_goal_file(const std::filesystem::path& path) {
+  return read_goal_file(RunFileReader(path));
+}
+
+// One candidate (at `field` in the file) checked against the hand: joint count, finite angles
+// within the joint limits (to 1e-6 rad), a known actuation finger or "none".
+inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
+                                         const std::string& field, const LeapHand& hand) {
+  PrimitiveCandidate pc;
+  pc.T_object_palm = f.pose(f.member(c, field, "T_object_palm"), field + ".T_object_palm");
+  const int n = hand.tree().num_dofs();
+  pc.q = f.vector(f.member(c, field, "q_motor_order"), field + ".q_motor_order", n);
+  const Eigen::VectorXd& lo = hand.tree().lower_limits();
+  const Eigen::VectorXd& hi = hand.tree().upper_limits();
+  for (int j = 0; j < n; ++j)
+    if (pc.q(j) < lo(j) - 1e-6 || pc.q(j) > hi(j) + 1e-6)
+      f.fail(field + ".q_motor_order[" + std::to_string(j) + "]",
+             "= " + detail::format_value(pc.q(j)) + " rad is outside the joint's limits [" +
+                 detail::format_value(lo(j)) + ", " + detail::format_value(hi(j)) + "]");
+  pc.actuation_finger =
+      f.finger(f.member(c, field, "actuation_finger"), field + ".actuation_finger", true);
+  return pc;
+}
+
+struct CandidatesFile {
+  std::vector<PrimitiveCandidate> candidates;  // at least one
+  std::optional<RunProvenance> provenance;
+};
+
+inline CandidatesFile read_candidates_file(const RunFileReader& f, const LeapHand& hand) {
+  CandidatesFile out;
+  const Json& list = f.member(f.root(), "", "candidates");
+  if (!list.is_array()) f.fail("candidates", "must be an array of candidates");
+  if (list.empty()) f.fail("candidates", "is empty: the file holds no grasp candidate");
+  for (std::size_t i = 0; i < list.size(); ++i)
+    out.candidates.push_back(
+        read_candidate(f, list[i], "candidates[" + std::to_string(i) + "]", hand));
+  if (f.has(f.root(), "task")) out.provenance = f.provenance();
+  return out;
+}
+inline CandidatesFile read_candidates_file(const std::filesystem::path& path,
+                                           const LeapHand& hand) {
+  return read_candidates_file(RunFileReader(path), hand);
+}
+
+struct PolicyFile {
+  std::vector<Eigen::VectorXd> actions;  // one per candidate, PrimitiveActionLayout::kSize each
+  std::optional<std::size_t> chosen_candidate;  // absent in files from before the grasp choice
+  std::optional<RunProvenance> provenance;
+};
+
+// `candidates`: how many candidates the run has; the file must hold one action for each, in order.
+inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidates) {
+  PolicyFile out;
+  const Json& list = f.member(f.root(), "", "actions");
+  if (!list.is_array()) f.fail("actions", "must be an array");
+  if (list.size() != candidates)
+    f.fail("actions", "has " + std::to_string(list.size()) + " entries but the run has " +
+                          std::to_string(candidates) +
+                          " candidates: policy.json and candidates.json are not from one run");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string field = "actions[" + std::to_string(i) + "]";
+    if (f.has(list[i], "candidate") &&
+        f.integer(list[i]["candidate"], field + ".candidate", 0, 1LL << 40) !=
+            static_cast<long long>(i))
+      f.fail(field + ".candidate", "must be " + std::to_string(i) + " (entries are in order)");
+    out.actions.push_back(f.vector(f.member(list[i], field, "action"), field + ".action",
+                                   PrimitiveActionLayout::kSize));
+  }
+  if (f.has(f.root(), "chosen_candidate"))
+    out.chosen_candidate = static_cast<std::size_t>(
+        f.integer(f.root()["chosen_candidate"], "chosen_candidate", 0,
+                  static_cast<long long>(candidates) - 1));
+  if (f.has(f.root(), "task")) out.provenance = f.provenance();
+  return out;
+}
+inline PolicyFile read_policy_file(const std::filesystem::path& path, std::size_t candidates) {
+  return read_policy_file(RunFileReader(path), candidates);
+}
+
+struct TrainingRecord {
+  double training_seconds = 0;
+  long long episodes = 0, updates = 0;
+  std::optional<RunProvenance> provenance;
+};
+
+inline TrainingRecord read_training_file(const RunFileReader& f) {
+  TrainingRecord out;
+  out.training_seconds =
+      f.number(f.member(f.root(), "", "training_seconds"), "training_seconds");
+  if (out.training_seconds < 0) f.fail("training_seconds", "must be >= 0");
+  if (f.has(f.root(), "episodes"))
+    out.episodes = f.integer(f.root()["episodes"], "episodes", 0, 1LL << 50);
+  if (f.has(f.root(), "updates"))
+    out.updates = f.integer(f.root()["updates"], "updates", 0, 1LL << 50);
+  if (f.has(f.root(), "task")) out.provenance = f.provenance();
+  return out;
+}
+inline TrainingRecord read_training_file(const std::filesystem::path& path) {
+  return read_training_file(RunFileReader(path));
+}
+
+}  // namespace codex::io
