@@ -15,7 +15,7 @@ endif()
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND)
   add_executable(codex-run-policy codex_run_policy.cpp)
-  target_link_libraries(codex-run-policy PRIVATE codex_franka_leap nlohmann_json::nlohmann_json codex_project_warnings)
+  target_link_libraries(codex-run-policy PRIVATE codex_franka_leap codex::io codex_project_warnings)
   install(TARGETS codex-run-policy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
   if(CODEX_BUILD_TESTS AND TARGET codex-demo)
     # The policy codex-demo's smoke run saved, on the robot in dry run: every command logged.
@@ -26,6 +26,60 @@ if(nlohmann_json_FOUND)
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.franka_leap.run_policy_dry_run PROPERTIES
                          LABELS "examples" FIXTURES_REQUIRED codex_demo_output)
+    # Run folders that must never reach the hand or the arm: each is refused with the file and
+    # field named, and nothing is logged (no target was produced).
+    set(smoke_run ${CMAKE_BINARY_DIR}/examples/mujoco/demo_smoke/spray_plant)
+    set(tasks ${PROJECT_SOURCE_DIR}/examples/mujoco/tasks)
+    function(codex_bad_run name expect_rc expect_err)
+      cmake_parse_arguments(B "" "FILE;JSON_PATH;VALUE;TASK;TASK_PATH;TASK_VALUE" "ARGS" ${ARGN})
+      if(NOT B_TASK)
+        set(B_TASK ${tasks}/spray_plant.json)
+      endif()
+      if(NOT B_ARGS)
+        set(B_ARGS --task @TASK@ --run @RUN@ --dry-run)
+      endif()
+      set(task_edit "")
+      if(B_TASK_PATH)
+        set(task_edit "-DTASK_PATH=${B_TASK_PATH}" "-DTASK_VALUE=${B_TASK_VALUE}")
+      endif()
+      add_test(NAME examples.franka_leap.run_policy_refuses_${name}
+        COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-run-policy>
+                -DSOURCE_RUN=${smoke_run} -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/bad_runs/${name}
+                "-DFILE=${B_FILE}" "-DJSON_PATH=${B_JSON_PATH}" "-DVALUE=${B_VALUE}"
+                -DTASK=${B_TASK} ${task_edit} "-DARGS=${B_ARGS}"
+                -DEXPECT_RC=${expect_rc} "-DEXPECT_ERR=${expect_err}" -DEXPECT_NO_STDOUT=ON
+                -P ${PROJECT_SOURCE_DIR}/tests/franka_leap/run_policy_corrupted_run.cmake)
+      set_tests_properties(examples.franka_leap.run_policy_refuses_${name} PROPERTIES
+                           LABELS "examples" FIXTURES_REQUIRED codex_demo_output)
+    endfunction()
+    codex_bad_run(short_joint_vector 1 "candidates\\[1\\]\\.q_motor_order' must have 16 values \\(it has 2\\)"
+                  FILE candidates.json JSON_PATH candidates/1/q_motor_order VALUE "[0.1, 0.2]")
+    codex_bad_run(empty_joint_vector 1 "q_motor_order' must have 16 values \\(it has 0\\)"
+                  FILE candidates.json JSON_PATH candidates/1/q_motor_order VALUE "[]")
+    codex_bad_run(joint_outside_limits 1 "q_motor_order\\[4\\]' = 7 rad is outside"
+                  FILE candidates.json JSON_PATH candidates/1/q_motor_order/4 VALUE "7")
+    codex_bad_run(zero_quaternion 1 "goal.json': field 'T_world_object_goal.quaternion_wxyz' must be a unit quaternion"
+                  FILE goal.json JSON_PATH T_world_object_goal/quaternion_wxyz VALUE "[0,0,0,0]")
+    codex_bad_run(unknown_finger 1 "actuation_finger' names no finger of the hand: 'pinky'"
+                  FILE candidates.json JSON_PATH candidates/1/actuation_finger VALUE "\"pinky\"")
+    codex_bad_run(short_action 1 "actions\\[1\\]\\.action' must have 38 values"
+                  FILE policy.json JSON_PATH actions/1/action VALUE "[0.5]")
+    codex_bad_run(string_in_pose 1 "T_object_palm.position\\[0\\]' must be a number \\(it is a string\\)"
+                  FILE candidates.json JSON_PATH candidates/0/T_object_palm/position/0 VALUE "\"x\"")
+    codex_bad_run(chosen_candidate_out_of_range 1 "chosen_candidate' must be in \\[0, 1\\]"
+                  FILE policy.json JSON_PATH chosen_candidate VALUE "5")
+    codex_bad_run(run_of_another_task 1 "made for another task than 'glue_wood'"
+                  TASK ${tasks}/glue_wood.json)
+    codex_bad_run(edited_task 1 "the task file changed after this run was made"
+                  TASK_PATH start/yaw_deg TASK_VALUE "7")
+    codex_bad_run(candidate_negative 2 "--candidate must be in \\[0,"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --candidate -1)
+    codex_bad_run(candidate_huge 2 "--candidate needs an integer in \\[0,"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --candidate 1e10)
+    codex_bad_run(candidate_beyond_the_run 1 "--candidate 7: the run has 2 candidates"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --candidate 7)
+    codex_add_cli_test(NAME examples.franka_leap.run_policy_help PROGRAM codex-run-policy
+                       ARGS --help EXPECT "usage: codex-run-policy")
   endif()
 else()
   message(STATUS "codex: codex-run-policy skipped (needs nlohmann-json3-dev)")

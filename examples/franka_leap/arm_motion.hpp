@@ -107,6 +107,12 @@ class PalmIk {
                                         " (position error " +
                                         detail::format_value(r.position_error_m) + " m)");
     const Vector7 q = r.q;
+    // The IK clamps to the limits; an arm target outside them is never sent, whatever happened.
+    for (int i = 0; i < 7; ++i)
+      if (!std::isfinite(q(i)) || q(i) < PandaLimits::kQMin[i] || q(i) > PandaLimits::kQMax[i])
+        throw HardwareError("franka", "IK gave joint " + std::to_string(i + 1) + " = " +
+                                          detail::format_value(q(i)) +
+                                          " rad, outside the Panda's limits");
     const double jump = (q - seed).cwiseAbs().maxCoeff();
     if (jump > options_.max_joint_jump_rad)
       throw HardwareError("franka", "IK would jump " + detail::format_value(jump) +

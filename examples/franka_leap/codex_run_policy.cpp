@@ -9,7 +9,6 @@
 // --candidate the grasp codex-demo chose for the policy runs. The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
 // Without libfranka compiled in, the arm always runs dry; the hand is real unless --dry-run.
-#include "../mujoco/run_files.hpp"
 #include "../mujoco/task_spec.hpp"
 #include "franka_leap_robot.hpp"
 #include "leap_hand_driver.hpp"
@@ -18,7 +17,8 @@
 #endif
 
 #include <codex/env/executor.hpp>
-#include <codex/geometry/triangle_mesh.hpp>
+#include <codex/io/arguments.hpp>
+#include <codex/io/run_files.hpp>
 
 #include <iostream>
 #include <memory>
@@ -26,28 +26,27 @@
 namespace {
 
 using namespace codex;
-using json = nlohmann::json;
-using mujoco::pose_from_json;
+
+constexpr const char* kUsage =
+    "usage: codex-run-policy --task FILE.json --run DIR [--candidate K] [--dry-run]\n"
+    "       [--hand-device DEV] [--baud B] [--goal-current MA] [--robot-ip IP]\n"
+    "       [--base X,Y,Z] [--object X,Y,Z,YAW_DEG] [--log FILE]\n"
+    "\n"
+    "Runs the policy codex-demo trained for a task (DIR = codex-demo's output folder for it) on a\n"
+    "Franka Panda with a LEAP hand, or logs every command without moving anything (--dry-run).\n"
+    "Every run file is validated first (sizes, finite values, joint limits, unit quaternions,\n"
+    "fingers) and must have been made for this version of the task file; nothing moves otherwise.\n"
+    "  --candidate K     the grasp to run (default: the one codex-demo chose for the policy)\n"
+    "  --hand-device     the LEAP hand's serial port (default /dev/ttyUSB0); --baud (4000000)\n"
+    "  --goal-current    the servos' current limit in mA (default 350, at most 550)\n"
+    "  --robot-ip        the Panda's address (needed unless --dry-run; needs libfranka)\n"
+    "  --base X,Y,Z      the arm base in the world (table) frame, metres\n"
+    "  --object X,Y,Z,YAW_DEG  the object's measured start pose (default: the task's nominal one)\n"
+    "  --log FILE        where the commands are logged (default: standard output)\n";
 
 [[noreturn]] void usage(const std::string& m) {
-  std::cerr << "codex-run-policy: " << m
-            << "\nusage: codex-run-policy --task FILE.json --run DIR [--candidate K] [--dry-run]\n"
-               "       [--hand-device DEV] [--baud B] [--goal-current MA] [--robot-ip IP]\n"
-               "       [--base X,Y,Z] [--object X,Y,Z,YAW_DEG] [--log FILE]\n";
+  std::cerr << "codex-run-policy: " << m << "\n" << kUsage;
   std::exit(2);
-}
-
-std::vector<double> numbers(const std::string& s, std::size_t n, const std::string& what) {
-  std::vector<double> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    double v = 0;
-    if (!codex::detail::parse_number(item, v)) usage(what + ": '" + item + "' is not a number");
-    out.push_back(v);
-  }
-  if (out.size() != n) usage(what + " needs " + std::to_string(n) + " comma-separated numbers");
-  return out;
 }
 
 template <typename Robot>
@@ -68,78 +67,97 @@ int run(Robot& robot, const mujoco::TaskSpec& task, const PrimitiveCandidate& ca
   return 0;
 }
 
+// What is run, read from the run folder and validated before anything is connected.
+struct ValidatedRun {
+  Pose T_goal;
+  PrimitiveCandidate candidate;
+  Eigen::VectorXd action;
+  std::size_t candidate_index = 0;
+};
+
+ValidatedRun load_run(const mujoco::TaskSpec& task,
+                      const std::filesystem::path& dir, std::optional<long long> wanted) {
+  const io::RunProvenance expected{task.name, task.fingerprint};
+  const LeapHand hand;
+  const io::RunFileReader goal_file(dir / "goal.json"), cand_file(dir / "candidates.json"),
+      policy_file(dir / "policy.json");
+  for (const auto* f : {&goal_file, &cand_file, &policy_file}) io::check_run_provenance(*f, expected);
+  ValidatedRun out;
+  out.T_goal = io::read_goal_file(goal_file).T_world_object_goal;
+  const auto candidates = io::read_candidates_file(cand_file, hand).candidates;
+  const auto policy = io::read_policy_file(policy_file, candidates.size());
+  if (wanted) {
+    if (*wanted < 0 || *wanted >= static_cast<long long>(candidates.size()))
+      throw Error("--candidate " + std::to_string(*wanted) + ": the run has " +
+                  std::to_string(candidates.size()) + " candidates (0 to " +
+                  std::to_string(candidates.size() - 1) + ")");
+    out.candidate_index = static_cast<std::size_t>(*wanted);
+  } else {
+    // Without --candidate: the grasp codex-demo chose for the policy (older runs: the first).
+    out.candidate_index = policy.chosen_candidate.value_or(0);
+    std::cerr << "codex-run-policy: candidate " << out.candidate_index
+              << (policy.chosen_candidate ? " (the policy's chosen grasp)\n" : " (the first)\n");
+  }
+  out.candidate = candidates[out.candidate_index];
+  out.action = policy.actions[out.candidate_index];
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string task_file, run_dir, device = "/dev/ttyUSB0", robot_ip, log_file;
-  int candidate_index = -1, baud = 4000000, goal_current = 350;
+  std::optional<long long> candidate_index;
+  int baud = 4000000, goal_current = 350;
   bool dry_run = false;
   std::optional<Vector3> base;
   std::optional<std::vector<double>> object;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--task")
-      task_file = value();
-    else if (a == "--run")
-      run_dir = value();
-    else if (a == "--candidate")
-      candidate_index = static_cast<int>(numbers(value(), 1, a)[0]);
-    else if (a == "--dry-run")
-      dry_run = true;
-    else if (a == "--hand-device")
-      device = value();
-    else if (a == "--baud")
-      baud = static_cast<int>(numbers(value(), 1, a)[0]);
-    else if (a == "--goal-current")
-      goal_current = static_cast<int>(numbers(value(), 1, a)[0]);
-    else if (a == "--robot-ip")
-      robot_ip = value();
-    else if (a == "--base") {
-      const auto v = numbers(value(), 3, a);
-      base = Vector3(v[0], v[1], v[2]);
-    } else if (a == "--object")
-      object = numbers(value(), 4, a);
-    else if (a == "--log")
-      log_file = value();
-    else
-      usage("unknown argument '" + a + "'");
+  try {
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      const auto value = [&]() -> std::string {
+        if (i + 1 >= argc) usage(a + " needs a value");
+        return argv[++i];
+      };
+      if (a == "--help" || a == "-h") {
+        std::cout << kUsage;
+        return 0;
+      } else if (a == "--task")
+        task_file = value();
+      else if (a == "--run")
+        run_dir = value();
+      else if (a == "--candidate")
+        candidate_index = io::parse_integer_argument(a, value(), 0, 1 << 20);
+      else if (a == "--dry-run")
+        dry_run = true;
+      else if (a == "--hand-device")
+        device = value();
+      else if (a == "--baud")
+        baud = static_cast<int>(io::parse_integer_argument(a, value(), 9600, 10'500'000));
+      else if (a == "--goal-current")
+        goal_current = static_cast<int>(io::parse_integer_argument(a, value(), 1, 550));
+      else if (a == "--robot-ip")
+        robot_ip = value();
+      else if (a == "--base") {
+        const auto v = io::parse_number_list_argument(a, value(), 3);
+        base = Vector3(v[0], v[1], v[2]);
+      } else if (a == "--object")
+        object = io::parse_number_list_argument(a, value(), 4);
+      else if (a == "--log")
+        log_file = value();
+      else
+        usage("unknown argument '" + a + "'");
+    }
+  } catch (const Error& e) {
+    usage(e.what());
   }
   if (task_file.empty() || run_dir.empty()) usage("--task and --run are required");
   try {
     const mujoco::TaskSpec task = mujoco::load_task(task_file);
-    const std::filesystem::path dir(run_dir);
-    const Pose T_goal =
-        pose_from_json(mujoco::read_json(dir / "goal.json").at("T_world_object_goal"));
-    const json candidates = mujoco::read_json(dir / "candidates.json").at("candidates");
-    const json policy = mujoco::read_json(dir / "policy.json");
-    const json& actions = policy.at("actions");
-    // Without --candidate: the grasp codex-demo chose for the policy (older runs: the first).
-    if (candidate_index < 0) {
-      candidate_index = policy.value("chosen_candidate", 0);
-      std::cerr << "codex-run-policy: candidate " << candidate_index
-                << (policy.contains("chosen_candidate") ? " (the policy's chosen grasp)\n"
-                                                        : " (the first)\n");
-    }
-    if (candidate_index < 0 || candidate_index >= static_cast<int>(candidates.size()))
-      usage("--candidate must be in [0, " + std::to_string(candidates.size()) + ")");
-    const json& c = candidates[static_cast<std::size_t>(candidate_index)];
-    PrimitiveCandidate candidate;
-    candidate.T_object_palm = pose_from_json(c.at("T_object_palm"));
-    const auto q = c.at("q_motor_order").get<std::vector<double>>();
-    candidate.q = Eigen::Map<const Eigen::VectorXd>(q.data(), 16);
-    static const std::array<std::string, 4> fingers = {"index", "middle", "ring", "thumb"};
-    for (int f = 0; f < 4; ++f)
-      if (c.at("actuation_finger").get<std::string>() == fingers[f])
-        candidate.actuation_finger = static_cast<LeapFinger>(f);
-    const auto a = actions.at(static_cast<std::size_t>(candidate_index))
-                       .at("action")
-                       .get<std::vector<double>>();
-    const Eigen::VectorXd action =
-        Eigen::Map<const Eigen::VectorXd>(a.data(), static_cast<Eigen::Index>(a.size()));
+    const ValidatedRun run_files = load_run(task, run_dir, candidate_index);
+    const Pose& T_goal = run_files.T_goal;
+    const PrimitiveCandidate& candidate = run_files.candidate;
+    const Eigen::VectorXd& action = run_files.action;
     Pose T_object = task.T_world_object_start;
     if (object)
       T_object = make_pose<double>(

@@ -115,7 +115,8 @@ class FrankaLeapRobot {
       detail::throw_bad_argument("q_target", detail::format_value(q), "must be 16 finite angles");
     q_arm_target_ = ik_.solve(T_world_palm, q_arm_target_);
     arm_->set_target(q_arm_target_);
-    q_hand_target_ = q;
+    // Within the hand's joint limits whatever the caller asks (the hand clips again as it sends).
+    q_hand_target_ = q.cwiseMax(hand_->lower_limits()).cwiseMin(hand_->upper_limits());
   }
 
   void advance(double dt) {

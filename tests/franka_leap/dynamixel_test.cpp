@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 namespace {
@@ -129,7 +130,11 @@ TEST(DynamixelProtocol, ParserSurvivesRandomBytes) {
       parser.feed(std::span(stream.data() + at, n));
       at += n;
       while (auto p = parser.next()) {
-        ASSERT_TRUE(p->is_status() || true);
+        // Only what was on the wire with a valid CRC comes out: the packet, encoded again
+        // (header, stuffing, CRC), is a run of bytes of the stream.
+        const Bytes again = make_packet(p->id, p->instruction, p->params);
+        ASSERT_NE(std::search(stream.begin(), stream.end(), again.begin(), again.end()),
+                  stream.end());
         if (p->is_status() && !p->params.empty() && p->params[0] == 0) {
           const Bytes params(p->params.begin() + 1, p->params.end());
           if (std::find(sent.begin(), sent.end(), params) != sent.end()) ++found;

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <sstream>
 
 namespace {
@@ -155,6 +156,63 @@ TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost)
   }
   EXPECT_TRUE(arm.stopped);
   EXPECT_EQ(bus_sim.value(3, dynamixel::Xc330::kTorqueEnable, 1), 0u);
+}
+
+// Whatever the candidate and the action ask (joint angles far outside the limits, random
+// offsets), no hand or arm target the robot sends leaves the joint limits.
+TEST(FrankaLeapRobot, NoTargetLeavesTheJointLimitsWhateverTheInput) {
+  PrimitiveSetup s;
+  const LeapHand& hand_model = s.hand;
+  const Eigen::VectorXd lo = hand_model.tree().lower_limits(), hi = hand_model.tree().upper_limits();
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> u(-4.0, 4.0);
+  int runs_completed = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    std::ostringstream log;
+    DryRunArm arm(ready_pose(), &log);
+    DryRunHand hand(&log);
+    hand.start();
+    FrankaLeapRobot robot(arm, hand);
+    robot.set_object_pose(s.T_object);
+    PrimitiveCandidate c = s.candidate;
+    for (int j = 0; j < 16; ++j) c.q(j) = u(gen);  // mostly outside [lower, upper]
+    PrimitiveParameters p;
+    for (int j = 0; j < 16; ++j) p.delta_j_grasp(j) = u(gen);
+    try {
+      execute_primitive(robot, s.hand, s.primitive, c, p, s.task);
+      ++runs_completed;
+    } catch (const HardwareError&) {
+      // an unreachable palm target stops the run; what was sent before must still be in limits
+    }
+    std::istringstream lines(log.str());
+    std::string line;
+    int hand_targets = 0, arm_targets = 0;
+    while (std::getline(lines, line)) {
+      std::istringstream in(line);
+      std::string kind, word;
+      in >> kind >> word;
+      std::vector<double> v;
+      for (double x; in >> x;) v.push_back(x);
+      if (kind == "hand") {
+        ASSERT_EQ(v.size(), 16u) << line;
+        for (int j = 0; j < 16; ++j) {
+          ASSERT_GE(v[j], lo(j) - 1e-5) << "joint " << j << ": " << line;
+          ASSERT_LE(v[j], hi(j) + 1e-5) << "joint " << j << ": " << line;
+        }
+        ++hand_targets;
+      } else if (kind == "arm") {
+        ASSERT_EQ(v.size(), 7u) << line;
+        for (int i = 0; i < 7; ++i) {
+          ASSERT_GE(v[i], PandaLimits::kQMin[i] - 1e-5) << line;
+          ASSERT_LE(v[i], PandaLimits::kQMax[i] + 1e-5) << line;
+        }
+        ++arm_targets;
+      }
+    }
+    EXPECT_GT(hand_targets, 0);
+    EXPECT_GT(arm_targets, 0);
+  }
+  EXPECT_GT(runs_completed, 0);  // the check above covered whole runs, not only early failures
 }
 
 }  // namespace
