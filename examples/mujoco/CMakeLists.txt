@@ -14,7 +14,7 @@ endif()
 
 add_library(codex_mujoco INTERFACE)
 target_include_directories(codex_mujoco INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CODEX_EGL_INCLUDE_DIR})
-target_link_libraries(codex_mujoco INTERFACE codex::codex mujoco::mujoco nlohmann_json::nlohmann_json
+target_link_libraries(codex_mujoco INTERFACE codex::codex codex::io mujoco::mujoco nlohmann_json::nlohmann_json
                       ZLIB::ZLIB ${CODEX_EGL_LIBRARY})
 target_compile_definitions(codex_mujoco INTERFACE
                            CODEX_MUJOCO_TASKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tasks")
@@ -49,6 +49,26 @@ if(CODEX_BUILD_TESTS)
             "-DARGS=--task;spray_plant;--budget;128;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
             "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  if(TARGET codex-synthesize)
+    add_test(NAME examples.mujoco.demo_given_candidates
+      COMMAND ${CMAKE_COMMAND} -DSYNTHESIZE=$<TARGET_FILE:codex-synthesize>
+              -DDEMO=$<TARGET_FILE:codex-demo> -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_given
+              -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_given_candidates.cmake)
+    set_tests_properties(examples.mujoco.demo_given_candidates PROPERTIES LABELS "examples")
+  endif()
+  add_test(NAME examples.mujoco.demo_resume_edited_task
+    COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:codex-demo>
+            -DSMOKE_RUN=${CMAKE_CURRENT_BINARY_DIR}/demo_smoke/spray_plant
+            -DTASK=${CMAKE_CURRENT_SOURCE_DIR}/tasks/spray_plant.json
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_edited
+            -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_resume_edited_task.cmake)
+  set_tests_properties(examples.mujoco.demo_resume_edited_task PROPERTIES LABELS "examples"
+                       FIXTURES_REQUIRED codex_demo_output)
+  codex_add_cli_test(NAME examples.mujoco.demo_help PROGRAM codex-demo ARGS --help
+                     EXPECT "usage: codex-demo")
+  codex_add_cli_test(NAME examples.mujoco.demo_fractional_budget PROGRAM codex-demo
+                     ARGS --task spray_plant --budget 2.9 EXPECT_ERR "--budget needs an integer"
+                     EXPECT_RC 2 NO_STDOUT)
   set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task
                        examples.mujoco.demo_resume PROPERTIES LABELS "examples")
   set_tests_properties(examples.mujoco.demo_smoke PROPERTIES FIXTURES_SETUP codex_demo_output)

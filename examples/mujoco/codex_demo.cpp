@@ -6,9 +6,9 @@
 //   trained policy over randomised start poses -> report (Markdown, JSON, PNG renders).
 //
 //   codex-demo --task NAME|FILE.json | --all   [--budget EPISODES] [--trials N] [--seed S]
-//              [--threads T] [--envs N] [--candidates N] [--out DIR] [--resume] [--no-render]
+//              [--threads T] [--envs N] [--candidates N|FILE] [--out DIR] [--resume] [--no-render]
 //              [--tasks-dir DIR] [--scorer geometric|vlm [--proposer cem|vlm] --vlm-url URL
-//              --vlm-model NAME [--vlm-prompts DIR]]
+//              --vlm-model NAME [--vlm-prompts DIR] [--vlm-timeout S]]
 //
 // With --scorer vlm the goal pose comes from VLM-CEM: MuJoCo renders of each candidate pose are
 // scored by any OpenAI-compatible server (CODEX_VLM_URL / CODEX_VLM_MODEL / CODEX_VLM_API_KEY in
@@ -20,11 +20,13 @@
 // candidates found before), so an interrupted or crashed run loses at most one update.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
-#include "run_files.hpp"
 #ifdef CODEX_DEMO_HAS_VLM
 #include "mujoco_imager.hpp"
 #endif
 
+#include <codex/io/arguments.hpp>
+#include <codex/io/run_files.hpp>
+#include <codex/io/utf8.hpp>
 #include <codex/rl/ppo.hpp>
 
 #include <unistd.h>
@@ -38,19 +40,35 @@ namespace {
 using namespace codex;
 using namespace codex::mujoco;
 using json = nlohmann::json;
+using io::pose_json;
 using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 
+constexpr const char* kUsage =
+    "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
+    "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
+    "                  [--resume] [--no-render] [--tasks-dir DIR]\n"
+    "                  [--scorer geometric|vlm] [--proposer cem|vlm] [--vlm-url URL]\n"
+    "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
+    "\n"
+    "Runs the whole CoDex pipeline on a task in MuJoCo: goal-pose search, grasp synthesis, the\n"
+    "Analytical baseline, PPO training, evaluation and a report in DIR/<task>/.\n"
+    "  --task NAME|FILE  a task of --tasks-dir by name, or a task file; --all runs every task there\n"
+    "  --budget N        training episodes (default 6000)      --trials N  test starts (50)\n"
+    "  --seed S          seed (1)  --threads T  threads (all cores)  --envs N  environments (16)\n"
+    "  --candidates N|FILE  grasp candidates to synthesise (5), or a file of them (for example\n"
+    "                    codex-synthesize's output for the task's object and actuator)\n"
+    "  --out DIR         output folder (codex-demo-out)\n"
+    "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
+    "                    made for this version of the task file (otherwise they are recomputed)\n"
+    "  --no-render       no PNG renders\n"
+    "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
+    "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n";
+
 [[noreturn]] void usage(const std::string& message) {
-  std::cerr
-      << "codex-demo: " << message << "\n"
-      << "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
-         "                  [--seed S] [--threads T] [--envs N] [--candidates N] [--out DIR]\n"
-         "                  [--resume] [--no-render] [--tasks-dir DIR]\n"
-         "                  [--scorer geometric|vlm] [--proposer cem|vlm] [--vlm-url URL]\n"
-         "                  [--vlm-model NAME] [--vlm-prompts DIR]\n";
+  std::cerr << "codex-demo: " << message << "\n" << kUsage;
   std::exit(2);
 }
 
@@ -62,6 +80,8 @@ struct Options {
   std::uint64_t seed = 1;
   std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
   std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
+  double vlm_timeout_s = 60;  // per request attempt
+  std::filesystem::path candidates_file;  // given candidates instead of synthesis
 #ifdef CODEX_DEMO_HAS_VLM
   std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
 #else
@@ -125,14 +145,13 @@ void write_json(const std::filesystem::path& path, const json& j) {
   write_file_atomically(path, j.dump(2) + "\n");
 }
 
-const char* finger_name(std::optional<LeapFinger> f) {
-  static const char* names[] = {"index", "middle", "ring", "thumb"};
-  return f ? names[static_cast<int>(*f)] : "none";
-}
+const char* finger_name(std::optional<LeapFinger> f) { return f ? leap_finger_name(*f) : "none"; }
 
 std::filesystem::path resolve_task(const Options& o, const std::string& name) {
+  // A path when it names a file (or ends in .json); a folder of that name (say, an earlier run's
+  // output under --out .) never shadows the task of that name.
   const std::filesystem::path direct(name);
-  if (direct.extension() == ".json" || std::filesystem::exists(direct)) return direct;
+  if (direct.extension() == ".json" || std::filesystem::is_regular_file(direct)) return direct;
   const auto in_dir = o.tasks_dir / (name + ".json");
   if (!std::filesystem::exists(in_dir))
     throw Error("no task '" + name + "': looked for '" + in_dir.string() +
@@ -163,7 +182,26 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   const std::string xml = scene_mjcf(hand, task);
   write_file_atomically(dir / "scene.xml", xml);
   const auto model = MujocoModel::from_string(xml, task.mechanism.joint_name);
+  // Every run file records the task it was made for; on --resume, files made for another version
+  // of the task file are not reused (the run says so and recomputes everything).
+  const io::RunProvenance provenance{task.name, task.fingerprint};
+  const json task_record = io::provenance_json(provenance);
+  bool resume = o.resume;
+  if (resume) {
+    for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"}) {
+      if (!std::filesystem::exists(dir / name)) continue;
+      try {
+        io::check_run_provenance(io::RunFileReader(dir / name), provenance);
+      } catch (const Error& e) {
+        std::cerr << "codex-demo: not resuming: " << e.what()
+                  << "\n  the goal pose, the candidates and the policy are recomputed\n";
+        resume = false;
+        break;
+      }
+    }
+  }
   json report = {{"task", task.name},
+                 {"task_fingerprint", task.fingerprint},
                  {"description", task.description},
                  {"task_file", task_file.string()},
                  {"seed", o.seed},
@@ -172,8 +210,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   // 1: goal pose (reused on --resume).
   Pose T_goal;
   const auto goal_file = dir / "goal.json";
-  if (o.resume && std::filesystem::exists(goal_file)) {
-    T_goal = pose_from_json(read_json(goal_file).at("T_world_object_goal"));
+  if (resume && std::filesystem::exists(goal_file)) {
+    T_goal = io::read_goal_file(goal_file).T_world_object_goal;
     std::cerr << "  goal pose: reused from " << goal_file.string() << "\n";
   } else if (o.scorer == "vlm") {
 #ifdef CODEX_DEMO_HAS_VLM
@@ -182,11 +220,25 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     if (!o.vlm_url.empty()) co.base_url = o.vlm_url;
     if (!o.vlm_model.empty()) co.model = o.vlm_model;
     co.seed = static_cast<int>(o.seed % 2147483647);
+    co.timeout = std::chrono::milliseconds(std::lround(1000 * o.vlm_timeout_s));
+    co.cancel = &g_interrupted;  // Ctrl-C aborts the requests in flight
     vlm::ChatClient client(co);
+    if (const auto why = client.unreachable(std::min(co.timeout, std::chrono::milliseconds(10000))))
+      throw Error("--scorer vlm: " + *why +
+                  " (start the server first, or give --vlm-url; see README.md)");
     vlm::MujocoPoseImager imager(model, task);
     const vlm::VlmTaskText text{task.description, task.target_name, task.p_tgt_world};
     vlm::VlmPoseScorer scorer(client, text, std::ref(imager),
                               vlm::read_prompt(o.vlm_prompts / "score_pose.txt"));
+    // A pose that puts the object into the table is refused before it is rendered or sent.
+    const GeometricTaskScorer geometry = make_geometric_scorer(task);
+    const auto below_table = [&](const Pose& T) -> std::optional<std::string> {
+      const double below = geometry.terms(T).height_m - geometry.params().min_height_m;
+      if (below > 0)
+        return "the object's lowest point is " + format(1000 * below) + " mm below the table";
+      return std::nullopt;
+    };
+    scorer.set_pose_check(below_table);
     GoalSearchSettings gs;  // the paper's N = 6 rounds of K = 10
     gs.seed = o.seed;
     gs.rounds = 6;
@@ -204,7 +256,18 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       Se3GaussianProposer proposer = make_goal_proposer(anchor, gs);
       result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
     }
+    if (g_interrupted)
+      throw Error("interrupted during the VLM goal-pose search: nothing of it was saved (" +
+                  std::to_string(result.history.size()) + " poses asked); run again to redo it");
     T_goal = result.best.candidate;
+    json warnings = json::array();
+    if (!result.found_valid) {
+      // The anchor is the fallback; it must not put the object into the table either.
+      if (const auto why = below_table(T_goal))
+        throw Error("the VLM scored no pose validly and the anchor pose is unusable: " + *why);
+      warnings.push_back("the VLM scored no pose validly: the goal is the anchor pose, not a "
+                         "searched one");
+    }
     json history = json::array();
     int failures = 0;
     for (const auto& h : result.history) {
@@ -212,7 +275,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       history.push_back({{"round", h.round},
                          {"pose", pose_json(h.candidate)},
                          {"score", h.ok() ? json(h.score.value) : json(nullptr)},
-                         {"failure", h.score.failure}});
+                         {"failure", io::sanitize_utf8(h.score.failure)}});
     }
     const double dt = seconds_since(t0);
     bar.finish(
@@ -220,9 +283,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
         ", " + std::to_string(failures) + " failed of " + std::to_string(result.history.size()) +
         ", " + format(dt) + " s");
     if (!result.found_valid)
-      std::cerr << "codex-demo: the VLM scored no pose validly; the anchor is the goal\n";
+      std::cerr << "codex-demo: WARNING: the VLM scored no pose validly (" << failures
+                << " failures, see goal.json); the goal is the anchor pose\n";
     write_json(goal_file,
                {{"T_world_object_goal", pose_json(T_goal)},
+                {"task", task_record},
                 {"scorer", "vlm"},
                 {"proposer", o.proposer},
                 {"model", co.model},
@@ -231,6 +296,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                 {"failures", failures},
                 {"evaluations", result.history.size()},
                 {"history", history},
+                {"warnings", warnings},
+                {"fallback_to_anchor", !result.found_valid},
                 {"seconds", dt}});
 #else
     throw Error("this codex-demo was built without the VLM adapter (install libcurl4-openssl-dev)");
@@ -246,6 +313,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     bar.finish("score " + format(goal.terms.score) + " (anchor " + format(goal.anchor_terms.score) +
                "), " + std::to_string(goal.evaluations) + " poses, " + format(dt) + " s");
     write_json(goal_file, {{"T_world_object_goal", pose_json(T_goal)},
+                           {"task", task_record},
                            {"score", goal.terms.score},
                            {"aim_rad", goal.terms.aim_rad},
                            {"standoff_m", goal.terms.standoff_m},
@@ -256,28 +324,51 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                            {"evaluations", goal.evaluations},
                            {"seconds", dt}});
   }
-  report["goal"] = read_json(goal_file);
+  report["goal"] = io::RunFileReader(goal_file).root();
 
   // 2: grasp candidates (reused on --resume).
   std::vector<PrimitiveCandidate> candidates;
   const auto cand_file = dir / "candidates.json";
-  if (o.resume && std::filesystem::exists(cand_file)) {
-    // Keep the parsed file alive for the loop: a range-for over read_json(...).at(...) would
-    // iterate a member of a destroyed temporary.
-    const json saved = read_json(cand_file);
-    for (const auto& c : saved.at("candidates")) {
-      PrimitiveCandidate pc;
-      pc.T_object_palm = pose_from_json(c.at("T_object_palm"));
-      const auto q = c.at("q_motor_order").get<std::vector<double>>();
-      pc.q = Eigen::Map<const Eigen::VectorXd>(q.data(), 16);
-      const std::string f = c.at("actuation_finger").get<std::string>();
-      for (int k = 0; k < 4; ++k)
-        if (f == finger_name(static_cast<LeapFinger>(k)))
-          pc.actuation_finger = static_cast<LeapFinger>(k);
-      candidates.push_back(pc);
-    }
+  if (resume && std::filesystem::exists(cand_file)) {
+    candidates = io::read_candidates_file(cand_file, hand).candidates;
     std::cerr << "  grasp candidates: " << candidates.size() << " reused from "
               << cand_file.string() << "\n";
+  } else if (!o.candidates_file.empty()) {
+    // Candidates from elsewhere (codex-synthesize, another planner): validated like our own, each
+    // must press with a finger the task allows, and those that would put the hand into the table
+    // at T* are dropped, as synthesised ones are.
+    const auto given = io::read_candidates_file(o.candidates_file, hand).candidates;
+    json list = json::array();
+    int rejected = 0;
+    for (std::size_t i = 0; i < given.size(); ++i) {
+      const auto& c = given[i];
+      const bool allowed =
+          c.actuation_finger &&
+          std::find(task.actuation_fingers.begin(), task.actuation_fingers.end(),
+                    *c.actuation_finger) != task.actuation_fingers.end();
+      if (!allowed)
+        throw Error("'" + o.candidates_file.string() + "': candidates[" + std::to_string(i) +
+                    "] presses with '" + finger_name(c.actuation_finger) +
+                    "', not a finger task " + task.name +
+                    " allows (synthesise with the task's --p-act, --d-act and --fingers)");
+      if (lowest_hand_point(hand, T_goal * c.T_object_palm, c.q) <
+          GraspSettings{}.goal_table_clearance_m) {
+        ++rejected;
+        continue;
+      }
+      candidates.push_back(c);
+      list.push_back(io::candidate_json(c));
+    }
+    if (candidates.empty())
+      throw Error("'" + o.candidates_file.string() + "': every candidate would put the hand into "
+                  "the table with the object at the goal pose");
+    std::cerr << "  grasp candidates: " << candidates.size() << " from "
+              << o.candidates_file.string() << " (" << rejected
+              << " dropped: the hand would hit the table at the goal pose)\n";
+    write_json(cand_file, {{"candidates", list},
+                           {"task", task_record},
+                           {"source", o.candidates_file.string()},
+                           {"rejected_at_goal", rejected}});
   } else {
     const auto t0 = Clock::now();
     GraspSettings gs;
@@ -295,21 +386,21 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     json list = json::array();
     for (const auto& g : grasps.grasps) {
       candidates.push_back(to_primitive_candidate(g));
-      list.push_back({{"T_object_palm", pose_json(g.T_object_palm)},
-                      {"q_motor_order", std::vector<double>(g.q.data(), g.q.data() + 16)},
-                      {"actuation_finger", finger_name(g.actuation_finger)},
-                      {"l_star", g.l_star},
-                      {"l_bar", g.l_bar},
-                      {"worst_constraint", g.constraints.worst()},
-                      {"solve_time_s", g.solve_time_s}});
+      json c = io::candidate_json(candidates.back());
+      c["l_star"] = g.l_star;
+      c["l_bar"] = g.l_bar;
+      c["worst_constraint"] = g.constraints.worst();
+      c["solve_time_s"] = g.solve_time_s;
+      list.push_back(c);
     }
     write_json(cand_file, {{"candidates", list},
+                           {"task", task_record},
                            {"restarts", grasps.stats.attempts},
                            {"feasible", grasps.stats.feasible},
                            {"rejected_at_goal", grasps.rejected_at_goal},
                            {"seconds", dt}});
   }
-  report["candidates"] = read_json(cand_file);
+  report["candidates"] = io::RunFileReader(cand_file).root();
 
   const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
   const auto starts = trial_start_poses(task, o.trials, o.seed + 7919);
@@ -365,10 +456,10 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   Ppo<float, Env> ppo(env, pc);
   const auto checkpoint = dir / "checkpoint.bin", train_state = dir / "training.json";
   double trained_s = 0;
-  if (o.resume && std::filesystem::exists(checkpoint)) {
+  if (resume && std::filesystem::exists(checkpoint)) {
     ppo.load_checkpoint(checkpoint);
     if (std::filesystem::exists(train_state))
-      trained_s = read_json(train_state).value("training_seconds", 0.0);
+      trained_s = io::read_training_file(train_state).training_seconds;
     std::cerr << "  training: resumed from " << checkpoint.string() << " at " << ppo.global_step()
               << " episodes\n";
   }
@@ -388,6 +479,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       trained_s = trained_before + seconds_since(t0);
       ppo.save_checkpoint(checkpoint);
       write_json(train_state, {{"training_seconds", trained_s},
+                               {"task", task_record},
                                {"episodes", ppo.global_step()},
                                {"updates", ppo.updates_done()},
                                {"last_mean_return", recent}});
@@ -434,6 +526,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                                                      actions[c].data() + actions[c].size())},
                       {"validation", summary_json(choice.validation[c])}});
     write_json(dir / "policy.json", {{"actions", list},
+                                     {"task", task_record},
                                      {"chosen_candidate", choice.chosen},
                                      {"layout", "codex PrimitiveActionLayout (38)"}});
   }
@@ -501,9 +594,12 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   write_json(dir / "report.json", report);
 
   std::ostringstream md;
-  md << "# codex-demo: " << task.name << "\n\n"
-     << task.description << "\n\n"
-     << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
+  md << "# codex-demo: " << task.name << "\n\n" << task.description << "\n\n";
+  // Warnings of the goal-pose search (e.g. a fallback to the anchor) head the report.
+  if (report["goal"].contains("warnings"))
+    for (const auto& w : report["goal"]["warnings"])
+      md << "**Warning:** " << w.get<std::string>() << "\n\n";
+  md << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
      << "|---|---|---|---|---|---|\n";
   const auto row = [&](const std::string& what, const EvaluationSummary& s) {
     md << "| " << what << " | " << s.trials << " | " << percent(s.success) << " | "
@@ -540,30 +636,47 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) usage(a + " needs a value");
       return argv[++i];
     };
-    const auto integer = [&](long lo) {
+    const auto integer = [&](long long lo, long long hi) {
       const std::string v = value();
-      char* end = nullptr;
-      const long n = std::strtol(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || n < lo)
-        usage(a + " needs an integer >= " + std::to_string(lo) + " (got '" + v + "')");
-      return n;
+      try {
+        return io::parse_integer_argument(a, v, lo, hi);
+      } catch (const Error& e) {
+        usage(e.what());
+      }
     };
-    if (a == "--task")
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
+    else if (a == "--task")
       o.task = value();
     else if (a == "--all")
       o.all = true;
     else if (a == "--budget")
-      o.budget = integer(1);
+      o.budget = static_cast<long>(integer(1, 1LL << 40));
     else if (a == "--trials")
-      o.trials = static_cast<int>(integer(1));
+      o.trials = static_cast<int>(integer(1, 1 << 20));
     else if (a == "--seed")
-      o.seed = static_cast<std::uint64_t>(integer(0));
+      o.seed = static_cast<std::uint64_t>(integer(0, std::numeric_limits<long long>::max()));
     else if (a == "--threads")
-      o.threads = static_cast<int>(integer(1));
+      o.threads = static_cast<int>(integer(1, 1024));
     else if (a == "--envs")
-      o.envs = static_cast<int>(integer(1));
-    else if (a == "--candidates")
-      o.candidates = static_cast<int>(integer(1));
+      o.envs = static_cast<int>(integer(1, 1 << 16));
+    else if (a == "--candidates") {
+      // A count of candidates to synthesise, or a file of candidates (codex-synthesize's output).
+      const std::string v = value();
+      if (!v.empty() && v.find_first_not_of("+0123456789") == std::string::npos) {
+        try {
+          o.candidates = static_cast<int>(io::parse_integer_argument(a, v, 1, 1000));
+        } catch (const Error& e) {
+          usage(e.what());
+        }
+      } else {
+        if (!std::filesystem::is_regular_file(v))
+          usage("--candidates '" + v + "' is neither a count nor a candidates file");
+        o.candidates_file = v;
+      }
+    }
     else if (a == "--out")
       o.out = value();
     else if (a == "--tasks-dir")
@@ -580,7 +693,13 @@ int main(int argc, char** argv) {
       o.vlm_url = value();
     else if (a == "--vlm-model")
       o.vlm_model = value();
-    else if (a == "--vlm-prompts")
+    else if (a == "--vlm-timeout") {
+      try {
+        o.vlm_timeout_s = io::parse_number_argument(a, value(), 0.1, 3600);
+      } catch (const Error& e) {
+        usage(e.what());
+      }
+    } else if (a == "--vlm-prompts")
       o.vlm_prompts = value();
     else
       usage("unknown argument '" + a + "'");

@@ -37,6 +37,7 @@
 #pragma once
 
 #include <codex/geometry/signed_distance.hpp>
+#include <codex/io/run_files.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/primitive/primitive.hpp>
 #include <codex/primitive/reward.hpp>
@@ -87,6 +88,7 @@ struct SceneOptions {
 
 struct TaskSpec {
   std::string name, description, source;  // source: the file it was read from
+  std::string fingerprint;  // io::task_fingerprint() of the file's JSON: which version of the task
   double object_mass_kg = 0.2;
   std::vector<ShapePart> body_parts;
   MechanismSpec mechanism;
@@ -322,9 +324,16 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
   const detail::TaskReader r(source);
   TaskSpec t;
   t.source = source;
+  t.fingerprint = io::task_fingerprint(root);
   t.name = r.text(root, "", "name");
-  if (t.name.empty() || t.name.find_first_of("/\\ ") != std::string::npos)
-    r.fail("name", "must be a non-empty word without spaces or slashes");
+  // The name becomes a folder under --out: one word of letters, digits, '_', '-' and '.', and
+  // not "." or "..", so that it can never point outside --out.
+  const bool word = !t.name.empty() && t.name.size() <= 100 && t.name != "." && t.name != ".." &&
+                    t.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                             "0123456789_-.") == std::string::npos;
+  if (!word)
+    r.fail("name", "must be one word of letters, digits, '_', '-' and '.' (at most 100), "
+                   "not '.' or '..' (it is '" + t.name + "')");
   t.description = r.has(root, "description") ? r.text(root, "", "description") : t.name;
 
   const auto& object = r.at(root, "", "object");

@@ -3,6 +3,7 @@
 // an exception or a made-up value.
 #pragma once
 
+#include <codex/io/utf8.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 
 #include <nlohmann/json.hpp>
@@ -74,7 +75,7 @@ inline ParsedScore parse_score_reply(const std::string& text, double lo = 0.0, d
     char* end = nullptr;
     v = std::strtod(s.c_str(), &end);
     if (end == s.c_str()) {
-      out.failure = "\"score\" is not a number: \"" + s.substr(0, 40) + "\"";
+      out.failure = "\"score\" is not a number: \"" + io::sanitize_utf8(s, 40) + "\"";
       return out;
     }
   } else {

@@ -83,9 +83,21 @@ class VlmPoseScorer {
         imager_(std::move(imager)),
         prompt_(std::move(prompt)) {}
 
+  // A check run before a pose is rendered or sent: a pose it gives a reason for fails with that
+  // reason and costs no request (codex-demo refuses poses that put the object into the table).
+  using PoseCheck = std::function<std::optional<std::string>(const Pose& T_world_object)>;
+  void set_pose_check(PoseCheck check) { check_ = std::move(check); }
+
   std::vector<Score> score(std::span<const Pose> batch) {
     std::vector<json> requests;
-    for (const Pose& T : batch) {
+    std::vector<std::optional<std::string>> refused(batch.size());
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+      const Pose& T = batch[i];
+      if (check_) refused[i] = check_(T);
+      if (refused[i]) {
+        requests.emplace_back();
+        continue;
+      }
       auto values = task_values(task_);
       values.push_back({"pose", describe_pose(T)});
       json parts = json::array({text_part(fill(prompt_, values))});
@@ -93,7 +105,14 @@ class VlmPoseScorer {
       requests.push_back(std::move(parts));
     }
     std::vector<std::future<Score>> pending;
-    for (auto& parts : requests)
+    for (std::size_t i = 0; i < requests.size(); ++i) {
+      if (refused[i]) {
+        std::promise<Score> p;
+        p.set_value(Score::failed(*refused[i]));
+        pending.push_back(p.get_future());
+        continue;
+      }
+      auto& parts = requests[i];
       pending.push_back(std::async(std::launch::async, [this, &parts] {
         try {
           const ChatReply reply = client_->complete(parts);
@@ -103,6 +122,7 @@ class VlmPoseScorer {
           return Score::failed(e.what());
         }
       }));
+    }
     std::vector<Score> out;
     for (auto& f : pending) out.push_back(f.get());
     return out;
@@ -114,6 +134,7 @@ class VlmPoseScorer {
   VlmTaskText task_;
   PoseImager imager_;
   std::string prompt_;
+  PoseCheck check_;
 };
 
 // Asks for `count` poses given the history (best first, at most history_shown entries, failures

@@ -236,7 +236,27 @@ TEST(TaskFile, ErrorsNameTheField) {
   j = good;
   j["reward"] = {{"alignment_scale_m", "wide"}};
   expect_field(j, "reward.alignment_scale_m");
+  // A name becomes a folder under --out: nothing that could leave it.
+  for (const char* name : {"..", ".", "a/b", "", "spray plant", "..\\x"}) {
+    j = good;
+    j["name"] = name;
+    expect_field(j, "name");
+  }
   EXPECT_THROW(parse_task("{\"name\": ", "broken.json"), Error);
+}
+
+// The task's fingerprint sees every value and ignores formatting, so a run folder can be tied to
+// one version of its task file.
+TEST(TaskFile, FingerprintFollowsTheContent) {
+  std::ifstream in(spray_file());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const auto good = nlohmann::json::parse(buffer.str());
+  const TaskSpec a = parse_task(good.dump(), "a.json"), b = parse_task(good.dump(4), "b.json");
+  EXPECT_EQ(a.fingerprint, b.fingerprint);
+  auto j = good;
+  j["start"]["yaw_deg"] = 3;
+  EXPECT_NE(parse_task(j.dump(), "c.json").fingerprint, a.fingerprint);
 }
 
 TEST(Png, EncodesAnImageZlibCanReadBack) {

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <random>
+#include <thread>
 
 namespace {
 
@@ -263,11 +265,172 @@ TEST(VlmSearch, GoesOnThroughFailuresAndKeepsTheirReasons) {
   EXPECT_TRUE(result.found_valid);
   EXPECT_EQ(result.best.score.value, 9);
   EXPECT_GT(proposer.fallbacks(), 0);  // the unreadable proposals were replaced
-  // The far-away proposal was refused by name.
-  bool refused = false;
-  for (const auto& f : proposer.last_failures())
-    refused |= f.find("from the scene") != std::string::npos;
-  (void)refused;  // the last round may have been an unreadable reply instead
+  // The proposal 50 m away is refused by name, and the one beside it kept.
+  const ParsedPoses parsed = parse_pose_proposals(
+      R"({"poses": [{"position": [0.1, 0.2, 0.15], "rpy_deg": [0, 0, 90]},
+                    {"position": [50, 0, 0], "rpy_deg": [0, 0, 0]}]})",
+      Vector3(0, 0.2, 0.1), 1.0);
+  EXPECT_EQ(parsed.poses.size(), 1u);
+  ASSERT_EQ(parsed.failures.size(), 1u);
+  EXPECT_NE(parsed.failures[0].find("from the scene"), std::string::npos) << parsed.failures[0];
+}
+
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t n = io::utf8_sequence_length(s.substr(i));
+    if (n == 0) return false;
+    i += n;
+  }
+  return true;
+}
+
+// Replies that used to make writing goal.json throw after the whole search: bytes that are not
+// UTF-8, and non-ASCII text cut at 40 bytes. Every failure text is valid UTF-8 now.
+TEST(VlmScorer, NonUtf8AndNonAsciiRepliesGiveFailureTextsThatCanBeSaved) {
+  const std::vector<std::string> raw = {
+      // a chat completion whose content has bytes that are not UTF-8
+      "{\"choices\": [{\"message\": {\"content\": \"score \xff\xfe\xc3\"}}]}",
+      // not JSON at all, binary
+      std::string("\x89PNG\r\n\x1a\n\xff\xd8\x00\x01", 12),
+  };
+  const std::string accents = "\xC3\xA9";  // é
+  std::string long_accents;
+  for (int i = 0; i < 30; ++i) long_accents += accents;
+  ScriptedChatServer server([&](const nlohmann::json& request, int) {
+    const std::string text = request["messages"][0]["content"][0]["text"];
+    const int i = std::stoi(text.substr(text.find("position [") + 10));
+    if (i < 2) return ScriptedReply{200, "", raw[static_cast<std::size_t>(i)]};
+    return ScriptedReply{200, "{\"score\": \"" + long_accents + "\"}"};
+  });
+  ChatOptions o = options_for(server);
+  o.max_attempts = 1;
+  ChatClient client(o);
+  VlmPoseScorer scorer(client, spray_text(), tiny_png, "{pose}");
+  std::vector<Pose> batch;
+  for (int i = 0; i < 3; ++i)
+    batch.push_back(make_pose<double>(Matrix3::Identity(), Vector3(double(i), 0, 0)));
+  const auto scores = scorer.score(batch);
+  ASSERT_EQ(scores.size(), 3u);
+  for (const auto& s : scores) {
+    EXPECT_FALSE(s.ok());
+    EXPECT_FALSE(s.failure.empty());
+    EXPECT_TRUE(valid_utf8(s.failure)) << s.failure;
+    EXPECT_NO_THROW((void)nlohmann::json({{"failure", s.failure}}).dump());
+  }
+  EXPECT_NE(scores[2].failure.find("is not a number"), std::string::npos) << scores[2].failure;
+}
+
+TEST(ChatClient, RefusesRepliesLargerThanTheCap) {
+  const std::string huge(3u << 20, 'x');
+  ScriptedChatServer server([&](const nlohmann::json&, int) {
+    return ScriptedReply{200, "", huge};
+  });
+  ChatOptions o = options_for(server);
+  o.max_response_bytes = 1u << 20;
+  ChatClient client(o);
+  try {
+    client.complete(nlohmann::json::array({text_part("hi")}));
+    FAIL() << "a 3 MiB reply was accepted under a 1 MiB cap";
+  } catch (const VlmError& e) {
+    EXPECT_NE(std::string(e.what()).find("larger than 1048576 bytes"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(server.requests().size(), 1u);  // refused, not retried
+}
+
+TEST(ChatClient, ACancelAbortsTheRequestInFlightAndStartsNoOther) {
+  ScriptedChatServer slow([](const nlohmann::json&, int) {
+    return ScriptedReply{200, R"({"score": 5})", "", 3000ms};
+  });
+  std::atomic<bool> cancel{false};
+  ChatOptions o = options_for(slow);
+  o.timeout = 10000ms;
+  o.max_attempts = 3;
+  o.cancel = &cancel;
+  ChatClient client(o);
+  std::thread interrupt([&] {
+    while (slow.requests().empty()) std::this_thread::sleep_for(5ms);
+    cancel = true;
+  });
+  try {
+    client.complete(nlohmann::json::array({text_part("hi")}));
+    ADD_FAILURE() << "the cancelled request returned";
+  } catch (const VlmError& e) {
+    EXPECT_NE(std::string(e.what()).find("cancelled"), std::string::npos) << e.what();
+  }
+  interrupt.join();
+  EXPECT_EQ(slow.requests().size(), 1u);  // no retry after the cancel
+  // Once cancelled, nothing more is sent.
+  EXPECT_THROW(client.complete(nlohmann::json::array({text_part("hi")})), VlmError);
+  EXPECT_EQ(slow.requests().size(), 1u);
+}
+
+TEST(ChatClient, TellsWhetherAServerAnswersBeforeTheSearch) {
+  ScriptedChatServer server([](const nlohmann::json&, int) {
+    return ScriptedReply{404, "", "{\"error\": \"no such route\"}"};
+  });
+  EXPECT_FALSE(ChatClient(options_for(server)).unreachable(2000ms).has_value());
+  EXPECT_EQ(server.paths().back(), "/v1/models");
+  // A port with nothing listening: take one from a server that is gone.
+  std::string url;
+  {
+    ScriptedChatServer gone([](const nlohmann::json&, int) { return ScriptedReply{200, "{}"}; });
+    url = gone.url();
+  }
+  ChatOptions o;
+  o.base_url = url;
+  const auto why = ChatClient(o).unreachable(2000ms);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_NE(why->find("no server answers at " + url + "/v1/models"), std::string::npos) << *why;
+}
+
+TEST(VlmScorer, APoseTheCheckRefusesCostsNoRequestAndFailsWithTheReason) {
+  ScriptedChatServer server([](const nlohmann::json&, int) {
+    return ScriptedReply{200, R"({"score": 7})"};
+  });
+  ChatClient client(options_for(server));
+  VlmPoseScorer scorer(client, spray_text(), tiny_png, "{pose}");
+  scorer.set_pose_check([](const Pose& T) -> std::optional<std::string> {
+    if (T.translation().z() < 0) return "below the table";
+    return std::nullopt;
+  });
+  const std::vector<Pose> batch = {make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.2)),
+                                   make_pose<double>(Matrix3::Identity(), Vector3(0, 0, -0.01)),
+                                   make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.1))};
+  const auto scores = scorer.score(batch);
+  EXPECT_EQ(scores[0].value, 7);
+  EXPECT_FALSE(scores[1].ok());
+  EXPECT_EQ(scores[1].failure, "below the table");
+  EXPECT_EQ(scores[2].value, 7);
+  EXPECT_EQ(server.requests().size(), 2u);
+}
+
+// Random bytes as the server's whole reply body: the client either returns valid UTF-8 text or
+// throws VlmError with a valid UTF-8 message; nothing else.
+TEST(ChatClient, RandomReplyBodiesGiveTextOrAVlmErrorThatCanBeSaved) {
+  std::mt19937_64 gen(9);
+  std::vector<std::string> bodies;
+  for (int t = 0; t < 40; ++t) {
+    std::string b(1 + gen() % 200, '\0');
+    for (auto& c : b) c = static_cast<char>(gen() % 256);
+    if (t % 3 == 0) b = "{\"choices\": [{\"message\": {\"content\": \"" + b + "\"}}]}";
+    bodies.push_back(b);
+  }
+  ScriptedChatServer server([&](const nlohmann::json&, int index) {
+    return ScriptedReply{200, "", bodies[static_cast<std::size_t>(index) % bodies.size()]};
+  });
+  ChatOptions o = options_for(server);
+  o.max_attempts = 1;
+  ChatClient client(o);
+  for (std::size_t t = 0; t < bodies.size(); ++t) {
+    try {
+      const ChatReply r = client.complete(nlohmann::json::array({text_part("hi")}));
+      EXPECT_TRUE(valid_utf8(r.content));
+    } catch (const VlmError& e) {
+      EXPECT_TRUE(valid_utf8(e.what())) << t;
+      EXPECT_NO_THROW((void)nlohmann::json(std::string(e.what())).dump());
+    }
+  }
 }
 
 TEST(VlmReply, ParsersSurviveRandomInput) {
