@@ -8,6 +8,7 @@
 // Prints one JSON object: l_star, l_bar, ferrari_canny (when built with qhull), force_closure.
 // A bad line is reported on stderr with its line number, nothing is printed on stdout, exit code 1.
 #include <codex/grasp/min_weight.hpp>
+#include <codex/io/arguments.hpp>
 #ifdef CODEX_HAS_QHULL
 #include <codex/grasp/ferrari_canny.hpp>
 #endif
@@ -27,11 +28,13 @@ namespace {
 struct Options {
   codex::FrictionModel model;
   std::string path;  // empty = stdin
+  bool ferrari_canny = true;
 };
 
 [[noreturn]] void usage_error(const std::string& message) {
   std::cerr << "codex-grasp-metrics: " << message << "\n"
-            << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L] [FILE]\n";
+            << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L]\n"
+               "                           [--no-ferrari-canny] [FILE]\n";
   std::exit(2);
 }
 
@@ -62,18 +65,25 @@ Options parse_options(int argc, char** argv) {
       if (!v || *v <= 0.0) usage_error("--mu must be a positive number");
       options.model.mu = *v;
     } else if (arg == "--edges") {
-      const auto v = parse_double(value("--edges"));
-      if (!v || *v < 3 || *v != std::floor(*v) || *v > 1000)
-        usage_error("--edges must be an integer >= 3");
-      options.model.num_edges = static_cast<int>(*v);
+      try {
+        options.model.num_edges =
+            static_cast<int>(codex::io::parse_integer_argument("--edges", value("--edges"), 3, 1000));
+      } catch (const codex::Error& e) {
+        usage_error(e.what());
+      }
     } else if (arg == "--torque-scale") {
       const auto v = parse_double(value("--torque-scale"));
       if (!v || *v <= 0.0) usage_error("--torque-scale must be a positive length in metres");
       options.model.torque_scale = *v;
+    } else if (arg == "--no-ferrari-canny") {
+      options.ferrari_canny = false;
     } else if (arg == "--help" || arg == "-h") {
-      std::cout << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L] [FILE]\n"
+      std::cout << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L]\n"
+                   "                           [--no-ferrari-canny] [FILE]\n"
                    "CSV lines px,py,pz,nx,ny,nz[,tx,ty,tz]; prints l_star, l_bar, ferrari_canny, "
-                   "force_closure as JSON.\n";
+                   "force_closure as JSON.\n"
+                   "  --no-ferrari-canny  skip the Ferrari-Canny epsilon (a 6-D hull; at most "
+                   "2048 wrenches)\n";
       std::exit(0);
     } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
       usage_error("unknown option '" + arg + "'");
@@ -181,8 +191,22 @@ int main(int argc, char** argv) {
     json << "{\"l_star\": " << json_number(sol.l_star) << ", \"l_bar\": " << json_number(sol.l_bar)
          << ", \"status\": \"" << codex::to_string(sol.status) << "\"";
 #ifdef CODEX_HAS_QHULL
-    const auto fc = codex::ferrari_canny_epsilon(metric.wrench_matrix());
-    json << ", \"ferrari_canny\": " << json_number(fc.epsilon);
+    if (options.ferrari_canny) {
+      const codex::FerrariCannyOptions fc_options;
+      if (metric.wrench_matrix().cols() > fc_options.max_wrenches) {
+        std::cerr << "codex-grasp-metrics: " << contacts.size() << " contacts x "
+                  << options.model.num_edges << " edges = " << metric.wrench_matrix().cols()
+                  << " wrenches, more than the Ferrari-Canny hull takes ("
+                  << fc_options.max_wrenches
+                  << "); give --no-ferrari-canny to compute l* alone, or fewer --edges\n";
+        return 1;
+      }
+      const auto fc = codex::ferrari_canny_epsilon(metric.wrench_matrix(), fc_options);
+      if (fc.status == codex::HullStatus::kNotComputed)
+        json << ", \"ferrari_canny\": null, \"ferrari_canny_error\": \"" << fc.error << "\"";
+      else
+        json << ", \"ferrari_canny\": " << json_number(fc.epsilon);
+    }
 #endif
     json << ", \"force_closure\": " << (sol.in_force_closure ? "true" : "false")
          << ", \"num_contacts\": " << contacts.size()

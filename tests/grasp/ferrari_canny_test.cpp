@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <thread>
 
@@ -45,6 +46,48 @@ TEST(FerrariCanny, DegenerateHullsGiveZero) {
   EXPECT_EQ(r.epsilon, 0.0);
   EXPECT_FALSE(r.in_force_closure);
   EXPECT_EQ(codex::ferrari_canny_epsilon(codex::WrenchMatrix::Ones(6, 3)).epsilon, 0.0);
+}
+
+TEST(FerrariCanny, RefusesMoreWrenchesThanTheBoundByName) {
+  codex::FerrariCannyOptions options;
+  options.max_wrenches = 40;
+  const codex::WrenchMatrix W = codex::WrenchMatrix::Random(6, 41);
+  try {
+    (void)codex::ferrari_canny_epsilon(W, options);
+    FAIL() << "41 wrenches passed a bound of 40";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("max_wrenches = 40"), std::string::npos) << e.what();
+  }
+  std::vector<codex::Contact> grasp(11);
+  for (auto& c : grasp) c.n_object = codex::Vector3(0, 0, 1);
+  EXPECT_THROW((void)codex::ferrari_canny_epsilon(grasp, {0.5, 4, 1.0}, options), codex::Error);
+  // Within the bound it is computed as before.
+  options.max_wrenches = 41;
+  EXPECT_NO_THROW((void)codex::ferrari_canny_epsilon(W, options));
+}
+
+// What qhull cannot compute is reported as such, never as a 0 that reads like "no force closure":
+// a full-dimensional random cloud is computed; where qhull fails for a reason other than singular
+// input (here an overflow), the status says so, with NaN and qhull's reason.
+TEST(FerrariCanny, AFailedHullIsNotComputedNotZero) {
+  std::mt19937_64 gen(3);
+  std::normal_distribution<double> n(0, 1);
+  codex::WrenchMatrix W(6, 200);
+  for (Eigen::Index i = 0; i < W.size(); ++i) W.data()[i] = n(gen);
+  const auto ok = codex::ferrari_canny_epsilon(W);
+  EXPECT_EQ(ok.status, codex::HullStatus::kOk);
+  EXPECT_GT(ok.epsilon, 0);
+  EXPECT_TRUE(ok.error.empty());
+  // Wrenches of magnitude 1e300: qhull's arithmetic overflows and it stops with an internal error.
+  codex::WrenchMatrix huge(6, 50);
+  for (Eigen::Index i = 0; i < huge.size(); ++i) huge.data()[i] = 1e300 * n(gen);
+  const auto r = codex::ferrari_canny_epsilon(huge);
+  EXPECT_EQ(r.status, codex::HullStatus::kNotComputed);
+  EXPECT_TRUE(std::isnan(r.epsilon));
+  EXPECT_FALSE(r.in_force_closure);
+  EXPECT_NE(r.error.find("qhull failed with exit code 5 (internal error) on 50 wrenches"),
+            std::string::npos)
+      << r.error;
 }
 
 TEST(FerrariCanny, AgreesWithMinWeightOnForceClosureAndBoundsIt) {

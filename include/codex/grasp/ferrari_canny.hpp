@@ -5,7 +5,10 @@
 // epsilon = min over hull facets of the origin's distance to the facet plane, signed: positive when
 // the origin is strictly inside the hull (force closure), negative when it is outside. A hull that
 // is not full-dimensional (fewer than 7 affinely independent wrenches, coplanar contacts, ...)
-// gives 0. Torques are divided by FrictionModel::torque_scale before the hull is built; unlike l*,
+// gives 0 with status kDegenerate. Any other qhull failure (a precision error on thousands of
+// nearly coincident wrenches, out of memory) is status kNotComputed with epsilon NaN and qhull's
+// reason: never a 0 that reads like "not in force closure". The hull's cost grows steeply with the
+// number of wrenches, so more than FerrariCannyOptions::max_wrenches is refused (codex::Error). Torques are divided by FrictionModel::torque_scale before the hull is built; unlike l*,
 // epsilon depends on that choice (GraspIt! uses the object's largest radius).
 //
 // Thread-safe: every call owns its qhull state; nothing is shared between calls.
@@ -24,13 +27,15 @@ extern "C" {
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace codex {
 
 enum class HullStatus {
-  kOk,          // epsilon is the signed distance described above
-  kDegenerate,  // the wrenches do not span a 6-D hull: epsilon = 0
+  kOk,           // epsilon is the signed distance described above
+  kDegenerate,   // the wrenches do not span a 6-D hull: epsilon = 0
+  kNotComputed,  // qhull failed for another reason (see `error`): epsilon is NaN
 };
 
 struct FerrariCannyResult {
@@ -38,6 +43,13 @@ struct FerrariCannyResult {
   double epsilon = 0.0;
   bool in_force_closure = false;  // epsilon > 0
   int num_facets = 0;
+  std::string error;  // why, when status is kNotComputed
+};
+
+struct FerrariCannyOptions {
+  // More wrenches than this are refused: 4 contacts x 8 edges = 32 is typical; 4,000 (1,000
+  // contacts x 4 edges) makes qhull run for minutes at gigabytes.
+  Eigen::Index max_wrenches = 2048;
 };
 
 namespace detail {
@@ -50,9 +62,16 @@ inline FILE* qhull_null_stream() {
 }  // namespace detail
 
 // Epsilon of the hull of W's columns (6 x m wrenches).
-inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMatrix>& W) {
+inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMatrix>& W,
+                                                const FerrariCannyOptions& options = {}) {
   const Eigen::Index m = W.cols();
   if (m < 1) detail::throw_bad_argument("W", "(6 x 0)", "must have at least one column");
+  if (m > options.max_wrenches)
+    detail::throw_bad_argument(
+        "W", "(6 x " + std::to_string(m) + ")",
+        "has more wrenches than FerrariCannyOptions::max_wrenches = " +
+            std::to_string(options.max_wrenches) +
+            " (the 6-D hull's cost grows steeply; use fewer contacts or friction-cone edges)");
   detail::require_finite("W", W);
   FerrariCannyResult result;
   if (m < 7) return result;  // a 6-D simplex needs 7 points
@@ -82,6 +101,19 @@ inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMat
       result.in_force_closure = eps > 0.0;
     }
   }
+  else if (exitcode != qh_ERRsingular) {
+    result.status = HullStatus::kNotComputed;
+    result.epsilon = std::numeric_limits<double>::quiet_NaN();
+    static constexpr const char* kReasons[] = {
+        "no error",        "input inconsistency", "singular input",  "precision error",
+        "out of memory",   "internal error",      "other error",     "topology error",
+        "wide facet error", "debug exit"};
+    result.error = "qhull failed with exit code " + std::to_string(exitcode) +
+                   (exitcode >= 0 && exitcode <= 9
+                        ? std::string(" (") + kReasons[exitcode] + ")"
+                        : std::string()) +
+                   " on " + std::to_string(m) + " wrenches";
+  }
   qh_freeqhull(qh.get(), !qh_ALL);
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh.get(), &curlong, &totlong);
@@ -89,8 +121,15 @@ inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMat
 }
 
 inline FerrariCannyResult ferrari_canny_epsilon(std::span<const Contact> contacts,
-                                                const FrictionModel& model) {
-  return ferrari_canny_epsilon(primitive_wrench_matrix(contacts, model));
+                                                const FrictionModel& model,
+                                                const FerrariCannyOptions& options = {}) {
+  if (static_cast<Eigen::Index>(contacts.size()) * model.num_edges > options.max_wrenches)
+    detail::throw_bad_argument(
+        "contacts", std::to_string(contacts.size()) + " contacts x " +
+                        std::to_string(model.num_edges) + " edges",
+        "give more wrenches than FerrariCannyOptions::max_wrenches = " +
+            std::to_string(options.max_wrenches));
+  return ferrari_canny_epsilon(primitive_wrench_matrix(contacts, model), options);
 }
 
 }  // namespace codex
