@@ -1,27 +1,46 @@
+# codex-synthesize writes its candidates with nlohmann_json (codex::io), in the candidate schema
+# every codex program reads.
+if(NOT TARGET codex::io)
+  message(STATUS "codex: codex-synthesize skipped (needs nlohmann-json3-dev)")
+  return()
+endif()
 add_executable(codex-synthesize codex_synthesize.cpp)
-target_link_libraries(codex-synthesize PRIVATE codex::codex codex_project_warnings)
+target_link_libraries(codex-synthesize PRIVATE codex::io codex_project_warnings)
 install(TARGETS codex-synthesize RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
 if(CODEX_BUILD_TESTS)
-  add_test(NAME examples.synthesize.box_with_trigger
-    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-synthesize> -DINPUT=
-            "-DARGS=--object;box:0.03,0.04,0.06;--p-act;0.03,0,0.02;--d-act;-1,0,0;--count;3;--seed;5;--threads;2"
-            "-DEXPECT=\"actuation_finger\": \"index\"" -DEXPECT_RC=0
-            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
-  add_test(NAME examples.synthesize.bad_object
-    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-synthesize> -DINPUT=
-            "-DARGS=--object;sphere:-1" "-DEXPECT_ERR=Sphere radius" -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
-            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
-  add_test(NAME examples.synthesize.top_button_held_by_the_others
-    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-synthesize> -DINPUT=
-            "-DARGS=--object;cylinder:0.03,0.08;--p-act;0,0,0.08;--d-act;0,0,-1;--fingers;index;--hold-without-actuation-finger;--count;2;--seed;6;--threads;2"
-            "-DEXPECT=\"actuation_finger\": \"index\"" -DEXPECT_RC=0
-            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
-  add_test(NAME examples.synthesize.hold_flag_needs_an_actuator
-    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-synthesize> -DINPUT=
-            "-DARGS=--object;sphere:0.04;--hold-without-actuation-finger"
-            "-DEXPECT_ERR=needs --p-act" -DEXPECT_RC=2 -DEXPECT_NO_STDOUT=ON
-            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
-  set_tests_properties(examples.synthesize.box_with_trigger examples.synthesize.bad_object
-                       examples.synthesize.top_button_held_by_the_others
-                       examples.synthesize.hold_flag_needs_an_actuator PROPERTIES LABELS "examples")
+  set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
+  codex_add_cli_test(NAME examples.synthesize.box_with_trigger PROGRAM codex-synthesize
+    ARGS --object box:0.03,0.04,0.06 --p-act 0.03,0,0.02 --d-act -1,0,0 --count 3 --seed 5 --threads 2
+    EXPECT "\"actuation_finger\": \"index\".*\"q_motor_order\"")
+  codex_add_cli_test(NAME examples.synthesize.bad_object PROGRAM codex-synthesize
+    ARGS --object sphere:-1 EXPECT_ERR "Sphere radius" EXPECT_RC 1 NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.top_button_held_by_the_others PROGRAM codex-synthesize
+    ARGS --object cylinder:0.03,0.08 --p-act 0,0,0.08 --d-act 0,0,-1 --fingers index
+         --hold-without-actuation-finger --count 2 --seed 6 --threads 2
+    EXPECT "\"actuation_finger\": \"index\"")
+  codex_add_cli_test(NAME examples.synthesize.hold_flag_needs_an_actuator PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --hold-without-actuation-finger
+    EXPECT_ERR "needs --p-act" EXPECT_RC 2 NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.mesh PROGRAM codex-synthesize
+    ARGS --object mesh:${data}/box.obj --count 1 --seed 3 --threads 2
+    EXPECT "\"T_object_palm\"")
+  # Bad input: each refused by name, nothing on stdout.
+  codex_add_cli_test(NAME examples.synthesize.help PROGRAM codex-synthesize ARGS --help
+    EXPECT "usage: codex-synthesize")
+  codex_add_cli_test(NAME examples.synthesize.fractional_count PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --count 2.9 EXPECT_ERR "--count needs an integer.*'2.9'" EXPECT_RC 2
+    NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.huge_count PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --count 1e10 EXPECT_ERR "--count needs an integer" EXPECT_RC 2 NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.out_is_a_directory PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --out ${CMAKE_CURRENT_BINARY_DIR}
+    EXPECT_ERR "is a directory" EXPECT_RC 2 NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.speck PROGRAM codex-synthesize
+    ARGS --object mesh:${data}/box.obj,1e-6 EXPECT_ERR "min_object_size_m" EXPECT_RC 1 NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.inside_out_mesh PROGRAM codex-synthesize
+    ARGS --object mesh:${data}/box_inside_out.obj EXPECT_ERR "mesh is inside out" EXPECT_RC 1
+    NO_STDOUT)
+  codex_add_cli_test(NAME examples.synthesize.actuator_off_the_surface PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --p-act 1,0,0 --d-act -1,0,0
+    EXPECT "\"candidates\": \\[\\]" EXPECT_ERR "no candidate found: p_act is" EXPECT_RC 3)
 endif()

@@ -107,4 +107,24 @@ TEST(MeshSdf, OpenOrInconsistentMeshesAreRejected) {
   EXPECT_THROW(codex::MeshSdf{degenerate}, codex::Error);
 }
 
+// A closed mesh with every face reversed is consistent but inside out: refused with the fix named,
+// while the same mesh the right way round (away from the origin, so the volume is not an accident of
+// placement) is accepted with the right sign.
+TEST(MeshSdf, InsideOutMeshesAreRejectedWithTheFix) {
+  auto mesh = codex::testing::box_mesh(Vector3(0.02, 0.03, 0.04), 2);
+  for (auto& v : mesh.vertices) v += Vector3(0.5, -0.2, 0.1);
+  const codex::MeshSdf right(mesh, "box.obj");
+  EXPECT_LT(right.distance(Vector3(0.5, -0.2, 0.1)), 0);  // the centre is inside
+  auto inside_out = mesh;
+  for (auto& t : inside_out.triangles) std::swap(t(1), t(2));
+  try {
+    codex::MeshSdf sdf(inside_out, "box.obj");
+    FAIL() << "inside-out mesh accepted";
+  } catch (const codex::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("box.obj: mesh is inside out"), std::string::npos) << m;
+    EXPECT_NE(m.find("reverse every face"), std::string::npos) << m;
+  }
+}
+
 }  // namespace

@@ -122,19 +122,30 @@ TEST(MeshReaders, FuzzedInputNeverCrashes) {
       }
     }
     try {
+      TriangleMesh mesh;
       if (trial % 2 == 0) {
         std::istringstream in(data);
-        codex::parse_obj(in, "fuzz.obj");
+        mesh = codex::parse_obj(in, "fuzz.obj");
       } else {
-        codex::parse_stl(data, "fuzz.stl");
+        mesh = codex::parse_stl(data, "fuzz.stl");
       }
+      // What parses is a usable mesh: finite vertices, every index in range.
+      for (const auto& v : mesh.vertices) ASSERT_TRUE(v.allFinite());
+      for (const auto& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_GE(t(k), 0);
+          ASSERT_LT(static_cast<std::size_t>(t(k)), mesh.vertices.size());
+        }
       ++parsed;
-    } catch (const codex::Error&) {
+    } catch (const codex::Error& e) {
+      // A refusal names the input.
+      ASSERT_TRUE(std::string(e.what()).find("fuzz.") != std::string::npos) << e.what();
       ++rejected;
     }
   }
+  // Both outcomes occurred, so both checks above were exercised.
   EXPECT_GT(rejected, 100);
-  EXPECT_GT(parsed + rejected, 2999);
+  EXPECT_GT(parsed, 30);
 }
 
 }  // namespace

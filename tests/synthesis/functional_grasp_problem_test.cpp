@@ -138,6 +138,42 @@ TEST(FunctionalGraspProblem, ForceClosureLeavesOutTheActuationFingerWhenAsked) {
   }
 }
 
+// The finger-finger rows: satisfied with the fingers straight and apart, violated by centimetres
+// when the index and middle fingers are spread into each other, and absent when switched off.
+TEST(FunctionalGraspProblem, FingersMayNotPassThroughEachOther) {
+  const codex::LeapHand hand;
+  const codex::Sphere sphere(0.04);
+  codex::FunctionalGraspOptions o;
+  codex::FunctionalGraspProblem<codex::Sphere> problem(hand, sphere, o, std::nullopt,
+                                                       codex::LeapFinger::kIndex);
+  const int m = problem.num_constraints();
+  std::array<double, 22> x{};
+  x[2] = 0.3;  // palm well away from the object
+  std::vector<double> c(static_cast<std::size_t>(m));
+  problem.constraints(x.data(), c.data(), nullptr);
+  const auto apart = problem.evaluate_constraints(x.data());
+  ASSERT_EQ(apart.finger_collision.size(), 6u);
+  for (double v : apart.finger_collision) EXPECT_LT(v, 0) << "straight fingers collide";
+  // Motor 0 and motor 4 spread the index and middle fingers sideways; towards each other for one
+  // of the two signs.
+  double worst_overlap = -1;
+  for (double sign : {-1.0, 1.0}) {
+    auto xs = x;
+    xs[6 + 0] = sign * 1.0;
+    xs[6 + 4] = -sign * 1.0;
+    worst_overlap =
+        std::max(worst_overlap, problem.evaluate_constraints(xs.data()).finger_collision[0]);
+  }
+  EXPECT_GT(worst_overlap, 0.01);  // index into middle by more than a centimetre
+  EXPECT_GE(problem.evaluate_constraints(x.data()).worst(), apart.worst());
+
+  o.finger_collision = false;
+  codex::FunctionalGraspProblem<codex::Sphere> without(hand, sphere, o, std::nullopt,
+                                                       codex::LeapFinger::kIndex);
+  EXPECT_EQ(without.num_constraints(), m - 6);
+  EXPECT_TRUE(without.evaluate_constraints(x.data()).finger_collision.empty());
+}
+
 TEST(FunctionalGraspProblem, RejectsBadActuation) {
   const codex::LeapHand hand;
   const codex::Sphere sphere(0.05);

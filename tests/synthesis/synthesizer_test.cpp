@@ -64,6 +64,32 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
     }
     EXPECT_GE(d, required - sampling - 1e-4) << what << " capsule " << k;
   }
+  // No two fingers' distal capsules overlap: brute force over 41 points per axis, which can only
+  // overestimate the segments' distance (by at most half a sample spacing, < 1 mm here).
+  if (p.finger_collision) {
+    for (std::size_t a = 0; a < model.size(); ++a)
+      for (std::size_t b = a + 1; b < model.size(); ++b) {
+        const auto& ca = model.capsule(a);
+        const auto& cb = model.capsule(b);
+        int fa = -1, fb = -1;
+        for (int f = 0; f < 4; ++f) {
+          const auto& links = hand.finger_links(static_cast<codex::LeapFinger>(f));
+          if (std::find(links.begin() + 1, links.end(), ca.link) != links.end()) fa = f;
+          if (std::find(links.begin() + 1, links.end(), cb.link) != links.end()) fb = f;
+        }
+        if (fa < 0 || fb < 0 || fa == fb) continue;
+        const auto& Ta = s.T_world_link[static_cast<std::size_t>(ca.link)];
+        const auto& Tb = s.T_world_link[static_cast<std::size_t>(cb.link)];
+        double d = 1e9;
+        for (int i = 0; i <= 40; ++i)
+          for (int j = 0; j <= 40; ++j)
+            d = std::min(d, ((Ta * (ca.a_link + (ca.b_link - ca.a_link) * (i / 40.0))) -
+                             (Tb * (cb.a_link + (cb.b_link - cb.a_link) * (j / 40.0))))
+                                .norm());
+        EXPECT_GE(d - ca.radius - cb.radius, p.finger_collision_margin_m - 1e-3)
+            << what << ": fingers " << fa << " and " << fb << " overlap";
+      }
+  }
   if (act) {
     ASSERT_TRUE(c.actuation_finger.has_value());
     const auto f = *c.actuation_finger;
@@ -231,6 +257,16 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
   o.candidates_wanted = 0;
   EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, std::nullopt, o)),
                codex::Error);
+  // A speck (a mesh in millimetres read as metres and scaled down by 1e-6, say) is refused by size.
+  o.candidates_wanted = 1;
+  const codex::Sphere speck(4e-8);
+  const Eigen::AlignedBox3d speck_box(Vector3::Constant(-4e-8), Vector3::Constant(4e-8));
+  try {
+    codex::FunctionalGraspSynthesizer<codex::Sphere> tiny(hand, speck, speck_box, std::nullopt, o);
+    FAIL() << "a 80 nm object was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("min_object_size_m"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -158,6 +158,18 @@ class MeshSdf {
                     " time(s) the other way (needs 1 and 1)");
       }
     }
+    // A closed, consistently oriented mesh encloses a volume whose sign says which way its faces
+    // wind: negative when they wind clockwise seen from outside (normals pointing in), which would
+    // turn the whole field's sign around; refused with the fix named.
+    double six_volume = 0;
+    for (const auto& f : mesh_.triangles)
+      six_volume += mesh_.vertices[static_cast<std::size_t>(f(0))].dot(
+          mesh_.vertices[static_cast<std::size_t>(f(1))].cross(
+              mesh_.vertices[static_cast<std::size_t>(f(2))]));
+    if (six_volume < 0)
+      throw Error(source + ": mesh is inside out: its faces wind clockwise seen from outside "
+                           "(enclosed volume " + detail::format_value(six_volume / 6) +
+                  " m^3 is negative); reverse every face's vertex order");
     for (std::size_t t = 0; t < nt; ++t) {
       const auto& f = mesh_.triangles[t];
       for (int k = 0; k < 3; ++k) {

@@ -8,6 +8,7 @@
 //         d_j(q) >= table_margin                              every capsule vs the table plane
 //         lower <= q <= upper                                 joint limits (bounds)
 //         l_bar(q) >= l_bar_min                               (FRoGGeR's cutoff, 0.3)
+//         D_fg(q) >= finger_collision_margin                  finger f vs finger g, every pair
 //         |p_{i_act}(q) - p_act| <= actuation_distance        the actuation finger on the actuator
 //         n_pad(q, i_act) . d_act >= cos(actuation_angle)     pressing along d_act
 //
@@ -27,16 +28,24 @@
 // pads; FRoGGeR allows 3-5 mm) but other links must keep collision_margin. Capsule distances are
 // the SDF at `capsule_samples` points along the axis minus the radius
 // (HandCollisionModel::sdf_distances): non-smooth where the closest sample changes, smooth
-// elsewhere. Pyramid tangents are fixed per solve (set_contact_tangents) so that l* is smooth in q
+// elsewhere. D_fg is the least distance between the capsules of the distal three links (pip, dip,
+// fingertip) of fingers f and g, segment-to-segment minus both radii (Ericson's closest points): one
+// constraint per finger pair, non-smooth only where the closest capsule pair changes. Eq. 1's
+// collision term covers the hand against the object and the table; fingers passing through each
+// other are a codex addition (FunctionalGraspOptions::finger_collision, on by default).
+// Pyramid tangents are fixed per solve (set_contact_tangents) so that l* is smooth in q
 // within a solve.
 #pragma once
 
+#include <codex/geometry/segment_distance.hpp>
 #include <codex/geometry/signed_distance.hpp>
 #include <codex/grasp/min_weight.hpp>
 #include <codex/kinematics/hand_collision.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -68,6 +77,8 @@ struct FunctionalGraspOptions {
   double actuation_angle_rad = 30.0 * std::numbers::pi / 180.0;  // codex default
   int capsule_samples = 5;
   double palm_range_m = 0.3;  // palm position bounds: object box grown by this
+  bool finger_collision = true;           // fingers may not pass through each other (codex)
+  double finger_collision_margin_m = 0.0;  // least distance between two fingers' capsules
 };
 
 // Every constraint's value at a configuration (each <= 0 when satisfied), for reporting and checks.
@@ -79,8 +90,10 @@ struct ConstraintValues {
   double actuation_distance = 0;         // |p_act_tip - p_act| - delta (0 when no actuation)
   double actuation_angle = 0;            // cos(delta_angle) - n_pad . d_act
   double joint_limits = 0;               // max violation of the joint limits
+  std::vector<double> finger_collision;  // margin - D_fg, per finger pair (empty when off)
   double worst() const {
     double w = std::max({force_closure, actuation_distance, actuation_angle, joint_limits});
+    for (double c : finger_collision) w = std::max(w, c);
     for (double c : contact) w = std::max(w, c);
     for (double c : object_collision) w = std::max(w, c);
     for (double c : table_collision) w = std::max(w, c);
@@ -122,12 +135,29 @@ class FunctionalGraspProblem {
       for (auto f : kFingers) tip = tip || link == hand.fingertip_link(f);
       fingertip_capsule_.push_back(tip);
     }
+    if (options_.finger_collision) {
+      // The capsules of each finger's distal three links.
+      std::array<std::vector<std::size_t>, 4> distal;
+      for (std::size_t c = 0; c < collision_.size(); ++c)
+        for (int f = 0; f < 4; ++f) {
+          const auto& links = hand.finger_links(kFingers[static_cast<std::size_t>(f)]);
+          if (std::find(links.begin() + 1, links.end(), collision_.capsule(c).link) != links.end())
+            distal[static_cast<std::size_t>(f)].push_back(c);
+        }
+      for (std::size_t f = 0; f < 4; ++f)
+        for (std::size_t g = f + 1; g < 4; ++g) {
+          std::vector<std::pair<std::size_t, std::size_t>> pairs;
+          for (std::size_t a : distal[f])
+            for (std::size_t b : distal[g]) pairs.emplace_back(a, b);
+          finger_pairs_.push_back(std::move(pairs));
+        }
+    }
   }
 
   // Number of inequality constraints c(x) <= 0.
   int num_constraints() const {
     return 8 + static_cast<int>(collision_.size()) * (has_table() ? 2 : 1) + 1 +
-           (actuation_ ? 2 : 0);
+           (actuation_ ? 2 : 0) + static_cast<int>(finger_pairs_.size());
   }
   bool has_table() const { return options_.table_height_m > -1e8; }
   const FunctionalGraspOptions& options() const { return options_; }
@@ -242,6 +272,40 @@ class FunctionalGraspProblem {
       }
       ++row;
     }
+    // Fingers against each other: margin - D_fg <= 0, at the closest capsule pair.
+    for (const auto& pairs : finger_pairs_) {
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t best_a = 0, best_b = 0;
+      SegmentClosestPoints best_points;
+      for (const auto& [a, b] : pairs) {
+        const auto& ca = collision_.capsule(a);
+        const auto& cb = collision_.capsule(b);
+        const Pose& Ta = state_.T_world_link[static_cast<std::size_t>(ca.link)];
+        const Pose& Tb = state_.T_world_link[static_cast<std::size_t>(cb.link)];
+        const SegmentClosestPoints cp = closest_points_between_segments(
+            Ta * ca.a_link, Ta * ca.b_link, Tb * cb.a_link, Tb * cb.b_link);
+        const double d = cp.distance - ca.radius - cb.radius;
+        if (d < best) {
+          best = d;
+          best_a = a;
+          best_b = b;
+          best_points = cp;
+        }
+      }
+      c[row] = options_.finger_collision_margin_m - best;
+      if (jac && best_points.distance > 1e-12) {
+        // d(distance)/dx = u . (J_a(point on a) - J_b(point on b)): the closest points' own motion
+        // along the segments does not change the distance to first order.
+        const auto& ca = collision_.capsule(best_a);
+        const auto& cb = collision_.capsule(best_b);
+        const Vector3 u =
+            (best_points.on_first - best_points.on_second) / best_points.distance;
+        const Vector3 pa = ca.a_link + best_points.s * (ca.b_link - ca.a_link);
+        const Vector3 pb = cb.a_link + best_points.t * (cb.b_link - cb.a_link);
+        J_row(row) = -(u.transpose() * (point_jacobian(ca.link, pa) - point_jacobian(cb.link, pb)));
+      }
+      ++row;
+    }
   }
 
   // Every constraint's value, computed from scratch (for candidates and independent checks).
@@ -261,6 +325,7 @@ class FunctionalGraspProblem {
       v.actuation_distance = c[row++];
       v.actuation_angle = c[row++];
     }
+    for (std::size_t k = 0; k < finger_pairs_.size(); ++k) v.finger_collision.push_back(c[row++]);
     const Eigen::VectorXd q = joints(x);
     v.joint_limits = std::max((hand_->tree().lower_limits() - q).maxCoeff(),
                               (q - hand_->tree().upper_limits()).maxCoeff());
@@ -378,6 +443,9 @@ class FunctionalGraspProblem {
   LeapFinger act_finger_;
   HandCollisionModel collision_;
   std::vector<bool> fingertip_capsule_;
+  // Per finger pair (index-middle, index-ring, index-thumb, middle-ring, middle-thumb, ring-thumb):
+  // the capsule index pairs whose least distance is D_fg.
+  std::vector<std::vector<std::pair<std::size_t, std::size_t>>> finger_pairs_;
   MinWeightMetric metric_;
   KinematicState state_;
   std::vector<Contact> contacts_;

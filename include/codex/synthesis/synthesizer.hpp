@@ -50,6 +50,10 @@ struct SynthesisOptions {
   // Attempt numbers start here: a run stopped after attempt k resumes with first_attempt = k + 1
   // and draws exactly the restarts an uninterrupted run would have (merge the candidates yourself).
   int first_attempt = 0;
+  // Objects whose bounding box is smaller than this along every axis are refused: the hand's
+  // fingertips (11 mm capsules) cannot make four separate contacts on them, and the solver's
+  // tolerances (0.5 mm contact, 1 mm clearance) would accept meaningless grasps on a speck.
+  double min_object_size_m = 0.01;
 };
 
 struct GraspCandidate {
@@ -155,6 +159,11 @@ class FunctionalGraspSynthesizer {
                                  std::to_string(options_.max_attempts), "must be >= 1");
     if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
       throw Error("object_bounds must be a finite, non-empty box");
+    if (bounds_.sizes().maxCoeff() < options_.min_object_size_m)
+      throw Error("the object is " + detail::format_value(bounds_.sizes().maxCoeff()) +
+                  " m across at most, smaller than SynthesisOptions::min_object_size_m = " +
+                  detail::format_value(options_.min_object_size_m) +
+                  " m: too small for the hand to grasp (is the mesh in millimetres? scale it)");
     if (actuation_) {
       detail::require_finite("ActuationSpec::p_act_object", actuation_->p_act_object);
       detail::require_finite("ActuationSpec::d_act_object", actuation_->d_act_object);
