@@ -1,4 +1,4 @@
-// The LEAP hand's collision capsules as FCL geometry, posed from a kinematic state, with distance
+// A hand's collision capsules (any HandModel) as FCL geometry, posed from a kinematic state, with distance
 // and collision queries against objects and the table (geometry/collision.hpp).
 #pragma once
 
@@ -10,7 +10,9 @@ namespace codex {
 
 class HandCollisionModel {
  public:
-  explicit HandCollisionModel(const LeapHand& hand) : capsules_(hand.collision_capsules()) {
+  template <typename Hand>
+  explicit HandCollisionModel(const Hand& hand) : capsules_(hand.collision_capsules()) {
+    static_assert(check_hand_model<Hand>());
     for (const auto& c : capsules_) {
       const double length = (c.b_link - c.a_link).norm();
       geometry_.push_back(make_capsule_geometry(c.radius, std::max(length, 1e-9)));

@@ -24,7 +24,7 @@
 // 0.014); thumb 15 and 12 mm).
 #pragma once
 
-#include <codex/kinematics/kinematic_tree.hpp>
+#include <codex/kinematics/hand_model.hpp>
 
 #include <array>
 #include <numbers>
@@ -32,30 +32,6 @@
 #include <string_view>
 
 namespace codex {
-
-// URDF origin rotation: R = Rz(yaw) Ry(pitch) Rx(roll).
-inline Matrix3 rpy_to_rotation(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Vector3::UnitZ()) * Eigen::AngleAxisd(pitch, Vector3::UnitY()) *
-          Eigen::AngleAxisd(roll, Vector3::UnitX()))
-      .toRotationMatrix();
-}
-
-inline Pose urdf_origin(const Vector3& xyz, const Vector3& rpy) {
-  return make_pose<double>(rpy_to_rotation(rpy.x(), rpy.y(), rpy.z()), xyz);
-}
-
-// A capsule on a link: the segment from a to b (link frame) swept by a sphere of the given radius.
-struct LinkCapsule {
-  int link = 0;
-  Vector3 a_link = Vector3::Zero(), b_link = Vector3::Zero();
-  double radius = 0.0;
-};
-
-struct LinkSphere {
-  int link = 0;
-  Vector3 center_link = Vector3::Zero();
-  double radius = 0.0;
-};
 
 enum class LeapFinger { kIndex = 0, kMiddle = 1, kRing = 2, kThumb = 3 };
 
@@ -73,8 +49,10 @@ inline std::optional<LeapFinger> leap_finger_from_name(std::string_view name) {
 
 class LeapHand {
  public:
+  using Finger = LeapFinger;
   static constexpr int kNumJoints = 16;
   static constexpr int kNumFingers = 4;
+  static constexpr const char* kName = "leap";
   static constexpr double kHalfPi = std::numbers::pi / 2;
 
   LeapHand() : tree_("palm_lower") {
@@ -131,6 +109,13 @@ class LeapHand {
   const std::array<int, 4>& finger_links(LeapFinger f) const { return chain_[static_cast<int>(f)]; }
 
   const std::vector<LinkCapsule>& collision_capsules() const { return capsules_; }
+
+  // Half-closed: abduction (motors 0, 4, 8) at 0, every other joint at 30 % of its range.
+  Eigen::VectorXd reference_posture() const { return posture_at_fraction(tree_, 0.3, {0, 4, 8}); }
+  static std::string_view finger_name(LeapFinger f) { return leap_finger_name(f); }
+  static std::optional<LeapFinger> finger_from_name(std::string_view name) {
+    return leap_finger_from_name(name);
+  }
   std::vector<LinkSphere> pad_spheres(LeapFinger f) const {
     const int link = fingertip_link(f);
     const bool thumb = f == LeapFinger::kThumb;
@@ -203,5 +188,7 @@ class LeapHand {
   std::array<std::array<int, 4>, 4> chain_{};
   std::vector<LinkCapsule> capsules_;
 };
+
+static_assert(check_hand_model<LeapHand>());
 
 }  // namespace codex
