@@ -1,8 +1,10 @@
 // Functional grasp synthesis over eight objects (primitives, composites with actuation points,
-// meshes): time per feasible candidate on one core (median and 90th percentile over objects),
-// restart success rate, candidates per second on both cores, time to five candidates on both cores,
-// and the distribution of l_bar.
+// meshes) with the LEAP hand, and the five without an actuator with the Allegro hand: time per
+// feasible candidate on one core (median and 90th percentile over objects), restart success rate,
+// candidates per second on both cores, time to five candidates on both cores, and the distribution
+// of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
 #include <codex/geometry/mesh_sdf.hpp>
+#include <codex/kinematics/allegro_hand.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 
 #include <algorithm>
@@ -15,18 +17,19 @@
 namespace {
 
 struct Row {
-  std::string name;
+  std::string hand, name;
   double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
          time_to_5_2core_s = 0;
   int found_2core = 0;
   std::vector<double> l_bars;
 };
 
-template <typename Object>
+template <typename Hand = codex::LeapHand, typename Object>
 Row measure(const std::string& name, const Object& object, const Eigen::AlignedBox3d& bounds,
-            std::optional<codex::ActuationSpec> act) {
-  const codex::LeapHand hand;
+            std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act) {
+  const Hand hand;
   Row row;
+  row.hand = Hand::kName;
   row.name = name;
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o;
@@ -35,7 +38,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.max_attempts = 200;
     o.time_budget_s = 60;
     o.min_palm_separation_m = 0;
-    codex::FunctionalGraspSynthesizer<Object> s(hand, object, bounds, act, o);
+    codex::FunctionalGraspSynthesizer<Object, Hand> s(hand, object, bounds, act, o);
     const auto r = s.run();
     row.success_rate = double(r.stats.feasible) / r.stats.attempts;
     row.per_candidate_1core_s = r.stats.feasible ? r.stats.total_time_s / r.stats.feasible : 1e9;
@@ -47,7 +50,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
     o.seed = 2;
-    codex::FunctionalGraspSynthesizer<Object> s(hand, object, bounds, act, o);
+    codex::FunctionalGraspSynthesizer<Object, Hand> s(hand, object, bounds, act, o);
     const auto r = s.run();
     row.found_2core = static_cast<int>(r.candidates.size());
     row.time_to_5_2core_s = r.stats.total_time_s;
@@ -110,14 +113,41 @@ int main() {
                              {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle}};
     rows.push_back(measure("mesh box + button", sdf, mesh.bounds(), act));
   }
+  // The Allegro hand on the objects without an actuator (its own rows; not in the LEAP medians).
+  std::vector<Row> allegro;
+  using codex::AllegroHand;
+  allegro.push_back(measure<AllegroHand>("sphere r4.5cm", codex::Sphere(0.045),
+                                         {Vector3::Constant(-0.045), Vector3::Constant(0.045)},
+                                         std::nullopt));
+  allegro.push_back(measure<AllegroHand>("box 6x8x12cm", box,
+                                         {-box.half_extents(), box.half_extents()}, std::nullopt));
+  allegro.push_back(measure<AllegroHand>(
+      "cylinder r3 h16cm", codex::Cylinder(0.03, 0.08),
+      {Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)}, std::nullopt));
+  allegro.push_back(measure<AllegroHand>(
+      "capsule r2.5 l10cm", codex::Capsule(0.025, 0.05),
+      {Vector3(-0.025, -0.025, -0.075), Vector3(0.025, 0.025, 0.075)}, std::nullopt));
+  {
+    static const auto mesh = codex::testing::uv_sphere(0.045, 24, 48);
+    static const codex::MeshSdf sdf(mesh);
+    allegro.push_back(
+        measure<AllegroHand>("mesh sphere 2.3k tris", sdf, mesh.bounds(), std::nullopt));
+  }
   std::printf(
-      "| object | time per feasible candidate, 1 core | restart success | candidates/s, 2 cores | "
-      "5 candidates in (2 cores) | l_bar min / median / max |\n|---|---|---|---|---|---|\n");
-  std::vector<double> per, all_l;
-  for (const auto& r : rows) {
-    per.push_back(r.per_candidate_1core_s);
-    all_l.insert(all_l.end(), r.l_bars.begin(), r.l_bars.end());
-    std::printf("| %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n", r.name.c_str(),
+      "| hand | object | time per feasible candidate, 1 core | restart success | candidates/s, 2 "
+      "cores | 5 candidates in (2 cores) | l_bar min / median / max |\n"
+      "|---|---|---|---|---|---|---|\n");
+  std::vector<double> per, all_l, per_allegro;
+  for (const auto& r : allegro) per_allegro.push_back(r.per_candidate_1core_s);
+  std::vector<Row> all_rows = rows;
+  all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
+  for (const auto& r : all_rows) {
+    if (r.hand == "leap") {
+      per.push_back(r.per_candidate_1core_s);
+      all_l.insert(all_l.end(), r.l_bars.begin(), r.l_bars.end());
+    }
+    std::printf("| %s | %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n",
+                r.hand.c_str(), r.name.c_str(),
                 1e3 * r.per_candidate_1core_s, 100 * r.success_rate, r.candidates_per_s_2core,
                 r.found_2core >= 5
                     ? (std::to_string(int(1e3 * r.time_to_5_2core_s)) + " ms").c_str()
@@ -127,10 +157,14 @@ int main() {
                 r.l_bars.empty() ? 0.0 : percentile(r.l_bars, 1));
   }
   std::printf(
-      "\nover objects: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
+      "\nLEAP over objects: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
       "core\n",
       1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9));
   std::printf("l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu)\n",
               percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size());
+  std::printf(
+      "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
+      "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",
+      per_allegro.size(), 1e3 * percentile(per_allegro, 0.5));
   return 0;
 }

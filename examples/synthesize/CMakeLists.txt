@@ -24,6 +24,14 @@ if(CODEX_BUILD_TESTS)
   codex_add_cli_test(NAME examples.synthesize.mesh PROGRAM codex-synthesize
     ARGS --object mesh:${data}/box.obj --count 1 --seed 3 --threads 2
     EXPECT "\"T_object_palm\"")
+  # The second hand model: 5 candidates on a sphere, 16 joints each (checked by the script).
+  add_test(NAME examples.synthesize.allegro_sphere
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-synthesize>
+            -P ${PROJECT_SOURCE_DIR}/tests/synthesis/allegro_cli_check.cmake)
+  set_tests_properties(examples.synthesize.allegro_sphere PROPERTIES LABELS "examples")
+  codex_add_cli_test(NAME examples.synthesize.unknown_hand PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --hand shadow EXPECT_ERR "--hand must be leap or allegro"
+    EXPECT_RC 2 NO_STDOUT)
   # Bad input: each refused by name, nothing on stdout.
   codex_add_cli_test(NAME examples.synthesize.help PROGRAM codex-synthesize ARGS --help
     EXPECT "usage: codex-synthesize")

@@ -1,4 +1,4 @@
-// codex-synthesize: functional grasp candidates for the LEAP hand on an object, as JSON.
+// codex-synthesize: functional grasp candidates for a hand (LEAP or Allegro) on an object, as JSON.
 //
 //   codex-synthesize --object sphere:R | box:HX,HY,HZ | cylinder:R,HALF_HEIGHT |
 //   capsule:R,HALF_LENGTH
@@ -6,6 +6,7 @@
 //                    [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]
 //                     [--hold-without-actuation-finger]]
 //                    [--count N] [--seed S] [--threads T] [--table-height Z] [--out FILE]
+//                    [--hand leap|allegro]
 //
 // Sizes are metres (half extents for boxes); a mesh is OBJ or STL, scaled by SCALE (default 1).
 // With
@@ -18,6 +19,7 @@
 #include <codex/io/arguments.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/io/utf8.hpp>
+#include <codex/kinematics/allegro_hand.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 
 #include <filesystem>
@@ -34,11 +36,15 @@ constexpr const char* kUsage =
     "mesh:PATH[,SCALE]\n"
     "       [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]\n"
     "        [--hold-without-actuation-finger]] [--count N] [--seed S]\n"
-    "       [--threads T] [--table-height Z] [--out FILE]\n"
+    "       [--threads T] [--table-height Z] [--out FILE] [--hand leap|allegro]\n"
+    "       [--avoid-finger-collisions]\n"
     "\n"
-    "Functional grasp candidates for the LEAP hand on an object (Eq. 1 of CoDex), as JSON with the\n"
+    "Functional grasp candidates for a hand on an object (Eq. 1 of CoDex), as JSON with the\n"
     "candidate fields every codex program reads (T_object_palm, q_motor_order, actuation_finger;\n"
-    "codex-demo --candidates FILE takes this output). Sizes in metres; a mesh is OBJ or STL.\n"
+    "codex-demo --candidates FILE takes LEAP output). Sizes in metres; a mesh is OBJ or STL.\n"
+    "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in the\n"
+    "hand's own joint order, and the file's \"hand\" field says which.\n"
+    "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default for now).\n"
     "Exit status: 0 with at least one candidate, 3 when none was found (the JSON says why),\n"
     "1 on bad input, 2 on bad arguments.\n";
 
@@ -59,28 +65,50 @@ struct Outcome {
   bool found = false;
 };
 
-template <typename Object>
-Outcome run(const Object& object, const Eigen::AlignedBox3d& bounds,
-            const std::optional<codex::ActuationSpec>& act, const codex::SynthesisOptions& options,
-            const std::string& object_text) {
-  const codex::LeapHand hand;
-  codex::FunctionalGraspSynthesizer<Object> synth(hand, object, bounds, act, options);
+// What the command line asks for, whatever the hand.
+struct Request {
+  std::optional<codex::Vector3> p_act, d_act;
+  std::vector<std::string> fingers = {"index"};
+  bool hold_without_actuation_finger = false;
+  codex::SynthesisOptions options;
+  std::string object_text;
+};
+
+template <typename Hand, typename Object>
+Outcome run(const Request& request, const Object& object, const Eigen::AlignedBox3d& bounds) {
+  const Hand hand;
+  using Synthesizer = codex::FunctionalGraspSynthesizer<Object, Hand>;
+  std::optional<typename Synthesizer::Actuation> act;
+  if (request.p_act) {
+    typename Synthesizer::Actuation a;
+    a.p_act_object = *request.p_act;
+    a.d_act_object = *request.d_act;
+    a.allowed_fingers.clear();
+    for (const auto& name : request.fingers) {
+      const auto f = Hand::finger_from_name(name);
+      if (!f) throw codex::Error("the " + std::string(Hand::kName) + " hand has no finger '" + name + "'");
+      a.allowed_fingers.push_back(*f);
+    }
+    a.exclude_from_force_closure = request.hold_without_actuation_finger;
+    act = a;
+  }
+  Synthesizer synth(hand, object, bounds, act, request.options);
   const auto result = synth.run([](const codex::SynthesisStats& s, int found) {
     std::cerr << "codex-synthesize: " << s.attempts << " attempts, " << found << " candidates, "
               << s.total_time_s << " s\n";
   });
   Json list = Json::array();
   for (const auto& c : result.candidates) {
-    codex::PrimitiveCandidate pc;
-    pc.T_object_palm = c.T_object_palm;
-    pc.q = c.q;
-    pc.actuation_finger = c.actuation_finger;
-    Json j = codex::io::candidate_json(pc);
+    Json j = {{"T_object_palm", codex::io::pose_json(c.T_object_palm)},
+              {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
+              {"actuation_finger",
+               c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"}};
     Json contacts = Json::array();
     for (std::size_t k = 0; k < c.contacts.size(); ++k)
-      contacts.push_back({{"finger", codex::leap_finger_name(static_cast<codex::LeapFinger>(k))},
-                          {"p", vec(c.contacts[k].p_object)},
-                          {"n", vec(c.contacts[k].n_object)}});
+      contacts.push_back(
+          {{"finger", std::string(Hand::finger_name(static_cast<typename Hand::Finger>(k)))},
+           {"p", vec(c.contacts[k].p_object)},
+           {"n", vec(c.contacts[k].n_object)}});
     j["contacts"] = contacts;
     j["l_star"] = c.l_star;
     j["l_bar"] = c.l_bar;
@@ -91,8 +119,8 @@ Outcome run(const Object& object, const Eigen::AlignedBox3d& bounds,
   }
   Outcome out;
   out.found = !result.candidates.empty();
-  out.json = {{"object", codex::io::sanitize_utf8(object_text)},
-              {"hand", "leap"},
+  out.json = {{"object", codex::io::sanitize_utf8(request.object_text)},
+              {"hand", Hand::kName},
               {"candidates", list},
               {"stats",
                {{"attempts", result.stats.attempts},
@@ -107,11 +135,11 @@ Outcome run(const Object& object, const Eigen::AlignedBox3d& bounds,
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string object_arg, out_path;
-  std::optional<codex::Vector3> p_act, d_act;
-  std::vector<codex::LeapFinger> fingers = {codex::LeapFinger::kIndex};
-  bool hold_without_actuation_finger = false;
-  codex::SynthesisOptions options;
+  std::string object_arg, out_path, hand_name = "leap";
+  Request request;
+  auto& p_act = request.p_act;
+  auto& d_act = request.d_act;
+  auto& options = request.options;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -129,17 +157,25 @@ int main(int argc, char** argv) {
       else if (a == "--d-act")
         d_act = vector3(value(), "--d-act");
       else if (a == "--fingers") {
-        fingers.clear();
+        request.fingers.clear();
         std::stringstream in(value());
         std::string f;
         while (std::getline(in, f, ',')) {
-          const auto finger = codex::leap_finger_from_name(f);
-          if (!finger) usage("unknown finger '" + f + "' (index, middle, ring, thumb)");
-          fingers.push_back(*finger);
+          // Both hands name their fingers alike.
+          if (!codex::leap_finger_from_name(f))
+            usage("unknown finger '" + f + "' (index, middle, ring, thumb)");
+          request.fingers.push_back(f);
         }
-        if (fingers.empty()) usage("--fingers needs at least one finger");
+        if (request.fingers.empty()) usage("--fingers needs at least one finger");
       } else if (a == "--hold-without-actuation-finger")
-        hold_without_actuation_finger = true;
+        request.hold_without_actuation_finger = true;
+      else if (a == "--avoid-finger-collisions")
+        options.problem.finger_collision = true;
+      else if (a == "--hand") {
+        hand_name = value();
+        if (hand_name != "leap" && hand_name != "allegro")
+          usage("--hand must be leap or allegro (got '" + hand_name + "')");
+      }
       else if (a == "--count")
         options.candidates_wanted =
             static_cast<int>(codex::io::parse_integer_argument(a, value(), 1, 10000));
@@ -161,10 +197,9 @@ int main(int argc, char** argv) {
   }
   if (object_arg.empty()) usage("--object is required");
   if (p_act.has_value() != d_act.has_value()) usage("--p-act and --d-act go together");
-  std::optional<codex::ActuationSpec> act;
-  if (hold_without_actuation_finger && !p_act)
+  if (request.hold_without_actuation_finger && !p_act)
     usage("--hold-without-actuation-finger needs --p-act and --d-act");
-  if (p_act) act = codex::ActuationSpec{*p_act, *d_act, fingers, hold_without_actuation_finger};
+  request.object_text = object_arg;
   if (!out_path.empty() && std::filesystem::is_directory(out_path))
     usage("--out '" + out_path + "' is a directory; give a file name");
   try {
@@ -172,6 +207,10 @@ int main(int argc, char** argv) {
     if (colon == std::string::npos) usage("--object must be KIND:SIZES");
     const std::string kind = object_arg.substr(0, colon), spec = object_arg.substr(colon + 1);
     Outcome outcome;
+    const auto synthesize = [&](const auto& object, const Eigen::AlignedBox3d& bounds) {
+      return hand_name == "allegro" ? run<codex::AllegroHand>(request, object, bounds)
+                                    : run<codex::LeapHand>(request, object, bounds);
+    };
     if (kind == "mesh") {
       const auto comma = spec.rfind(',');
       double scale = 1.0;
@@ -182,7 +221,7 @@ int main(int argc, char** argv) {
       codex::TriangleMesh mesh = codex::load_mesh(path);
       for (auto& v : mesh.vertices) v *= scale;
       const codex::MeshSdf sdf(mesh, path);
-      outcome = run(sdf, mesh.bounds(), act, options, object_arg);
+      outcome = synthesize(sdf, mesh.bounds());
     } else {
       std::vector<double> s;
       try {
@@ -197,26 +236,23 @@ int main(int argc, char** argv) {
       };
       if (kind == "sphere") {
         need(1);
-        outcome = run(
+        outcome = synthesize(
             codex::Sphere(s[0]),
-            Eigen::AlignedBox3d(codex::Vector3::Constant(-s[0]), codex::Vector3::Constant(s[0])),
-            act, options, object_arg);
+            Eigen::AlignedBox3d(codex::Vector3::Constant(-s[0]), codex::Vector3::Constant(s[0])));
       } else if (kind == "box") {
         need(3);
         const codex::Vector3 h(s[0], s[1], s[2]);
-        outcome = run(codex::Box(h), Eigen::AlignedBox3d(-h, h), act, options, object_arg);
+        outcome = synthesize(codex::Box(h), Eigen::AlignedBox3d(-h, h));
       } else if (kind == "cylinder") {
         need(2);
-        outcome = run(codex::Cylinder(s[0], s[1]),
-                      Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1]),
-                                          codex::Vector3(s[0], s[0], s[1])),
-                      act, options, object_arg);
+        outcome = synthesize(codex::Cylinder(s[0], s[1]),
+                             Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1]),
+                                                 codex::Vector3(s[0], s[0], s[1])));
       } else if (kind == "capsule") {
         need(2);
-        outcome = run(codex::Capsule(s[0], s[1]),
-                      Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1] - s[0]),
-                                          codex::Vector3(s[0], s[0], s[1] + s[0])),
-                      act, options, object_arg);
+        outcome = synthesize(codex::Capsule(s[0], s[1]),
+                             Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1] - s[0]),
+                                                 codex::Vector3(s[0], s[0], s[1] + s[0])));
       } else {
         usage("unknown object kind '" + kind + "'");
       }

@@ -169,6 +169,9 @@ TEST(CandidatesFile, RefusesEachMalformedFieldByName) {
                         "candidates", "holds no grasp candidate");
   EXPECT_ERROR_MENTIONS(read_candidates(with([](Json& j) { j["candidates"] = 3; })), "candidates",
                         "must be an array");
+  EXPECT_ERROR_MENTIONS(read_candidates(with([](Json& j) { j["hand"] = "allegro"; })), "hand",
+                        "'allegro'", "another hand");
+  EXPECT_NO_THROW(read_candidates(with([](Json& j) { j["hand"] = "leap"; })));
   EXPECT_ERROR_MENTIONS(read_candidates(Json::array()), "candidates.json", "must be a JSON object");
   EXPECT_ERROR_MENTIONS(io::RunFileReader("candidates.json", "{\"candidates\": [1,"),
                         "candidates.json", "not valid JSON");

@@ -14,6 +14,7 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
                      std::uint64_t seed, bool exclude_actuation_finger = false) {
   const codex::LeapHand hand;
   codex::FunctionalGraspOptions o;
+  o.finger_collision = true;  // its rows' gradients are checked too
   if (with_table) o.table_height_m = bounds.min().z();
   codex::ActuationSpec act;
   act.p_act_object = Vector3(bounds.max().x(), 0, 0);
@@ -118,7 +119,7 @@ TEST(FunctionalGraspProblem, ForceClosureLeavesOutTheActuationFingerWhenAsked) {
       ASSERT_EQ(held.size(), exclude ? 3u : 4u);
       std::vector<codex::Contact> expected;
       for (int i = 0; i < 4; ++i)
-        if (!exclude || codex::FunctionalGraspProblem<codex::Sphere>::kFingers[static_cast<std::size_t>(i)] != finger)
+        if (!exclude || codex::FunctionalGraspProblem<codex::Sphere>::finger(i) != finger)
           expected.push_back(all[static_cast<std::size_t>(i)]);
       for (std::size_t k = 0; k < held.size(); ++k)
         EXPECT_EQ((held[k].p_object - expected[k].p_object).norm(), 0.0) << k;
@@ -139,11 +140,13 @@ TEST(FunctionalGraspProblem, ForceClosureLeavesOutTheActuationFingerWhenAsked) {
 }
 
 // The finger-finger rows: satisfied with the fingers straight and apart, violated by centimetres
-// when the index and middle fingers are spread into each other, and absent when switched off.
+// when the index and middle fingers are spread into each other, and absent when switched off (the
+// default for now).
 TEST(FunctionalGraspProblem, FingersMayNotPassThroughEachOther) {
   const codex::LeapHand hand;
   const codex::Sphere sphere(0.04);
   codex::FunctionalGraspOptions o;
+  o.finger_collision = true;
   codex::FunctionalGraspProblem<codex::Sphere> problem(hand, sphere, o, std::nullopt,
                                                        codex::LeapFinger::kIndex);
   const int m = problem.num_constraints();
@@ -167,8 +170,8 @@ TEST(FunctionalGraspProblem, FingersMayNotPassThroughEachOther) {
   EXPECT_GT(worst_overlap, 0.01);  // index into middle by more than a centimetre
   EXPECT_GE(problem.evaluate_constraints(x.data()).worst(), apart.worst());
 
-  o.finger_collision = false;
-  codex::FunctionalGraspProblem<codex::Sphere> without(hand, sphere, o, std::nullopt,
+  codex::FunctionalGraspProblem<codex::Sphere> without(hand, sphere, codex::FunctionalGraspOptions{},
+                                                       std::nullopt,
                                                        codex::LeapFinger::kIndex);
   EXPECT_EQ(without.num_constraints(), m - 6);
   EXPECT_TRUE(without.evaluate_constraints(x.data()).finger_collision.empty());

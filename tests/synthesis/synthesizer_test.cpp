@@ -1,4 +1,5 @@
 #include <codex/geometry/mesh_sdf.hpp>
+#include <codex/kinematics/allegro_hand.hpp>
 #include <codex/kinematics/hand_collision.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 
@@ -12,20 +13,22 @@ namespace {
 using codex::Vector3;
 
 // Re-checks a candidate from scratch: FK, SDF, normals, l*, FCL collisions, limits, actuation.
-template <typename Object>
-void recheck(const codex::GraspCandidate& c, const Object& object,
+template <typename Hand = codex::LeapHand, typename Object>
+void recheck(const codex::BasicGraspCandidate<typename Hand::Finger>& c, const Object& object,
              const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
-             const codex::SynthesisOptions& o, const std::optional<codex::ActuationSpec>& act,
+             const codex::SynthesisOptions& o,
+             const std::optional<codex::BasicActuationSpec<typename Hand::Finger>>& act,
              const std::string& what) {
-  const codex::LeapHand hand;
+  using Finger = typename Hand::Finger;
+  const Hand hand;
   auto s = hand.tree().make_state();
   hand.tree().forward_kinematics(c.q, c.T_object_palm, s);
   const auto& p = o.problem;
   const double slack = 1e-6;
   EXPECT_TRUE(hand.tree().within_limits(c.q, 1e-12)) << what;
-  ASSERT_EQ(c.contacts.size(), 4u);
-  for (int f = 0; f < 4; ++f) {
-    const Vector3 tip = hand.fingertip_position(s, static_cast<codex::LeapFinger>(f));
+  ASSERT_EQ(c.contacts.size(), std::size_t(Hand::kNumFingers));
+  for (int f = 0; f < Hand::kNumFingers; ++f) {
+    const Vector3 tip = hand.fingertip_position(s, static_cast<Finger>(f));
     EXPECT_NEAR((tip - c.contacts[f].p_object).norm(), 0.0, 1e-12) << what;
     EXPECT_LE(std::abs(object.distance(tip)), p.contact_tolerance_m + slack)
         << what << " finger " << f;
@@ -36,11 +39,13 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
   // Force closure over the four fingertips, or over the three that hold when the actuation finger
   // is excluded.
   std::vector<codex::Contact> holding;
-  for (int f = 0; f < 4; ++f)
+  for (int f = 0; f < Hand::kNumFingers; ++f)
     if (!(act && act->exclude_from_force_closure && c.actuation_finger &&
           static_cast<int>(*c.actuation_finger) == f))
       holding.push_back(c.contacts[static_cast<std::size_t>(f)]);
-  EXPECT_EQ(holding.size(), act && act->exclude_from_force_closure ? 3u : 4u) << what;
+  EXPECT_EQ(holding.size(), std::size_t(Hand::kNumFingers) -
+                                (act && act->exclude_from_force_closure ? 1 : 0))
+      << what;
   const auto sol = metric.evaluate(holding);
   EXPECT_TRUE(sol.in_force_closure) << what;
   EXPECT_GE(sol.l_bar, p.l_bar_min - slack) << what;
@@ -52,8 +57,8 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
   for (std::size_t k = 0; k < model.size(); ++k) {
     const auto& cap = model.capsule(k);
     bool tip = false;
-    for (int f = 0; f < 4; ++f)
-      tip = tip || cap.link == hand.fingertip_link(static_cast<codex::LeapFinger>(f));
+    for (int f = 0; f < Hand::kNumFingers; ++f)
+      tip = tip || cap.link == hand.fingertip_link(static_cast<Finger>(f));
     const double required = tip ? -p.fingertip_penetration_m : p.collision_margin_m;
     const double sampling = 0.5 * (cap.b_link - cap.a_link).norm() / (p.capsule_samples - 1);
     double d = 1e9;
@@ -72,8 +77,8 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
         const auto& ca = model.capsule(a);
         const auto& cb = model.capsule(b);
         int fa = -1, fb = -1;
-        for (int f = 0; f < 4; ++f) {
-          const auto& links = hand.finger_links(static_cast<codex::LeapFinger>(f));
+        for (int f = 0; f < Hand::kNumFingers; ++f) {
+          const auto& links = hand.finger_links(static_cast<Finger>(f));
           if (std::find(links.begin() + 1, links.end(), ca.link) != links.end()) fa = f;
           if (std::find(links.begin() + 1, links.end(), cb.link) != links.end()) fb = f;
         }
@@ -104,23 +109,28 @@ void recheck(const codex::GraspCandidate& c, const Object& object,
   }
 }
 
-template <typename Object>
+template <typename Hand = codex::LeapHand, typename Object>
 void synthesize_and_check(
     const Object& object, const Eigen::AlignedBox3d& bounds,
     const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
-    std::optional<codex::ActuationSpec> act, const std::string& what, std::uint64_t seed) {
-  const codex::LeapHand hand;
+    std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act, const std::string& what,
+    std::uint64_t seed, bool finger_collision = false) {
+  const Hand hand;
   codex::SynthesisOptions o;
+  o.problem.finger_collision = finger_collision;
   o.candidates_wanted = 3;
   o.max_attempts = 120;
   o.num_threads = 2;
   o.seed = seed;
-  codex::FunctionalGraspSynthesizer<Object> synth(hand, object, bounds, act, o);
+  codex::FunctionalGraspSynthesizer<Object, Hand> synth(hand, object, bounds, act, o);
   const auto result = synth.run();
   ASSERT_EQ(result.candidates.size(), 3u) << what << ": " << result.reason;
   for (std::size_t i = 1; i < result.candidates.size(); ++i)
     EXPECT_GE(result.candidates[i - 1].l_bar, result.candidates[i].l_bar);
-  for (const auto& c : result.candidates) recheck(c, object, fcl_parts, o, act, what);
+  for (const auto& c : result.candidates) {
+    EXPECT_EQ(c.q.size(), Hand::kNumJoints);
+    recheck<Hand>(c, object, fcl_parts, o, act, what);
+  }
 }
 
 std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>> one(
@@ -133,6 +143,32 @@ TEST(Synthesizer, SphereCandidatesPassAnIndependentCheck) {
   synthesize_and_check(s, Eigen::AlignedBox3d(Vector3::Constant(-0.045), Vector3::Constant(0.045)),
                        one(codex::make_collision_geometry(s)), std::nullopt, "sphere", 1);
 }
+// The same synthesis and the same independent check on the second hand model.
+TEST(Synthesizer, AllegroSphereCandidatesPassAnIndependentCheck) {
+  const codex::Sphere s(0.04);
+  synthesize_and_check<codex::AllegroHand>(
+      s, Eigen::AlignedBox3d(Vector3::Constant(-0.04), Vector3::Constant(0.04)),
+      one(codex::make_collision_geometry(s)), std::nullopt, "allegro sphere", 1, true);
+}
+TEST(Synthesizer, AllegroCylinderWithActuationPassesAnIndependentCheck) {
+  const codex::Cylinder cyl(0.03, 0.07);
+  codex::BasicActuationSpec<codex::AllegroFinger> act;
+  act.p_act_object = Vector3(0.03, 0, 0.02);
+  act.d_act_object = Vector3(-1, 0, 0);
+  act.allowed_fingers = {codex::AllegroFinger::kIndex, codex::AllegroFinger::kMiddle};
+  synthesize_and_check<codex::AllegroHand>(
+      cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.07), Vector3(0.03, 0.03, 0.07)),
+      one(codex::make_collision_geometry(cyl)), act, "allegro cylinder", 2, true);
+}
+
+// With the finger-finger constraint on, every pair of fingers is apart in the re-check.
+TEST(Synthesizer, CandidatesKeepTheirFingersApartWhenAsked) {
+  const codex::Box box(Vector3(0.03, 0.04, 0.06));
+  synthesize_and_check(box, Eigen::AlignedBox3d(-box.half_extents(), box.half_extents()),
+                       one(codex::make_collision_geometry(box)), std::nullopt, "box, fingers apart",
+                       4, true);
+}
+
 TEST(Synthesizer, BoxCandidatesPassAnIndependentCheck) {
   const codex::Box b(Vector3(0.03, 0.04, 0.06));
   synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),

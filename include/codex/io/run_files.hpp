@@ -272,6 +272,10 @@ struct CandidatesFile {
 
 inline CandidatesFile read_candidates_file(const RunFileReader& f, const LeapHand& hand) {
   CandidatesFile out;
+  // Files that name their hand (codex-synthesize's) must name this one.
+  if (f.has(f.root(), "hand") && f.string(f.root()["hand"], "hand") != LeapHand::kName)
+    f.fail("hand", "is '" + f.root()["hand"].get<std::string>() +
+                       "': these candidates are for another hand than the LEAP hand");
   const Json& list = f.member(f.root(), "", "candidates");
   if (!list.is_array()) f.fail("candidates", "must be an array of candidates");
   if (list.empty()) f.fail("candidates", "is empty: the file holds no grasp candidate");

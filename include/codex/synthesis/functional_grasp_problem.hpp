@@ -1,5 +1,6 @@
-// The functional grasp problem, Eq. 1 of the CoDex paper on FRoGGeR's formulation, for the LEAP
-// hand on a floating palm around an object given by its signed distance field (object frame):
+// The functional grasp problem, Eq. 1 of the CoDex paper on FRoGGeR's formulation, for any hand
+// (a HandModel: LeapHand by default, AllegroHand, ...) on a floating palm around an object given by
+// its signed distance field (object frame):
 //
 //   maximise l*(q)
 //   s.t.  |sdf(p_i(q))| <= contact_tolerance                 every fingertip i touches the surface
@@ -12,16 +13,16 @@
 //         |p_{i_act}(q) - p_act| <= actuation_distance        the actuation finger on the actuator
 //         n_pad(q, i_act) . d_act >= cos(actuation_angle)     pressing along d_act
 //
-// l* is the min-weight metric over the four fingertip contacts, or over the three other than the
-// actuation finger's when ActuationSpec::exclude_from_force_closure is set.
+// l* is the min-weight metric over the fingertip contacts (all Hand::kNumFingers), or over all but
+// the actuation finger's when ActuationSpec::exclude_from_force_closure is set.
 //
-// Variables x (22): palm position t (3, m) and rotation vector r (3, rad) of T_object_palm =
-// (exp(r), t), then the 16 joints in motor-id order. Constraints are written c(x) <= 0 for NLopt,
+// Variables x (6 + Hand::kNumJoints; 22 for LEAP and Allegro): palm position t (3, m) and rotation
+// vector r (3, rad) of T_object_palm = (exp(r), t), then the hand's joints in its own order. Constraints are written c(x) <= 0 for NLopt,
 // and every one has an analytic gradient: fingertip and capsule points through the floating-base
 // Jacobian (rotation columns times the SO(3) left Jacobian of r), l* through dl*/dp and dl*/dn of
 // the force-closure module with dn/dp = -(I - n n') H / |grad sdf| from the field's Hessian.
 //
-// Conventions. n_pad here is the pad's outward normal (LeapHand::pad_normal, pointing from the
+// Conventions. n_pad here is the pad's outward normal (Hand::pad_normal, pointing from the
 // finger into what it touches), so "pressing along the inward surface normal d_act" reads n_pad .
 // d_act >= cos; the paper writes the same with its pad normal pointing into the finger, n .
 // (-d_act) >= cos. The fingertip capsules may penetrate the object by fingertip_penetration (soft
@@ -32,7 +33,7 @@
 // fingertip) of fingers f and g, segment-to-segment minus both radii (Ericson's closest points): one
 // constraint per finger pair, non-smooth only where the closest capsule pair changes. Eq. 1's
 // collision term covers the hand against the object and the table; fingers passing through each
-// other are a codex addition (FunctionalGraspOptions::finger_collision, on by default).
+// other are a codex addition (FunctionalGraspOptions::finger_collision; off by default for now).
 // Pyramid tangents are fixed per solve (set_contact_tangents) so that l* is smooth in q
 // within a solve.
 #pragma once
@@ -53,10 +54,12 @@
 
 namespace codex {
 
-struct ActuationSpec {
+// Which fingers of a hand (Finger = Hand::Finger) may press where; ActuationSpec is LEAP's.
+template <typename Finger>
+struct BasicActuationSpec {
   Vector3 p_act_object = Vector3::Zero();   // actuation point on the surface (m)
   Vector3 d_act_object = Vector3::UnitZ();  // inward surface normal there: the pressing direction
-  std::vector<LeapFinger> allowed_fingers = {LeapFinger::kIndex};
+  std::vector<Finger> allowed_fingers = {static_cast<Finger>(0)};
   // The paper's Eq. 1 takes force closure over all four fingertips, the actuation finger's among
   // them. When true, l* is taken over the other three only: the grasp must hold the object without
   // the actuation finger, so that the finger can press (and the mechanism give way under it) without
@@ -64,6 +67,7 @@ struct ActuationSpec {
   // object by (a top button); the actuation finger must still touch p_act.
   bool exclude_from_force_closure = false;
 };
+using ActuationSpec = BasicActuationSpec<LeapFinger>;
 
 struct FunctionalGraspOptions {
   FrictionModel friction{0.5, 4, 1.0};    // the paper's mu = 0.5
@@ -77,13 +81,16 @@ struct FunctionalGraspOptions {
   double actuation_angle_rad = 30.0 * std::numbers::pi / 180.0;  // codex default
   int capsule_samples = 5;
   double palm_range_m = 0.3;  // palm position bounds: object box grown by this
-  bool finger_collision = true;           // fingers may not pass through each other (codex)
+  // Fingers may not pass through each other (a codex addition to Eq. 1). Off by default for now:
+  // turning it on changes the candidates of all six example tasks, and their end-to-end table has
+  // not been re-measured with it yet (benchmarks/README.md).
+  bool finger_collision = false;
   double finger_collision_margin_m = 0.0;  // least distance between two fingers' capsules
 };
 
 // Every constraint's value at a configuration (each <= 0 when satisfied), for reporting and checks.
 struct ConstraintValues {
-  std::array<double, 4> contact{};       // |sdf(p_i)| - tolerance
+  std::vector<double> contact;           // |sdf(p_i)| - tolerance, per finger
   std::vector<double> object_collision;  // (required distance) - d_j, per capsule
   std::vector<double> table_collision;   // table_margin - d_j, per capsule (empty without table)
   double force_closure = 0;              // l_bar_min - l_bar
@@ -101,15 +108,20 @@ struct ConstraintValues {
   }
 };
 
-template <SignedDistanceField Object>
+template <SignedDistanceField Object, typename Hand = LeapHand>
 class FunctionalGraspProblem {
- public:
-  static constexpr int kNumVariables = 22;
-  static constexpr std::array<LeapFinger, 4> kFingers = {LeapFinger::kIndex, LeapFinger::kMiddle,
-                                                         LeapFinger::kRing, LeapFinger::kThumb};
+  static_assert(check_hand_model<Hand>());
 
-  FunctionalGraspProblem(const LeapHand& hand, const Object& object, FunctionalGraspOptions options,
-                         std::optional<ActuationSpec> actuation, LeapFinger actuation_finger)
+ public:
+  using Finger = typename Hand::Finger;
+  using Actuation = BasicActuationSpec<Finger>;
+  static constexpr int kNumJoints = Hand::kNumJoints;
+  static constexpr int kNumFingers = Hand::kNumFingers;
+  static constexpr int kNumVariables = 6 + kNumJoints;
+  static constexpr Finger finger(int i) { return static_cast<Finger>(i); }
+
+  FunctionalGraspProblem(const Hand& hand, const Object& object, FunctionalGraspOptions options,
+                         std::optional<Actuation> actuation, Finger actuation_finger)
       : hand_(&hand),
         object_(&object),
         options_(options),
@@ -122,30 +134,30 @@ class FunctionalGraspProblem {
       detail::require_finite("ActuationSpec::p_act_object", actuation_->p_act_object);
       detail::require_unit("ActuationSpec::d_act_object", actuation_->d_act_object);
     }
-    contacts_.resize(4);
-    for (int i = 0; i < 4; ++i)
-      if (!(actuation_ && actuation_->exclude_from_force_closure &&
-            kFingers[static_cast<std::size_t>(i)] == act_finger_))
+    contacts_.resize(kNumFingers);
+    for (int i = 0; i < kNumFingers; ++i)
+      if (!(actuation_ && actuation_->exclude_from_force_closure && finger(i) == act_finger_))
         holding_.push_back(i);
     holding_contacts_.resize(holding_.size());
     tangent_refs_.fill(Vector3::UnitX());
     for (std::size_t c = 0; c < collision_.size(); ++c) {
       const int link = collision_.capsule(c).link;
       bool tip = false;
-      for (auto f : kFingers) tip = tip || link == hand.fingertip_link(f);
+      for (int f = 0; f < kNumFingers; ++f) tip = tip || link == hand.fingertip_link(finger(f));
       fingertip_capsule_.push_back(tip);
     }
     if (options_.finger_collision) {
       // The capsules of each finger's distal three links.
-      std::array<std::vector<std::size_t>, 4> distal;
+      std::array<std::vector<std::size_t>, kNumFingers> distal;
       for (std::size_t c = 0; c < collision_.size(); ++c)
-        for (int f = 0; f < 4; ++f) {
-          const auto& links = hand.finger_links(kFingers[static_cast<std::size_t>(f)]);
-          if (std::find(links.begin() + 1, links.end(), collision_.capsule(c).link) != links.end())
+        for (int f = 0; f < kNumFingers; ++f) {
+          const auto& links = hand.finger_links(finger(f));
+          if (std::find(std::next(std::begin(links)), std::end(links),
+                        collision_.capsule(c).link) != std::end(links))
             distal[static_cast<std::size_t>(f)].push_back(c);
         }
-      for (std::size_t f = 0; f < 4; ++f)
-        for (std::size_t g = f + 1; g < 4; ++g) {
+      for (std::size_t f = 0; f < kNumFingers; ++f)
+        for (std::size_t g = f + 1; g < kNumFingers; ++g) {
           std::vector<std::pair<std::size_t, std::size_t>> pairs;
           for (std::size_t a : distal[f])
             for (std::size_t b : distal[g]) pairs.emplace_back(a, b);
@@ -156,25 +168,25 @@ class FunctionalGraspProblem {
 
   // Number of inequality constraints c(x) <= 0.
   int num_constraints() const {
-    return 8 + static_cast<int>(collision_.size()) * (has_table() ? 2 : 1) + 1 +
+    return 2 * kNumFingers + static_cast<int>(collision_.size()) * (has_table() ? 2 : 1) + 1 +
            (actuation_ ? 2 : 0) + static_cast<int>(finger_pairs_.size());
   }
   bool has_table() const { return options_.table_height_m > -1e8; }
   const FunctionalGraspOptions& options() const { return options_; }
-  LeapFinger actuation_finger() const { return act_finger_; }
+  Finger actuation_finger() const { return act_finger_; }
 
   static Pose palm_pose(const double* x) {
     return make_pose<double>(so3_exp(Vector3(x[3], x[4], x[5])), Vector3(x[0], x[1], x[2]));
   }
   static Eigen::VectorXd joints(const double* x) {
-    return Eigen::Map<const Eigen::VectorXd>(x + 6, 16);
+    return Eigen::Map<const Eigen::VectorXd>(x + 6, kNumJoints);
   }
 
   // Fixes each contact's friction-pyramid reference axis: the coordinate axis most orthogonal to
   // the contact's current normal.
   void set_contact_tangents(const double* x) {
     update(x);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumFingers; ++i) {
       const Vector3 n = contact_normal(i);
       Eigen::Index k;
       n.cwiseAbs().minCoeff(&k);
@@ -200,7 +212,7 @@ class FunctionalGraspProblem {
     return -l;
   }
 
-  // All constraints c(x) <= 0; jac (row-major m x 22) may be null.
+  // All constraints c(x) <= 0; jac (row-major m x kNumVariables) may be null.
   void constraints(const double* x, double* c, double* jac) {
     update(x);
     const int m = num_constraints();
@@ -210,7 +222,7 @@ class FunctionalGraspProblem {
     };
     int row = 0;
     // Contacts: sdf - tol <= 0 and -sdf - tol <= 0.
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumFingers; ++i) {
       const Vector3 p = tip_position(i);
       const double d = object_->distance(p);
       c[row] = d - options_.contact_tolerance_m;
@@ -267,7 +279,7 @@ class FunctionalGraspProblem {
       if (jac) {
         // dn = w x n for the link's angular velocity w: d(n . d)/dx = (n x d) . w = -(d x n) . w.
         const Eigen::Matrix<double, 3, kNumVariables> Jw =
-            link_angular_jacobian(hand_->fingertip_link(kFingers[f]));
+            link_angular_jacobian(hand_->fingertip_link(finger(f)));
         J_row(row) = -(n.cross(actuation_->d_act_object)).transpose() * Jw;
       }
       ++row;
@@ -314,8 +326,7 @@ class FunctionalGraspProblem {
     constraints(x, c.data(), nullptr);
     ConstraintValues v;
     int row = 0;
-    for (int i = 0; i < 4; ++i, row += 2)
-      v.contact[static_cast<std::size_t>(i)] = std::max(c[row], c[row + 1]);
+    for (int i = 0; i < kNumFingers; ++i, row += 2) v.contact.push_back(std::max(c[row], c[row + 1]));
     for (std::size_t k = 0; k < collision_.size(); ++k) {
       v.object_collision.push_back(c[row++]);
       if (has_table()) v.table_collision.push_back(c[row++]);
@@ -334,14 +345,14 @@ class FunctionalGraspProblem {
 
   // After update(x): fingertip positions and inward normals (object frame).
   Vector3 tip_position(int f) const {
-    return hand_->fingertip_position(state_, kFingers[static_cast<std::size_t>(f)]);
+    return codex::fingertip_position(*hand_, state_, finger(f));
   }
   Vector3 pad_normal(int f) const {
-    return hand_->pad_normal_world(state_, kFingers[static_cast<std::size_t>(f)]);
+    return codex::pad_normal_world(*hand_, state_, finger(f));
   }
   Vector3 contact_normal(int i) const { return -object_->gradient(tip_position(i)).normalized(); }
-  // All four fingertip contacts, and the ones force closure is taken over (all four, or the three
-  // other than the actuation finger's with ActuationSpec::exclude_from_force_closure).
+  // Every fingertip contact, and the ones force closure is taken over (all, or all but the
+  // actuation finger's with ActuationSpec::exclude_from_force_closure).
   const std::vector<Contact>& contacts() const { return contacts_; }
   const std::vector<Contact>& force_closure_contacts() const { return holding_contacts_; }
   // Number of friction-pyramid edges over the force-closure contacts (the m of l_bar = m l*).
@@ -350,27 +361,26 @@ class FunctionalGraspProblem {
   }
   const KinematicState& state() const { return state_; }
 
-  // Jacobians w.r.t. x (3 x 22) after update(x): of a point fixed on a link, of a link's angular
+  // Jacobians w.r.t. x (3 x kNumVariables) after update(x): of a point fixed on a link, of a link's angular
   // velocity, of a fingertip's contact point.
   Eigen::Matrix<double, 3, kNumVariables> point_jacobian(int link, const Vector3& p_link) {
     hand_->tree().floating_point_jacobian(state_, link, p_link, J6_);
     Eigen::Matrix<double, 3, kNumVariables> J;
-    J.leftCols<3>() = J6_.block<3, 3>(0, 0);
-    J.middleCols<3>(3) = J6_.block<3, 3>(0, 3) * left_jacobian_;
-    J.rightCols<16>() = J6_.block<3, 16>(0, 6);
+    J.template leftCols<3>() = J6_.block<3, 3>(0, 0);
+    J.template middleCols<3>(3) = J6_.block<3, 3>(0, 3) * left_jacobian_;
+    J.template rightCols<kNumJoints>() = J6_.template block<3, kNumJoints>(0, 6);
     return J;
   }
   Eigen::Matrix<double, 3, kNumVariables> link_angular_jacobian(int link) {
     hand_->tree().floating_point_jacobian(state_, link, Vector3::Zero(), J6_);
     Eigen::Matrix<double, 3, kNumVariables> J;
-    J.leftCols<3>().setZero();
-    J.middleCols<3>(3) = J6_.block<3, 3>(3, 3) * left_jacobian_;
-    J.rightCols<16>() = J6_.block<3, 16>(3, 6);
+    J.template leftCols<3>().setZero();
+    J.template middleCols<3>(3) = J6_.block<3, 3>(3, 3) * left_jacobian_;
+    J.template rightCols<kNumJoints>() = J6_.template block<3, kNumJoints>(3, 6);
     return J;
   }
   Eigen::Matrix<double, 3, kNumVariables> tip_jacobian(int f) {
-    const LeapFinger finger = kFingers[static_cast<std::size_t>(f)];
-    return point_jacobian(hand_->fingertip_link(finger), LeapHand::fingertip_point(finger));
+    return point_jacobian(hand_->fingertip_link(finger(f)), hand_->fingertip_point(finger(f)));
   }
 
   void update(const double* x) {
@@ -379,7 +389,7 @@ class FunctionalGraspProblem {
     have_x_ = true;
     hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
     left_jacobian_ = detail::so3_left_jacobian<double>(Vector3(x[3], x[4], x[5]));
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumFingers; ++i) {
       Contact& c = contacts_[static_cast<std::size_t>(i)];
       c.p_object = tip_position(i);
       c.n_object = contact_normal(i);
@@ -436,11 +446,11 @@ class FunctionalGraspProblem {
                     : std::pair{zb - options_.table_height_m - cap.radius, cap.b_link};
   }
 
-  const LeapHand* hand_;
+  const Hand* hand_;
   const Object* object_;
   FunctionalGraspOptions options_;
-  std::optional<ActuationSpec> actuation_;
-  LeapFinger act_finger_;
+  std::optional<Actuation> actuation_;
+  Finger act_finger_;
   HandCollisionModel collision_;
   std::vector<bool> fingertip_capsule_;
   // Per finger pair (index-middle, index-ring, index-thumb, middle-ring, middle-thumb, ring-thumb):
@@ -449,14 +459,14 @@ class FunctionalGraspProblem {
   MinWeightMetric metric_;
   KinematicState state_;
   std::vector<Contact> contacts_;
-  std::vector<int> holding_;  // indices into kFingers of the force-closure contacts
+  std::vector<int> holding_;  // finger indices of the force-closure contacts
   std::vector<Contact> holding_contacts_;
   std::vector<ContactGradient> contact_grad_;
-  std::array<Vector3, 4> tangent_refs_;
+  std::array<Vector3, kNumFingers> tangent_refs_;
   std::array<double, kNumVariables> x_{};
   bool have_x_ = false;
   Matrix3 left_jacobian_ = Matrix3::Identity();
-  KinematicTree::Jacobian J6_ = KinematicTree::Jacobian(6, 22);
+  KinematicTree::Jacobian J6_ = KinematicTree::Jacobian(6, kNumVariables);
 };
 
 }  // namespace codex

@@ -56,12 +56,14 @@ struct SynthesisOptions {
   double min_object_size_m = 0.01;
 };
 
-struct GraspCandidate {
+// A synthesised grasp of a hand whose fingers are Finger (Hand::Finger); GraspCandidate is LEAP's.
+template <typename Finger>
+struct BasicGraspCandidate {
   Pose T_object_palm = Pose::Identity();
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(16);  // motor-id order
-  std::vector<Contact> contacts;                  // fingertips: index, middle, ring, thumb
-  double l_star = 0, l_bar = 0;  // over the force-closure contacts (see ActuationSpec)
-  std::optional<LeapFinger> actuation_finger;
+  Eigen::VectorXd q;              // the hand's joints, in its order (LEAP: motor ids)
+  std::vector<Contact> contacts;  // one per finger, in the hand's finger order
+  double l_star = 0, l_bar = 0;   // over the force-closure contacts (see ActuationSpec)
+  std::optional<Finger> actuation_finger;
   ConstraintValues constraints;
   double solve_time_s = 0;
   int attempt = 0;
@@ -72,11 +74,15 @@ struct SynthesisStats {
   double total_time_s = 0;
 };
 
-struct SynthesisResult {
-  std::vector<GraspCandidate> candidates;  // sorted by l_bar, best first
+using GraspCandidate = BasicGraspCandidate<LeapFinger>;
+
+template <typename Finger>
+struct BasicSynthesisResult {
+  std::vector<BasicGraspCandidate<Finger>> candidates;  // sorted by l_bar, best first
   SynthesisStats stats;
   std::string reason;  // why there are no candidates (empty otherwise)
 };
+using SynthesisResult = BasicSynthesisResult<LeapFinger>;
 
 namespace detail {
 
@@ -88,8 +94,9 @@ struct NloptBridge {
   nlopt_opt opt = nullptr;
   std::exception_ptr error;
   // A non-finite iterate (SLSQP diverging) ends the attempt as infeasible, not as an error.
+  static constexpr int n = Problem::kNumVariables;
   static bool diverged(const double* x, NloptBridge* self) {
-    for (int k = 0; k < 22; ++k)
+    for (int k = 0; k < n; ++k)
       if (!std::isfinite(x[k])) {
         nlopt_force_stop(self->opt);
         return true;
@@ -99,7 +106,7 @@ struct NloptBridge {
   static double objective(unsigned, const double* x, double* grad, void* data) {
     auto* self = static_cast<NloptBridge*>(data);
     if (diverged(x, self)) {
-      if (grad) std::fill(grad, grad + 22, 0.0);
+      if (grad) std::fill(grad, grad + n, 0.0);
       return 1.0;
     }
     try {
@@ -115,7 +122,7 @@ struct NloptBridge {
     auto* self = static_cast<NloptBridge*>(data);
     if (diverged(x, self)) {
       std::fill(result, result + m, 1.0);
-      if (grad) std::fill(grad, grad + std::size_t(m) * 22, 0.0);
+      if (grad) std::fill(grad, grad + std::size_t(m) * n, 0.0);
       return;
     }
     try {
@@ -128,24 +135,27 @@ struct NloptBridge {
   }
 };
 
-// Half-closed reference posture: flexion joints at 30 % of their range, abduction at 0.
-inline Eigen::VectorXd half_closed(const LeapHand& hand) {
-  Eigen::VectorXd q =
-      hand.tree().lower_limits() + 0.3 * (hand.tree().upper_limits() - hand.tree().lower_limits());
-  for (int f = 0; f < 3; ++f) q(4 * f) = 0.0;
-  return q;
-}
-
 }  // namespace detail
 
-template <SignedDistanceField Object>
+template <SignedDistanceField Object, typename Hand = LeapHand>
 class FunctionalGraspSynthesizer {
+  static_assert(check_hand_model<Hand>());
+
  public:
+  using Finger = typename Hand::Finger;
+  using Problem = FunctionalGraspProblem<Object, Hand>;
+  using Actuation = BasicActuationSpec<Finger>;
+  using Candidate = BasicGraspCandidate<Finger>;
+  using Result = BasicSynthesisResult<Finger>;
+  static constexpr int kNumJoints = Hand::kNumJoints;
+  static constexpr int kNumVariables = Problem::kNumVariables;
+  using Variables = std::array<double, kNumVariables>;
+
   // object_bounds: the object's axis-aligned box in its frame (for the palm bounds and approach
   // axes).
-  FunctionalGraspSynthesizer(const LeapHand& hand, const Object& object,
-                             Eigen::AlignedBox3d object_bounds,
-                             std::optional<ActuationSpec> actuation, SynthesisOptions options)
+  FunctionalGraspSynthesizer(const Hand& hand, const Object& object,
+                             Eigen::AlignedBox3d object_bounds, std::optional<Actuation> actuation,
+                             SynthesisOptions options)
       : hand_(&hand),
         object_(&object),
         bounds_(object_bounds),
@@ -175,16 +185,17 @@ class FunctionalGraspSynthesizer {
       if (actuation_->allowed_fingers.empty())
         throw Error("ActuationSpec::allowed_fingers is empty: no finger may actuate");
       for (auto f : actuation_->allowed_fingers)
-        if (static_cast<int>(f) < 0 || static_cast<int>(f) > 3)
+        if (static_cast<int>(f) < 0 || static_cast<int>(f) >= Hand::kNumFingers)
           detail::throw_bad_argument("ActuationSpec::allowed_fingers",
                                      std::to_string(static_cast<int>(f)),
-                                     "must name a LEAP finger (0..3)");
+                                     "must name a finger of the hand (0.." +
+                                         std::to_string(Hand::kNumFingers - 1) + ")");
     }
   }
 
   template <typename Progress>
-  SynthesisResult run(Progress&& progress) {
-    SynthesisResult result;
+  Result run(Progress&& progress) {
+    Result result;
     if (actuation_) {
       const double off = std::abs(object_->distance(actuation_->p_act_object));
       if (off > 2 * options_.problem.actuation_distance_m) {
@@ -195,13 +206,13 @@ class FunctionalGraspSynthesizer {
     }
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = options_.num_threads > 0 ? options_.num_threads : default_thread_count();
-    std::vector<GraspCandidate> found;
+    std::vector<Candidate> found;
     int next_attempt = options_.first_attempt;
     const int end_attempt = options_.first_attempt + options_.max_attempts;
     while (next_attempt < end_attempt &&
            static_cast<int>(found.size()) < options_.candidates_wanted) {
       const int batch = std::min(threads, end_attempt - next_attempt);
-      std::vector<std::optional<GraspCandidate>> outcomes(static_cast<std::size_t>(batch));
+      std::vector<std::optional<Candidate>> outcomes(static_cast<std::size_t>(batch));
       std::vector<int> converged(static_cast<std::size_t>(batch), 0);
       parallel_for_chunks(static_cast<std::size_t>(batch), threads,
                           [&](std::size_t b, std::size_t e, int) {
@@ -244,38 +255,38 @@ class FunctionalGraspSynthesizer {
                       " solver runs converged)";
     return result;
   }
-  SynthesisResult run() {
+  Result run() {
     return run([](const SynthesisStats&, int) {});
   }
 
   // One attempt; converged says whether SLSQP stopped on its tolerances.
-  std::optional<GraspCandidate> attempt(int index, bool& converged) const {
+  std::optional<Candidate> attempt(int index, bool& converged) const {
     converged = false;
     std::seed_seq seq{options_.seed, static_cast<std::uint64_t>(index)};
     std::mt19937_64 gen(seq);
-    const LeapFinger act = actuation_
-                               ? actuation_->allowed_fingers[static_cast<std::size_t>(index) %
-                                                             actuation_->allowed_fingers.size()]
-                               : LeapFinger::kIndex;
-    FunctionalGraspProblem<Object> problem(*hand_, *object_, options_.problem, actuation_, act);
-    std::array<double, 22> x = initial_guess(problem, act, gen);
+    const Finger act = actuation_
+                           ? actuation_->allowed_fingers[static_cast<std::size_t>(index) %
+                                                         actuation_->allowed_fingers.size()]
+                           : static_cast<Finger>(0);
+    Problem problem(*hand_, *object_, options_.problem, actuation_, act);
+    Variables x = initial_guess(problem, act, gen);
     const auto start = std::chrono::steady_clock::now();
     problem.set_contact_tangents(x.data());
 
-    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, 22);
-    detail::NloptBridge<FunctionalGraspProblem<Object>> bridge{&problem, opt, nullptr};
-    std::array<double, 22> lo, hi;
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
+    detail::NloptBridge<Problem> bridge{&problem, opt, nullptr};
+    Variables lo, hi;
     for (int k = 0; k < 3; ++k) {
       lo[k] = bounds_.min()(k) - options_.problem.palm_range_m;
       hi[k] = bounds_.max()(k) + options_.problem.palm_range_m;
       lo[3 + k] = -6.0;
       hi[3 + k] = 6.0;
     }
-    for (int j = 0; j < 16; ++j) {
+    for (int j = 0; j < kNumJoints; ++j) {
       lo[6 + j] = hand_->tree().lower_limits()(j);
       hi[6 + j] = hand_->tree().upper_limits()(j);
     }
-    for (int k = 0; k < 22; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
+    for (int k = 0; k < kNumVariables; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
     nlopt_set_lower_bounds(opt, lo.data());
     nlopt_set_upper_bounds(opt, hi.data());
     nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
@@ -297,9 +308,9 @@ class FunctionalGraspSynthesizer {
 
     const ConstraintValues values = problem.evaluate_constraints(x.data());
     if (values.worst() > options_.acceptance_slack) return std::nullopt;
-    GraspCandidate c;
-    c.T_object_palm = FunctionalGraspProblem<Object>::palm_pose(x.data());
-    c.q = FunctionalGraspProblem<Object>::joints(x.data());
+    Candidate c;
+    c.T_object_palm = Problem::palm_pose(x.data());
+    c.q = Problem::joints(x.data());
     problem.update(x.data());
     c.contacts = problem.contacts();
     MinWeightMetric metric(options_.problem.friction);
@@ -315,27 +326,26 @@ class FunctionalGraspSynthesizer {
   }
 
  private:
-  std::array<double, 22> initial_guess(FunctionalGraspProblem<Object>& problem, LeapFinger act,
-                                       std::mt19937_64& gen) const {
-    const LeapHand& hand = *hand_;
-    Eigen::VectorXd q = detail::half_closed(hand);
+  Variables initial_guess(Problem& problem, Finger act, std::mt19937_64& gen) const {
+    const Hand& hand = *hand_;
+    Eigen::VectorXd q = hand.reference_posture();
     std::normal_distribution<double> noise(0.0, options_.initial_joint_noise_rad);
-    for (int j = 0; j < 16; ++j) q(j) += noise(gen);
+    for (int j = 0; j < kNumJoints; ++j) q(j) += noise(gen);
     q = hand.tree().clamp_to_limits(q);
     // Fingertips and pads of the reference posture in the palm frame.
     auto s = hand.tree().make_state();
     hand.tree().forward_kinematics(q, Pose::Identity(), s);
-    std::array<Vector3, 4> tips;
+    std::array<Vector3, Hand::kNumFingers> tips;
     Vector3 centroid = Vector3::Zero();
-    for (int f = 0; f < 4; ++f) {
-      tips[static_cast<std::size_t>(f)] = hand.fingertip_position(s, static_cast<LeapFinger>(f));
-      centroid += tips[static_cast<std::size_t>(f)] / 4.0;
+    for (int f = 0; f < Hand::kNumFingers; ++f) {
+      tips[static_cast<std::size_t>(f)] = fingertip_position(hand, s, Problem::finger(f));
+      centroid += tips[static_cast<std::size_t>(f)] / double(Hand::kNumFingers);
     }
     std::uniform_real_distribution<double> u01(0.0, 1.0);
     Matrix3 R;
     Vector3 t;
     if (actuation_) {
-      const Vector3 pad = hand.pad_normal_world(s, act);
+      const Vector3 pad = pad_normal_world(hand, s, act);
       const double roll = (u01(gen) - 0.5) * std::numbers::pi;
       R = Eigen::AngleAxisd(roll, actuation_->d_act_object).toRotationMatrix() *
           rotation_between(pad, actuation_->d_act_object);
@@ -364,27 +374,26 @@ class FunctionalGraspSynthesizer {
       }
       t = p - R * centroid;
     }
-    std::array<double, 22> x{};
+    Variables x{};
     const Vector3 r = so3_log(R);
     for (int k = 0; k < 3; ++k) {
       x[k] = t(k);
       x[3 + k] = r(k);
     }
-    for (int j = 0; j < 16; ++j) x[6 + j] = q(j);
+    for (int j = 0; j < kNumJoints; ++j) x[6 + j] = q(j);
     warm_start(problem, act, x);
     return x;
   }
 
   // Damped least squares on the fingertips: each to its closest surface point (the actuation finger
   // to p_act), joints clamped to their limits.
-  void warm_start(FunctionalGraspProblem<Object>& problem, LeapFinger act,
-                  std::array<double, 22>& x) const {
-    const int n_res = 12;
+  void warm_start(Problem& problem, Finger act, Variables& x) const {
+    const int n_res = 3 * Hand::kNumFingers;
     for (int it = 0; it < 30; ++it) {
       problem.update(x.data());
-      Eigen::Matrix<double, Eigen::Dynamic, 22> J(n_res, 22);
+      Eigen::Matrix<double, Eigen::Dynamic, kNumVariables> J(n_res, kNumVariables);
       Eigen::VectorXd r(n_res);
-      for (int f = 0; f < 4; ++f) {
+      for (int f = 0; f < Hand::kNumFingers; ++f) {
         const Vector3 p = problem.tip_position(f);
         Vector3 target;
         if (actuation_ && f == static_cast<int>(act))
@@ -392,7 +401,7 @@ class FunctionalGraspSynthesizer {
         else
           target = p - object_->distance(p) * object_->gradient(p);
         r.segment<3>(3 * f) = target - p;
-        J.middleRows<3>(3 * f) = problem.tip_jacobian(f);
+        J.template middleRows<3>(3 * f) = problem.tip_jacobian(f);
       }
       if (r.norm() < 1e-4) break;
       const Eigen::MatrixXd JJt =
@@ -400,15 +409,16 @@ class FunctionalGraspSynthesizer {
       const Eigen::VectorXd dx = J.transpose() * JJt.ldlt().solve(r);
       const double scale = std::min(
           1.0,
-          0.05 / std::max(1e-12, dx.head<6>().norm() + 0.2 * dx.tail<16>().cwiseAbs().maxCoeff()));
-      for (int k = 0; k < 22; ++k) x[k] += scale * dx(k);
-      for (int j = 0; j < 16; ++j)
+          0.05 / std::max(1e-12, dx.template head<6>().norm() +
+                                     0.2 * dx.template tail<kNumJoints>().cwiseAbs().maxCoeff()));
+      for (int k = 0; k < kNumVariables; ++k) x[k] += scale * dx(k);
+      for (int j = 0; j < kNumJoints; ++j)
         x[6 + j] =
             std::clamp(x[6 + j], hand_->tree().lower_limits()(j), hand_->tree().upper_limits()(j));
     }
   }
 
-  bool is_duplicate(const GraspCandidate& c, const std::vector<GraspCandidate>& found) const {
+  bool is_duplicate(const Candidate& c, const std::vector<Candidate>& found) const {
     for (const auto& o : found) {
       const auto d = pose_distance(c.T_object_palm, o.T_object_palm);
       if (d.translation < options_.min_palm_separation_m &&
@@ -418,10 +428,10 @@ class FunctionalGraspSynthesizer {
     return false;
   }
 
-  const LeapHand* hand_;
+  const Hand* hand_;
   const Object* object_;
   Eigen::AlignedBox3d bounds_;
-  std::optional<ActuationSpec> actuation_;
+  std::optional<Actuation> actuation_;
   SynthesisOptions options_;
 };
 
