@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer, in build-sanitize/: the
-# library's, then the hardware adapter's (the Dynamixel driver, its fuzzed packet parser and the
-# simulated bus). Any finding aborts the test that made it, so the run fails.
+# library's (run-file readers and their fuzz test among them), then the hardware adapter's (the
+# Dynamixel driver, its fuzzed packet parser and the simulated bus) and the VLM client's. Any
+# finding aborts the test that made it, so the run fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -23,3 +24,10 @@ cmake --build build-sanitize --parallel "$jobs" --target franka_leap_dynamixel_t
 for t in franka_leap_dynamixel_test franka_leap_robot_test; do
   "build-sanitize/examples/franka_leap/$t" --gtest_brief=1
 done
+# The VLM client's failure paths (non-UTF-8 and random replies, oversized bodies, cancel, an absent
+# server) on loopback; the tests that render through EGL stay out.
+if ninja -C build-sanitize -t targets all | grep -q '^vlm_test:'; then
+  cmake --build build-sanitize --parallel "$jobs" --target vlm_test
+  build-sanitize/examples/vlm/vlm_test --gtest_brief=1 \
+    --gtest_filter='Base64.*:ChatClient.*:VlmReply.*:VlmSearch.*:VlmScorer.Malformed*:VlmScorer.NonUtf8*:VlmScorer.APoseTheCheck*'
+fi
