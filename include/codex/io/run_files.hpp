@@ -199,7 +199,7 @@ class RunFileReader {
 inline void check_run_provenance(const RunFileReader& file, const RunProvenance& expected) {
   if (!file.has(file.root(), "task"))
     file.fail("task", "is missing: the file records no task, so it cannot be checked against '" +
-                          expected.task_name + "' (it predates task fingerprints; re-run codex-demo "
+                          expected.task_name + "' (it predates task fingerprints; make the run again "
                           "for this task)");
   const RunProvenance got = file.provenance();
   if (got.task_name != expected.task_name)
@@ -209,7 +209,8 @@ inline void check_run_provenance(const RunFileReader& file, const RunProvenance&
     file.fail("task.fingerprint",
               "is " + got.task_fingerprint + " but task '" + expected.task_name +
                   "' is now " + expected.task_fingerprint +
-                  ": the task file changed after this run was made; re-run codex-demo");
+                  ": the task file changed after this run was made; make the run again with this "
+                  "task file");
 }
 
 // ---- Writing ----
