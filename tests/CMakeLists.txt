@@ -75,19 +75,39 @@ codex_add_test(primitive action)
 codex_add_test(primitive primitive)
 codex_add_test(primitive reward)
 codex_add_test(env primitive_env)
+codex_add_test(env hand_generic)
+codex_add_test(env simulator_conformance)
+codex_add_test(eval evaluation)
 # A backend missing a member must fail to compile with a message naming it.
 get_target_property(codex_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set(codex_compile_fail_includes -I${PROJECT_SOURCE_DIR}/include)
 foreach(dir ${codex_eigen_includes})
   list(APPEND codex_compile_fail_includes -I${dir})
 endforeach()
-add_test(NAME env.compile_fail.missing_object_pose
-  COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DINCLUDES=${codex_compile_fail_includes}"
-          -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/missing_object_pose.cpp
-          "-DEXPECT=backend needs object_pose\\(\\)" -P ${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/run_compile_fail.cmake)
-set_tests_properties(env.compile_fail.missing_object_pose PROPERTIES LABELS "unit")
+# codex_add_compile_fail_test(<name> <source> <regex>): <source> must fail to compile, and the
+# diagnostics must match <regex> (the guiding message of the check the user's path goes through).
+function(codex_add_compile_fail_test name source expect)
+  add_test(NAME compile_fail.${name}
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DINCLUDES=${codex_compile_fail_includes}"
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/${source}
+            "-DEXPECT=${expect}" -P ${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/run_compile_fail.cmake)
+  set_tests_properties(compile_fail.${name} PROPERTIES LABELS "unit;compile_fail")
+endfunction()
+codex_add_compile_fail_test(check_simulator_missing_object_pose missing_object_pose.cpp
+                            "needs object_pose\\(\\)")
+codex_add_compile_fail_test(primitive_env_missing_object_pose primitive_env_bad_sim.cpp
+                            "codex backend: needs object_pose\\(\\)")
+codex_add_compile_fail_test(primitive_hand_missing_reference_posture primitive_bad_hand.cpp
+                            "codex HandModel: the hand needs .Eigen::VectorXd reference_posture")
+codex_add_compile_fail_test(search_scorer_missing_concurrent search_bad_scorer.cpp
+                            "codex Scorer: needs .bool concurrent\\(\\) const")
+codex_add_compile_fail_test(search_proposer_wrong_propose search_bad_proposer.cpp
+                            "codex Proposer: needs")
+codex_add_compile_fail_test(synthesis_field_missing_hessian synthesis_bad_sdf.cpp
+                            "codex SignedDistanceField: needs .Matrix3 hessian")
 
 if(TARGET codex::io)
   codex_add_test(io run_files LIBS codex::io)
   codex_add_test(io utf8 LIBS codex::io)
+  codex_add_test(task task_file LIBS codex::io)
 endif()

@@ -9,7 +9,6 @@
 // --candidate the grasp codex-demo chose for the policy runs. The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
 // Without libfranka compiled in, the arm always runs dry; the hand is real unless --dry-run.
-#include "../mujoco/task_spec.hpp"
 #include "franka_leap_robot.hpp"
 #include "leap_hand_driver.hpp"
 #ifdef CODEX_HAS_LIBFRANKA
@@ -19,6 +18,7 @@
 #include <codex/env/executor.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/run_files.hpp>
+#include <codex/task/task_file.hpp>
 
 #include <iostream>
 #include <memory>
@@ -50,18 +50,15 @@ constexpr const char* kUsage =
 }
 
 template <typename Robot>
-int run(Robot& robot, const mujoco::TaskSpec& task, const PrimitiveCandidate& candidate,
+int run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& candidate,
         const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
   robot.set_object_pose(T_object);
   const LeapHand hand;
   // The primitive exactly as codex-demo trained it (the task's press depth and timing).
-  const GraspMoveActuatePrimitive primitive = mujoco::make_primitive(hand, task);
-  PrimitiveTask pt;
-  pt.T_world_object_goal = T_goal;
-  pt.p_act_object = task.p_act;
-  pt.d_act_object = task.d_act;
+  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+  const PrimitiveTask pt = make_primitive_task(task, T_goal);
   const auto result =
-      execute_primitive(robot, hand, primitive, candidate, decode_action(action), pt);
+      execute_primitive(robot, primitive, candidate, decode_action(action), pt);
   std::cerr << "codex-run-policy: " << result.targets.size() << " targets followed; palm ended at "
             << robot.palm_pose().translation().transpose() << "\n";
   return 0;
@@ -75,7 +72,7 @@ struct ValidatedRun {
   std::size_t candidate_index = 0;
 };
 
-ValidatedRun load_run(const mujoco::TaskSpec& task,
+ValidatedRun load_run(const FunctionalTask& task,
                       const std::filesystem::path& dir, std::optional<long long> wanted) {
   const io::RunProvenance expected{task.name, task.fingerprint};
   const LeapHand hand;
@@ -153,7 +150,7 @@ int main(int argc, char** argv) {
   }
   if (task_file.empty() || run_dir.empty()) usage("--task and --run are required");
   try {
-    const mujoco::TaskSpec task = mujoco::load_task(task_file);
+    const FunctionalTask task = io::load_functional_task(task_file);
     const ValidatedRun run_files = load_run(task, run_dir, candidate_index);
     const Pose& T_goal = run_files.T_goal;
     const PrimitiveCandidate& candidate = run_files.candidate;

@@ -344,8 +344,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const auto& c = given[i];
       const bool allowed =
           c.actuation_finger &&
-          std::find(task.actuation_fingers.begin(), task.actuation_fingers.end(),
-                    *c.actuation_finger) != task.actuation_fingers.end();
+          std::find(task.actuation.allowed_fingers.begin(), task.actuation.allowed_fingers.end(),
+                    *c.actuation_finger) != task.actuation.allowed_fingers.end();
       if (!allowed)
         throw Error("'" + o.candidates_file.string() + "': candidates[" + std::to_string(i) +
                     "] presses with '" + finger_name(c.actuation_finger) +
@@ -411,11 +411,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   {
     std::vector<Trial> trials;
     for (std::size_t c = 0; c < candidates.size(); ++c)
-      for (const Pose& s : starts) trials.push_back({s, c, Eigen::VectorXd::Zero(38)});
+      for (const Pose& s : starts) trials.push_back({s, c, Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize)});
     ProgressBar bar("analytic baseline  ", static_cast<long>(trials.size()));
     const auto t0 = Clock::now();
-    const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
-                                   threads, [&](int n) { bar.show(n, ""); });
+    const auto episodes = evaluate(simulator_factory(model, task), task, primitive, candidates,
+                                   T_goal, trials, threads, [&](int n) { bar.show(n, ""); });
     out.analytic_average = summarise(episodes);
     const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
     out.analytic_oracle = per_candidate[best_candidate(per_candidate)];
@@ -440,7 +440,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
   using Env = PrimitiveEnv<MujocoSim>;
-  Env env(hand, primitive, std::move(sims), candidates, ec);
+  Env env(primitive, std::move(sims), candidates, ec);
   PpoConfig pc;
   pc.num_steps = 4;  // every step is one whole episode
   pc.num_minibatches = 2;
@@ -509,8 +509,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   {
     ProgressBar bar("grasp choice       ", 1);
     const auto t0 = Clock::now();
-    choice = choose_candidate(model, task, hand, primitive, candidates, actions, T_goal,
-                              validation_starts, o.seed + 104729, threads);
+    choice = choose_candidate(simulator_factory(model, task), task, primitive, candidates, actions,
+                              T_goal, validation_starts, o.seed + 104729, threads);
     out.chosen_candidate = choice.chosen;
     bar.finish("candidate " + std::to_string(choice.chosen) + " (validation success " +
                percent(choice.validation[choice.chosen].success) + " over " +
@@ -528,7 +528,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     write_json(dir / "policy.json", {{"actions", list},
                                      {"task", task_record},
                                      {"chosen_candidate", choice.chosen},
-                                     {"layout", "codex PrimitiveActionLayout (38)"}});
+                                     {"layout", "codex PrimitiveActionLayout (" +
+                                                    std::to_string(PrimitiveActionLayout::kSize) + ")"}});
   }
   // Test trials: the chosen grasp from every start, and every candidate in turn (as the
   // Analytical average does) to show what the choice is worth.
@@ -540,11 +541,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   {
     ProgressBar bar("policy evaluation  ", static_cast<long>(trials.size() + trials_every.size()));
     const auto t0 = Clock::now();
-    const auto episodes = evaluate(model, task, hand, primitive, candidates, T_goal, trials,
-                                   threads, [&](int n) { bar.show(n, ""); });
+    const auto episodes = evaluate(simulator_factory(model, task), task, primitive, candidates,
+                                   T_goal, trials, threads, [&](int n) { bar.show(n, ""); });
     out.policy = summarise(episodes);
     const auto every = evaluate(
-        model, task, hand, primitive, candidates, T_goal, trials_every, threads,
+        simulator_factory(model, task), task, primitive, candidates, T_goal, trials_every, threads,
         [&](int n) { bar.show(static_cast<long>(trials.size()) + n, ""); });
     out.policy_every_candidate = summarise(every);
     bar.finish("success " + percent(out.policy.success) + " with its chosen grasp, " +
@@ -570,7 +571,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
                           Vector3(0, 0, 0.08);
       const CameraView view{mid, 0.75, 135, -22};
-      sim.place(T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(16));
+      sim.place(T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(LeapHand::kNumJoints));
       write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
       const PrimitiveCandidate& shown = candidates[choice.chosen];
       sim.place(task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
@@ -581,7 +582,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
               sim.data(),
               {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
       sim.reset(trials[0].T_world_object_start, 1000);
-      execute_primitive(sim, hand, primitive, candidates[trials[0].candidate],
+      execute_primitive(sim, primitive, candidates[trials[0].candidate],
                         decode_action(trials[0].action), ec.task, ec.reward);
       write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
       renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};

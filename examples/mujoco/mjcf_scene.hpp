@@ -175,8 +175,8 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     << xml_numbers({m.lower, m.upper}) << "\" stiffness=\"" << m.stiffness << "\" damping=\""
     << m.damping << "\" armature=\"0.0001\"/>\n";
   const Pose T_mech_object = make_pose<double>(Matrix3::Identity(), -m.position);
-  const double mech_mass = m.mass_kg / static_cast<double>(m.parts.size());
-  for (const auto& p : m.parts)
+  const double mech_mass = m.mass_kg / static_cast<double>(task.mechanism_parts.size());
+  for (const auto& p : task.mechanism_parts)
     x << "        "
       << detail::geom_xml(p, T_mech_object, "object", "mass=\"" + xml_numbers({mech_mass}) + "\"");
   x << "      </body>\n    </body>\n  </worldbody>\n";

@@ -41,7 +41,7 @@ struct Fixture {
       sims.emplace_back(hand, candidate.q, candidate.actuation_finger, config.task.d_act_object);
     codex::PrimitiveEnvConfig c = config;
     c.num_threads = threads;
-    return Env(hand, primitive, std::move(sims), {candidate}, c);
+    return Env(primitive, std::move(sims), {candidate}, c);
   }
 };
 
@@ -121,7 +121,7 @@ TEST(PrimitiveEnv, ACheckpointedRunResumesBitForBit) {
 
 // A hardware double: records stop(), can refuse readiness, clips.
 struct FakeHardware : codex::testing::KinematicSim {
-  using KinematicSim::KinematicSim;
+  using BasicKinematicSim::BasicKinematicSim;
   bool is_ready = true, stopped = false;
   int throw_after = -1;
   Eigen::VectorXd lo = Eigen::VectorXd::Constant(16, -0.1), hi = Eigen::VectorXd::Constant(16, 0.1);
@@ -136,7 +136,7 @@ struct FakeHardware : codex::testing::KinematicSim {
     if (throw_after >= 0 && commands >= throw_after)
       throw codex::HardwareError("franka", "reflex: joint 4 velocity limit");
     max_seen = max_seen.cwiseMax(q);
-    KinematicSim::command(T, q);
+    BasicKinematicSim::command(T, q);
   }
 };
 static_assert(codex::Hardware<FakeHardware>);
@@ -194,18 +194,18 @@ TEST(Executor, HardwareIsCheckedClippedAndStoppedOnErrors) {
   Fixture f;
   FakeHardware hw(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);
   hw.reset(f.config.T_world_object_start, 1);
-  codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task);
+  codex::execute_primitive(hw, f.primitive, f.candidate, {}, f.config.task);
   EXPECT_LE(hw.max_seen.maxCoeff(), 0.1);  // every joint target clipped
   hw.is_ready = false;
   try {
-    codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task);
+    codex::execute_primitive(hw, f.primitive, f.candidate, {}, f.config.task);
     FAIL() << "ran on hardware that is not ready";
   } catch (const codex::HardwareError& e) {
     EXPECT_NE(std::string(e.what()).find("servo 7"), std::string::npos);
   }
   hw.is_ready = true;
   hw.throw_after = hw.commands + 5;
-  EXPECT_THROW(codex::execute_primitive(hw, f.hand, f.primitive, f.candidate, {}, f.config.task),
+  EXPECT_THROW(codex::execute_primitive(hw, f.primitive, f.candidate, {}, f.config.task),
                codex::HardwareError);
   EXPECT_TRUE(hw.stopped);
 }

@@ -105,7 +105,7 @@ TEST(FrankaLeapRobot, DryRunLogsEveryCommandAndMovesNothingReal) {
   FrankaLeapRobot robot(arm, hand);
   robot.set_object_pose(s.T_object);
   const auto result =
-      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+      execute_primitive(robot, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
   const std::string text = log.str();
   const auto count = [&](const std::string& what) {
     std::size_t n = 0;
@@ -131,11 +131,11 @@ TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost)
   robot.set_object_pose(s.T_object);
   // Not started: the executor refuses before moving.
   EXPECT_THROW(
-      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task),
+      execute_primitive(robot, s.primitive, s.candidate, PrimitiveParameters{}, s.task),
       HardwareError);
   hand.start();
   const auto result =
-      execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+      execute_primitive(robot, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
   // The servos hold the last (clipped, rate-limited) hand target.
   const Eigen::VectorXd q_last = hand.last_target();
   for (int id = 0; id < 16; ++id)
@@ -149,7 +149,7 @@ TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost)
   arm.stopped = false;
   bus_sim.remove_servo(9);
   try {
-    execute_primitive(robot, s.hand, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
+    execute_primitive(robot, s.primitive, s.candidate, PrimitiveParameters{}, s.task);
     FAIL();
   } catch (const dynamixel::DynamixelError& e) {
     EXPECT_EQ(e.servo_id(), 9);
@@ -179,7 +179,7 @@ TEST(FrankaLeapRobot, NoTargetLeavesTheJointLimitsWhateverTheInput) {
     PrimitiveParameters p;
     for (int j = 0; j < 16; ++j) p.delta_j_grasp(j) = u(gen);
     try {
-      execute_primitive(robot, s.hand, s.primitive, c, p, s.task);
+      execute_primitive(robot, s.primitive, c, p, s.task);
       ++runs_completed;
     } catch (const HardwareError&) {
       // an unreachable palm target stops the run; what was sent before must still be in limits

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include "../support/simulator_conformance.hpp"
+
 namespace {
 
 using namespace codex;
@@ -56,8 +58,8 @@ TEST(MujocoTasks, EachMechanismActuatesWhenPushedAndRestsOtherwise) {
         mju_zero(d->qfrc_applied, sim.m()->nv);
         if (push) {
           const Pose T = sim.object_pose();
-          Vector3 force = 3.0 * (T.linear() * s.task.d_act), torque = Vector3::Zero(),
-                  point = T * s.task.p_act;
+          Vector3 force = 3.0 * (T.linear() * s.task.actuation.d_act_object), torque = Vector3::Zero(),
+                  point = T * s.task.actuation.p_act_object;
           mj_applyFT(sim.m(), d, force.data(), torque.data(), point.data(),
                      sim.model().mechanism_body, d->qfrc_applied);
           force = -force;
@@ -67,9 +69,9 @@ TEST(MujocoTasks, EachMechanismActuatesWhenPushedAndRestsOtherwise) {
         mj_step(sim.m(), d);
       }
       if (push)
-        EXPECT_GT(sim.mechanism_displacement(), s.task.actuation_threshold);
+        EXPECT_GT(sim.mechanism_displacement(), s.task.reward.actuation_threshold);
       else
-        EXPECT_LT(std::abs(sim.mechanism_displacement()), 0.2 * s.task.actuation_threshold);
+        EXPECT_LT(std::abs(sim.mechanism_displacement()), 0.2 * s.task.reward.actuation_threshold);
       EXPECT_EQ(sim.unstable_steps(), 0);
     }
   }
@@ -168,7 +170,7 @@ TEST(MujocoSim, SuccessTestOnScriptedStates) {
     m.mechanism_displacement = sim.mechanism_displacement();
     return primitive_reward(m, rp);
   };
-  const double pressed = 1.5 * s.task.actuation_threshold;
+  const double pressed = 1.5 * s.task.reward.actuation_threshold;
   EXPECT_TRUE(judge(goal, pressed).success);
   EXPECT_FALSE(judge(goal, 0.0).success);
   EXPECT_TRUE(judge(goal, 0.0).correct_movement);
@@ -333,8 +335,8 @@ TEST(Pipeline, EvaluationDoesNotDependOnTheThreadCount) {
   std::vector<Trial> trials;
   for (const auto& p : starts) trials.push_back({p, 0, Eigen::VectorXd::Zero(38)});
   const Pose goal = s.task.T_world_object_start;
-  const auto a = evaluate(s.model, s.task, s.hand, primitive, {c}, goal, trials, 1);
-  const auto b = evaluate(s.model, s.task, s.hand, primitive, {c}, goal, trials, 2);
+  const auto a = evaluate(simulator_factory(s.model, s.task), s.task, primitive, {c}, goal, trials, 1);
+  const auto b = evaluate(simulator_factory(s.model, s.task), s.task, primitive, {c}, goal, trials, 2);
   ASSERT_EQ(a.size(), 3u);
   for (std::size_t i = 0; i < a.size(); ++i)
     EXPECT_EQ(a[i].measurements.T_world_object_end.matrix(),
@@ -354,7 +356,7 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   EXPECT_EQ(reward.w_force, 2.5);
   EXPECT_EQ(reward.alignment_scale_m, 0.03);
   EXPECT_EQ(reward.w_alignment, RewardParams{}.w_alignment);
-  EXPECT_EQ(reward.actuation_threshold, task.actuation_threshold);
+  EXPECT_EQ(reward.actuation_threshold, task.reward.actuation_threshold);
   const LeapHand hand;
   const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
   EXPECT_EQ(primitive.timing().press_start_fraction, 0.4);
@@ -379,8 +381,8 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
 // metric over the other three fingertips, and those three alone are in force closure.
 TEST(Pipeline, TheTasksForceClosureSettingReachesSynthesis) {
   const TaskSpec task = load_task(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "pump_soap.json");
-  ASSERT_TRUE(task.actuation_finger_excluded_from_force_closure);
-  EXPECT_FALSE(load_task(spray_file()).actuation_finger_excluded_from_force_closure);
+  ASSERT_TRUE(task.actuation.exclude_from_force_closure);
+  EXPECT_FALSE(load_task(spray_file()).actuation.exclude_from_force_closure);
   const LeapHand hand;
   GraspSettings settings;
   settings.candidates_wanted = 2;
@@ -410,7 +412,7 @@ TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
   const std::vector<Eigen::VectorXd> actions(2, Eigen::VectorXd::Zero(38));
   const Pose goal = s.task.T_world_object_start;
   const auto choice =
-      choose_candidate(s.model, s.task, s.hand, primitive, candidates, actions, goal, 2, 5, 2);
+      choose_candidate(simulator_factory(s.model, s.task), s.task, primitive, candidates, actions, goal, 2, 5, 2);
   ASSERT_EQ(choice.validation.size(), 2u);
   for (const auto& v : choice.validation) EXPECT_EQ(v.trials, 2);
   const auto key = [&](std::size_t c) {
@@ -418,12 +420,52 @@ TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
   };
   EXPECT_GE(key(choice.chosen), key(1 - choice.chosen));
   // One action per candidate, and at least one validation start, or a clear error.
-  EXPECT_THROW(choose_candidate(s.model, s.task, s.hand, primitive, candidates,
+  EXPECT_THROW(choose_candidate(simulator_factory(s.model, s.task), s.task, primitive, candidates,
                                 {Eigen::VectorXd::Zero(38)}, goal, 2, 5, 2),
                Error);
   EXPECT_THROW(
-      choose_candidate(s.model, s.task, s.hand, primitive, candidates, actions, goal, 0, 5, 2),
+      choose_candidate(simulator_factory(s.model, s.task), s.task, primitive, candidates, actions, goal, 0, 5, 2),
       Error);
 }
 
+}  // namespace
+
+// The MuJoCo adapter passes the library's Simulator conformance suite.
+namespace codex::testing {
+template <>
+struct SimulatorTraits<mujoco::MujocoSim> {
+  using Hand = LeapHand;
+  static const LeapHand& hand() {
+    static const LeapHand h;
+    return h;
+  }
+  static const Scene& scene() {
+    static const Scene s(spray_file());
+    return s;
+  }
+  static mujoco::MujocoSim make() {
+    return mujoco::MujocoSim(scene().model, mujoco::make_sim_options(scene().task));
+  }
+  static Pose start_pose() { return scene().task.T_world_object_start; }
+};
+INSTANTIATE_TYPED_TEST_SUITE_P(Mujoco, SimulatorConformance, ::testing::Types<mujoco::MujocoSim>);
+}  // namespace codex::testing
+
+namespace {
+// The simulator-agnostic reader (what codex-run-policy uses) and the adapter's reader agree on
+// every example task.
+TEST(MujocoTasks, TheLibrarysReaderAndTheAdaptersAgree) {
+  for (const auto& f : task_files()) {
+    SCOPED_TRACE(f.string());
+    const TaskSpec mj = load_task(f);
+    const FunctionalTask lib = io::load_functional_task(f);
+    EXPECT_EQ(lib.fingerprint, mj.fingerprint);
+    EXPECT_EQ(lib.name, mj.name);
+    EXPECT_EQ(lib.actuation.p_act_object, mj.actuation.p_act_object);
+    EXPECT_EQ(lib.actuation.allowed_fingers, mj.actuation.allowed_fingers);
+    EXPECT_EQ(lib.reward.actuation_threshold, mj.reward.actuation_threshold);
+    EXPECT_EQ(lib.T_world_object_start.matrix(), mj.T_world_object_start.matrix());
+    EXPECT_EQ(lib.all_object_parts().size(), mj.all_object_parts().size());
+  }
+}
 }  // namespace

@@ -140,7 +140,7 @@ TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
   codex::testing::KinematicSim sim(s.hand, s.candidate.q, s.candidate.actuation_finger,
                                    s.task.d_act_object);
   sim.reset(s.T_world_object, 1);
-  const auto result = codex::execute_primitive(sim, s.hand, prim, s.candidate,
+  const auto result = codex::execute_primitive(sim, prim, s.candidate,
                                                codex::PrimitiveParameters{}, s.task);
   EXPECT_EQ(sim.commands, static_cast<int>(result.targets.size()));
   EXPECT_TRUE(result.reward.at_goal);

@@ -2,17 +2,20 @@
 // targets exactly after advance(); the object stays put until the fingers have closed (the mean
 // joint target reaches attach_fraction of the way to q_cand) and then moves rigidly with the palm;
 // the mechanism's displacement is how far the acting fingertip has moved along d_act since
-// attachment, and the fingertip force is a spring on that displacement.
+// attachment, and the fingertip force is a spring on that displacement. A template on the hand
+// (BasicKinematicSim<Hand>); KinematicSim is the LEAP hand's.
 #pragma once
 
 #include <codex/env/backend.hpp>
 
 namespace codex::testing {
 
-class KinematicSim {
+template <HandModel Hand>
+class BasicKinematicSim {
  public:
-  KinematicSim(const LeapHand& hand, Eigen::VectorXd q_grasp, std::optional<LeapFinger> finger,
-               Vector3 d_act_object, double stiffness_n_per_m = 500.0)
+  using Finger = typename Hand::Finger;
+  BasicKinematicSim(const Hand& hand, Eigen::VectorXd q_grasp, std::optional<Finger> finger,
+                    Vector3 d_act_object, double stiffness_n_per_m = 500.0)
       : hand_(&hand),
         q_grasp_(std::move(q_grasp)),
         finger_(finger),
@@ -23,7 +26,7 @@ class KinematicSim {
     T_world_object_ = T_world_object;
     T_world_palm_ =
         make_pose<double>(Matrix3::Identity(), T_world_object.translation() + Vector3(0, 0, 0.3));
-    q_ = Eigen::VectorXd::Zero(16);
+    q_ = Eigen::VectorXd::Zero(Hand::kNumJoints);
     attached_ = false;
     press_ = 0;
     time_ = 0;
@@ -53,7 +56,7 @@ class KinematicSim {
   Eigen::VectorXd joint_positions() const { return q_; }
   Pose object_pose() const { return T_world_object_; }
   double mechanism_displacement() const { return press_; }
-  Vector3 fingertip_force(LeapFinger f) const {
+  Vector3 fingertip_force(Finger f) const {
     if (!finger_ || f != *finger_) return Vector3::Zero();
     return k_ * press_ * (T_world_object_.linear() * d_act_object_);
   }
@@ -65,19 +68,21 @@ class KinematicSim {
   Vector3 tip() const {
     auto s = hand_->tree().make_state();
     hand_->tree().forward_kinematics(hand_->tree().clamp_to_limits(q_), Pose::Identity(), s);
-    return hand_->fingertip_position(s, *finger_);
+    return fingertip_position(*hand_, s, *finger_);
   }
-  const LeapHand* hand_;
+  const Hand* hand_;
   Eigen::VectorXd q_grasp_;
-  std::optional<LeapFinger> finger_;
+  std::optional<Finger> finger_;
   Vector3 d_act_object_;
   double k_;
   Pose T_world_object_ = Pose::Identity(), T_world_palm_ = Pose::Identity(),
        T_cmd_ = Pose::Identity(), T_palm_object_ = Pose::Identity();
-  Eigen::VectorXd q_ = Eigen::VectorXd::Zero(16), q_cmd_ = Eigen::VectorXd::Zero(16);
+  Eigen::VectorXd q_ = Eigen::VectorXd::Zero(Hand::kNumJoints),
+                  q_cmd_ = Eigen::VectorXd::Zero(Hand::kNumJoints);
   Vector3 tip_at_attach_ = Vector3::Zero();
   bool attached_ = false;
   double press_ = 0, time_ = 0;
 };
+using KinematicSim = BasicKinematicSim<LeapHand>;
 
 }  // namespace codex::testing

@@ -69,11 +69,41 @@ concept Proposer = requires(P& p, const History<Candidate>& history, int count, 
 // I/O bound (a VLM call takes seconds), may fail for some candidates (Score::failed, NaN, or by
 // throwing, which fails the whole batch it was given), and says by `concurrent()` whether score()
 // may be called from several threads at once.
+namespace scorer_requirements {
 template <typename S, typename Candidate>
-concept Scorer = requires(S& s, const S& cs, std::span<const Candidate> batch) {
+concept HasScore = requires(S& s, std::span<const Candidate> batch) {
   { s.score(batch) } -> std::convertible_to<std::vector<Score>>;
-  { cs.concurrent() } -> std::convertible_to<bool>;
 };
+template <typename S>
+concept HasConcurrent = requires(const S& s) {
+  { s.concurrent() } -> std::convertible_to<bool>;
+};
+}  // namespace scorer_requirements
+
+template <typename S, typename Candidate>
+concept Scorer =
+    scorer_requirements::HasScore<S, Candidate> && scorer_requirements::HasConcurrent<S>;
+
+// Each asserts its concept with a message naming what is missing; cross_entropy_search calls them,
+// so a type that is not a Proposer or Scorer gets that message rather than a list of candidates.
+template <typename P, typename Candidate>
+consteval bool check_proposer() {
+  static_assert(Proposer<P, Candidate>,
+                "codex Proposer: needs `std::vector<Candidate> propose(const History<Candidate>& "
+                "history, int count, Rng& gen)` (non-const is fine), for the search's Candidate "
+                "type");
+  return Proposer<P, Candidate>;
+}
+template <typename S, typename Candidate>
+consteval bool check_scorer() {
+  static_assert(scorer_requirements::HasScore<S, Candidate>,
+                "codex Scorer: needs `std::vector<Score> score(std::span<const Candidate> batch)`, "
+                "one Score per candidate in order, for the search's Candidate type");
+  static_assert(scorer_requirements::HasConcurrent<S>,
+                "codex Scorer: needs `bool concurrent() const` (may score() run on several "
+                "threads at once?)");
+  return Scorer<S, Candidate>;
+}
 
 struct SearchOptions {
   int rounds = 6;                // N
@@ -216,9 +246,11 @@ History<Candidate> elites_of(const History<Candidate>& h, double rho) {
 // Runs Algorithm 1 from `anchor`. Callbacks are callables bool(const SearchProgress<Candidate>&),
 // called after the anchor is scored and after every round; one returning true stops the search.
 template <typename Candidate, typename P, typename S, typename... Callbacks>
-requires Proposer<P, Candidate> && Scorer<S, Candidate> SearchResult<Candidate>
-cross_entropy_search(const Candidate& anchor, P& proposer, S& scorer, const SearchOptions& options,
-                     Rng& gen, Callbacks&&... callbacks) {
+SearchResult<Candidate> cross_entropy_search(const Candidate& anchor, P& proposer, S& scorer,
+                                             const SearchOptions& options, Rng& gen,
+                                             Callbacks&&... callbacks) {
+  static_assert(check_proposer<P, Candidate>());
+  static_assert(check_scorer<S, Candidate>());
   detail::validate_search_options(options);
   SearchResult<Candidate> result;
   auto& history = result.history;

@@ -1,10 +1,15 @@
 // What a backend must offer to run the grasp-move-actuate primitive: the Simulator concept (MuJoCo
 // and others) and the Hardware concept (Franka + LEAP), which share target following and state
-// reads.
+// reads. All three are templates on the hand, defaulting to the LEAP hand: Simulator<S> is
+// Simulator<S, LeapHand>; a backend for another hand satisfies Simulator<S, ThatHand>.
 //
-// Every pose is in the world frame; joints are the LEAP hand's 16 in motor-id order (radians);
-// forces in newtons. check_simulator<T>() / check_hardware<T>() give one static_assert per missing
-// member, naming it, where the concept alone would only say "not satisfied".
+// Every pose is in the world frame; joints are the hand's (Hand::kNumJoints, in the hand's order,
+// radians); forces in newtons.
+//
+// Each requirement is written once, as a named concept in backend_requirements; the concepts are
+// their conjunctions, and check_simulator<S, Hand>() / check_hardware<H, Hand>() assert them one at
+// a time, so a backend that misses a member gets one message naming it (codex's own templates call
+// the checks in their bodies, so that is the message a user sees).
 #pragma once
 
 #include <codex/kinematics/leap_hand.hpp>
@@ -15,45 +20,75 @@
 
 namespace codex {
 
-// Shared by both: command() sets the targets (palm pose, 16 joint targets) the backend follows
-// until the next command; advance(dt) lets dt seconds pass while following them; the reads return
-// the current state. Backends are used from one thread at a time.
-template <typename B>
-concept PrimitiveBackend = requires(B& b, const B& cb, const Pose& T, const Eigen::VectorXd& q,
-                                    double dt, LeapFinger f) {
-  {b.command(T, q)};
-  {b.advance(dt)};
-  { cb.palm_pose() } -> std::convertible_to<Pose>;
-  { cb.joint_positions() } -> std::convertible_to<Eigen::VectorXd>;
-  { cb.object_pose() } -> std::convertible_to<Pose>;
-  {
-    cb.mechanism_displacement()
-    } -> std::convertible_to<double>;                         // the actuator's travel (m or rad)
-  { cb.fingertip_force(f) } -> std::convertible_to<Vector3>;  // force the fingertip exerts, world
-};
-
-// A simulator additionally resets to an initial object pose with a seed (for its own
-// randomisation).
-template <typename S>
-concept Simulator = PrimitiveBackend<S> && requires(S& s, const Pose& T, std::uint64_t seed) {
-  {s.reset(T, seed)};
-};
-
 struct ReadyStatus {
   bool ok = false;
   std::string why;  // which device is not ready, and why
 };
 
-// Real robots additionally: a ready check, a stop that always works (noexcept), and the joint
-// limits targets are clipped to. Their errors throw HardwareError naming the device.
-template <typename H>
-concept Hardware = PrimitiveBackend<H> && requires(H& h, const H& ch) {
-  { ch.ready() } -> std::convertible_to<ReadyStatus>;
-  { h.stop() }
-  noexcept;
-  { ch.joint_lower_limits() } -> std::convertible_to<Eigen::VectorXd>;
-  { ch.joint_upper_limits() } -> std::convertible_to<Eigen::VectorXd>;
+namespace backend_requirements {
+
+// command() sets the targets (palm pose, one target per hand joint) the backend follows until the
+// next command; advance(dt) lets dt seconds pass while following them; the reads return the
+// current state. Backends are used from one thread at a time.
+template <typename B>
+concept HasCommand = requires(B& b, const Pose& T, const Eigen::VectorXd& q) { b.command(T, q); };
+template <typename B>
+concept HasAdvance = requires(B& b, double dt) { b.advance(dt); };
+template <typename B>
+concept HasPalmPose = requires(const B& b) {
+  { b.palm_pose() } -> std::convertible_to<Pose>;
 };
+template <typename B>
+concept HasJointPositions = requires(const B& b) {
+  { b.joint_positions() } -> std::convertible_to<Eigen::VectorXd>;
+};
+template <typename B>
+concept HasObjectPose = requires(const B& b) {
+  { b.object_pose() } -> std::convertible_to<Pose>;
+};
+template <typename B>
+concept HasMechanismDisplacement = requires(const B& b) {
+  { b.mechanism_displacement() } -> std::convertible_to<double>;  // the actuator's travel (m, rad)
+};
+template <typename B, typename Hand>
+concept HasFingertipForce = requires(const B& b, typename Hand::Finger f) {
+  { b.fingertip_force(f) } -> std::convertible_to<Vector3>;  // force the fingertip exerts, world
+};
+// Simulators reset to an initial object pose with a seed (for their own randomisation).
+template <typename S>
+concept HasReset = requires(S& s, const Pose& T, std::uint64_t seed) { s.reset(T, seed); };
+// Real robots: a ready check, a stop that always works, and the joint limits targets are clipped
+// to. Their errors throw HardwareError naming the device.
+template <typename H>
+concept HasReady = requires(const H& h) {
+  { h.ready() } -> std::convertible_to<ReadyStatus>;
+};
+template <typename H>
+concept HasNoexceptStop = requires(H& h) {
+  { h.stop() } noexcept;
+};
+template <typename H>
+concept HasJointLimits = requires(const H& h) {
+  { h.joint_lower_limits() } -> std::convertible_to<Eigen::VectorXd>;
+  { h.joint_upper_limits() } -> std::convertible_to<Eigen::VectorXd>;
+};
+
+}  // namespace backend_requirements
+
+template <typename B, typename Hand = LeapHand>
+concept PrimitiveBackend =
+    backend_requirements::HasCommand<B> && backend_requirements::HasAdvance<B> &&
+    backend_requirements::HasPalmPose<B> && backend_requirements::HasJointPositions<B> &&
+    backend_requirements::HasObjectPose<B> && backend_requirements::HasMechanismDisplacement<B> &&
+    backend_requirements::HasFingertipForce<B, Hand>;
+
+template <typename S, typename Hand = LeapHand>
+concept Simulator = PrimitiveBackend<S, Hand> && backend_requirements::HasReset<S>;
+
+template <typename H, typename Hand = LeapHand>
+concept Hardware = PrimitiveBackend<H, Hand> && backend_requirements::HasReady<H> &&
+                   backend_requirements::HasNoexceptStop<H> &&
+                   backend_requirements::HasJointLimits<H>;
 
 class HardwareError : public Error {
  public:
@@ -65,75 +100,44 @@ class HardwareError : public Error {
   std::string device_;
 };
 
-template <typename B>
+template <typename B, typename Hand = LeapHand>
 consteval bool check_primitive_backend() {
-  static_assert(
-      requires(B & b, const Pose& T, const Eigen::VectorXd& q) { b.command(T, q); },
-      "backend needs command(const Pose& T_world_palm, const Eigen::VectorXd& q_target)");
-  static_assert(
-      requires(B & b, double dt) { b.advance(dt); }, "backend needs advance(double seconds)");
-  static_assert(
-      requires(const B& b) {
-        { b.palm_pose() } -> std::convertible_to<Pose>;
-      },
-      "backend needs palm_pose() const -> Pose (world)");
-  static_assert(
-      requires(const B& b) {
-        { b.joint_positions() } -> std::convertible_to<Eigen::VectorXd>;
-      },
-      "backend needs joint_positions() const -> Eigen::VectorXd (16, motor order)");
-  static_assert(
-      requires(const B& b) {
-        { b.object_pose() } -> std::convertible_to<Pose>;
-      },
-      "backend needs object_pose() const -> Pose (world)");
-  static_assert(
-      requires(const B& b) {
-        { b.mechanism_displacement() } -> std::convertible_to<double>;
-      },
-      "backend needs mechanism_displacement() const -> double");
-  static_assert(
-      requires(const B& b, LeapFinger f) {
-        { b.fingertip_force(f) } -> std::convertible_to<Vector3>;
-      },
-      "backend needs fingertip_force(LeapFinger) const -> Vector3 (world, N)");
-  return true;
+  using namespace backend_requirements;
+  static_assert(HasCommand<B>,
+                "codex backend: needs command(const Pose& T_world_palm, const Eigen::VectorXd& "
+                "q_target)");
+  static_assert(HasAdvance<B>, "codex backend: needs advance(double seconds)");
+  static_assert(HasPalmPose<B>, "codex backend: needs palm_pose() const -> Pose (world)");
+  static_assert(HasJointPositions<B>,
+                "codex backend: needs joint_positions() const -> Eigen::VectorXd (one per hand "
+                "joint, the hand's order)");
+  static_assert(HasObjectPose<B>, "codex backend: needs object_pose() const -> Pose (world)");
+  static_assert(HasMechanismDisplacement<B>,
+                "codex backend: needs mechanism_displacement() const -> double");
+  static_assert(HasFingertipForce<B, Hand>,
+                "codex backend: needs fingertip_force(Hand::Finger) const -> Vector3 (world, N) "
+                "for the hand it drives");
+  return PrimitiveBackend<B, Hand>;
 }
 
-template <typename S>
+template <typename S, typename Hand = LeapHand>
 consteval bool check_simulator() {
-  check_primitive_backend<S>();
-  static_assert(
-      requires(S & s, const Pose& T, std::uint64_t seed) { s.reset(T, seed); },
-      "Simulator needs reset(const Pose& T_world_object, std::uint64_t seed)");
-  return true;
+  check_primitive_backend<S, Hand>();
+  static_assert(backend_requirements::HasReset<S>,
+                "codex Simulator: needs reset(const Pose& T_world_object, std::uint64_t seed)");
+  return Simulator<S, Hand>;
 }
 
-template <typename H>
+template <typename H, typename Hand = LeapHand>
 consteval bool check_hardware() {
-  check_primitive_backend<H>();
-  static_assert(
-      requires(const H& h) {
-        { h.ready() } -> std::convertible_to<ReadyStatus>;
-      },
-      "Hardware needs ready() const -> ReadyStatus");
-  static_assert(
-      requires(H & h) {
-        { h.stop() }
-        noexcept;
-      },
-      "Hardware needs stop() noexcept");
-  static_assert(
-      requires(const H& h) {
-        { h.joint_lower_limits() } -> std::convertible_to<Eigen::VectorXd>;
-      },
-      "Hardware needs joint_lower_limits() const -> Eigen::VectorXd");
-  static_assert(
-      requires(const H& h) {
-        { h.joint_upper_limits() } -> std::convertible_to<Eigen::VectorXd>;
-      },
-      "Hardware needs joint_upper_limits() const -> Eigen::VectorXd");
-  return true;
+  using namespace backend_requirements;
+  check_primitive_backend<H, Hand>();
+  static_assert(HasReady<H>, "codex Hardware: needs ready() const -> ReadyStatus");
+  static_assert(HasNoexceptStop<H>, "codex Hardware: needs stop() noexcept");
+  static_assert(HasJointLimits<H>,
+                "codex Hardware: needs joint_lower_limits() const and joint_upper_limits() const "
+                "-> Eigen::VectorXd");
+  return Hardware<H, Hand>;
 }
 
 }  // namespace codex

@@ -23,13 +23,16 @@ struct EpisodeResult {
   std::vector<PrimitiveTarget> targets;  // everything commanded, in order
 };
 
-template <typename B>
-requires PrimitiveBackend<B> EpisodeResult
-execute_primitive(B& backend, const LeapHand& hand, const GraspMoveActuatePrimitive& primitive,
-                  const PrimitiveCandidate& candidate, const PrimitiveParameters& params,
-                  const PrimitiveTask& task, const RewardParams& reward_params = {}) {
-  static_assert(check_primitive_backend<B>());
-  if constexpr (Hardware<B>) {
+// The hand comes from the primitive (BasicGraspMoveActuatePrimitive<Hand>); the backend must drive
+// that hand (PrimitiveBackend<B, Hand>, checked with a message naming what is missing).
+template <typename B, HandModel Hand>
+EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
+                                const BasicPrimitiveCandidate<Hand>& candidate,
+                                const BasicPrimitiveParameters<Hand>& params,
+                                const PrimitiveTask& task, const RewardParams& reward_params = {}) {
+  static_assert(check_primitive_backend<B, Hand>());
+  const Hand& hand = primitive.hand();
+  if constexpr (Hardware<B, Hand>) {
     const ReadyStatus status = backend.ready();
     if (!status.ok) throw HardwareError("hardware", "not ready: " + status.why);
   }
@@ -39,7 +42,7 @@ execute_primitive(B& backend, const LeapHand& hand, const GraspMoveActuatePrimit
                           auto&& after_step) {
     for (const auto& t : targets) {
       Eigen::VectorXd q = t.q_target;
-      if constexpr (Hardware<B>)
+      if constexpr (Hardware<B, Hand>)
         q = q.cwiseMax(backend.joint_lower_limits()).cwiseMin(backend.joint_upper_limits());
       backend.command(t.T_world_palm, q);
       backend.advance(t.time_s - clock);
@@ -87,15 +90,15 @@ execute_primitive(B& backend, const LeapHand& hand, const GraspMoveActuatePrimit
       auto s = hand.tree().make_state();
       hand.tree().forward_kinematics(hand.tree().clamp_to_limits(backend.joint_positions()),
                                      backend.palm_pose(), s);
-      m.actuation_tip_world = hand.fingertip_position(s, *candidate.actuation_finger);
-      m.actuation_pad_normal_world = hand.pad_normal_world(s, *candidate.actuation_finger);
+      m.actuation_tip_world = fingertip_position(hand, s, *candidate.actuation_finger);
+      m.actuation_pad_normal_world = pad_normal_world(hand, s, *candidate.actuation_finger);
       m.force_along_d_act_n =
           backend.fingertip_force(*candidate.actuation_finger).dot(m.d_act_world);
     }
     m.mechanism_displacement = backend.mechanism_displacement();
     result.reward = primitive_reward(m, reward_params);
   };
-  if constexpr (Hardware<B>) {
+  if constexpr (Hardware<B, Hand>) {
     try {
       run();
     } catch (...) {

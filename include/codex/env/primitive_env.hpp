@@ -62,18 +62,25 @@ struct PrimitiveEnvConfig {
   int num_threads = 0;  // 0 = all cores
 };
 
-template <Simulator Sim>
+// Sim must satisfy Simulator<Sim, Hand>; the check below names any member it lacks. The
+// primitive (and with it the hand) must outlive the environment.
+template <typename Sim, typename Hand = LeapHand>
 class PrimitiveEnv {
+  static_assert(check_hand_model<Hand>());
+  static_assert(check_simulator<Sim, Hand>(),
+                "PrimitiveEnv<Sim, Hand>: Sim is not a codex Simulator for this hand (see above)");
+
  public:
-  PrimitiveEnv(const LeapHand& hand, const GraspMoveActuatePrimitive& primitive,
-               std::vector<Sim> sims, std::vector<PrimitiveCandidate> candidates,
-               PrimitiveEnvConfig config)
-      : hand_(&hand),
-        primitive_(&primitive),
+  using Candidate = BasicPrimitiveCandidate<Hand>;
+  using Primitive = BasicGraspMoveActuatePrimitive<Hand>;
+  using ActionLayout = BasicPrimitiveActionLayout<Hand>;
+
+  PrimitiveEnv(const Primitive& primitive, std::vector<Sim> sims,
+               std::vector<Candidate> candidates, PrimitiveEnvConfig config)
+      : primitive_(&primitive),
         sims_(std::move(sims)),
         candidates_(std::move(candidates)),
         config_(std::move(config)) {
-    static_assert(check_simulator<Sim>());
     if (sims_.empty()) throw Error("PrimitiveEnv needs at least one simulator");
     if (candidates_.empty()) throw Error("PrimitiveEnv needs at least one grasp candidate");
     require_rigid("PrimitiveEnvConfig::T_world_object_start", config_.T_world_object_start);
@@ -85,8 +92,8 @@ class PrimitiveEnv {
   }
 
   int num_envs() const { return static_cast<int>(sims_.size()); }
-  int observation_size() const { return kPrimitiveObservationSize; }
-  int action_size() const { return PrimitiveActionLayout::kSize; }
+  int observation_size() const { return primitive_observation_size<Hand>; }
+  int action_size() const { return ActionLayout::kSize; }
   // The outcome of each environment's most recent episode.
   const std::vector<EpisodeResult>& last_episodes() const { return last_; }
   const std::vector<Sim>& simulators() const { return sims_; }
@@ -140,7 +147,7 @@ class PrimitiveEnv {
     if (actions.rows() != action_size() || actions.cols() != num_envs())
       detail::throw_bad_argument(
           "actions", std::to_string(actions.rows()) + "x" + std::to_string(actions.cols()),
-          "must be 38 x " + std::to_string(num_envs()));
+          "must be " + std::to_string(action_size()) + " x " + std::to_string(num_envs()));
     VectorStep out;
     out.observations.resize(observation_size(), num_envs());
     out.final_observations.resize(observation_size(), num_envs());
@@ -150,11 +157,11 @@ class PrimitiveEnv {
     parallel_for_chunks(sims_.size(), config_.num_threads, [&](std::size_t b, std::size_t e, int) {
       for (std::size_t i = b; i < e; ++i) {
         const Eigen::Index c = static_cast<Eigen::Index>(i);
-        const PrimitiveCandidate& cand = candidates_[current_[i]];
+        const Candidate& cand = candidates_[current_[i]];
         out.final_observations.col(c) = primitive_observation(cand);
-        const PrimitiveParameters params = decode_action(actions.col(c), config_.scales);
-        last_[i] = execute_primitive(sims_[i], *hand_, *primitive_, cand, params, config_.task,
-                                     config_.reward);
+        const auto params = decode_action<Hand>(actions.col(c), config_.scales);
+        last_[i] =
+            execute_primitive(sims_[i], *primitive_, cand, params, config_.task, config_.reward);
         out.rewards(c) = last_[i].reward.reward;
         out.observations.col(c) = begin_episode(i);
       }
@@ -175,10 +182,9 @@ class PrimitiveEnv {
     return primitive_observation(candidates_[current_[i]]);
   }
 
-  const LeapHand* hand_;
-  const GraspMoveActuatePrimitive* primitive_;
+  const Primitive* primitive_;
   std::vector<Sim> sims_;
-  std::vector<PrimitiveCandidate> candidates_;
+  std::vector<Candidate> candidates_;
   PrimitiveEnvConfig config_;
   std::vector<std::mt19937_64> gens_;
   std::vector<std::size_t> current_;

@@ -22,12 +22,39 @@ namespace codex {
 // distance(p): signed distance (m), negative inside. gradient(p): d distance / dp, the outward unit
 // normal where the field is differentiable. hessian(p): d gradient / dp (symmetric 3x3). All take
 // points in the object frame, are const and thread-safe.
+namespace sdf_requirements {
 template <typename S>
-concept SignedDistanceField = requires(const S& s, const Vector3& p) {
+concept HasDistance = requires(const S& s, const Vector3& p) {
   { s.distance(p) } -> std::convertible_to<double>;
+};
+template <typename S>
+concept HasGradient = requires(const S& s, const Vector3& p) {
   { s.gradient(p) } -> std::convertible_to<Vector3>;
+};
+template <typename S>
+concept HasHessian = requires(const S& s, const Vector3& p) {
   { s.hessian(p) } -> std::convertible_to<Matrix3>;
 };
+}  // namespace sdf_requirements
+
+template <typename S>
+concept SignedDistanceField = sdf_requirements::HasDistance<S> &&
+                              sdf_requirements::HasGradient<S> && sdf_requirements::HasHessian<S>;
+
+// Asserts each requirement with a message naming it; grasp synthesis calls it in its bodies.
+template <typename S>
+consteval bool check_signed_distance_field() {
+  static_assert(sdf_requirements::HasDistance<S>,
+                "codex SignedDistanceField: needs `double distance(const Vector3& p) const` "
+                "(metres, negative inside, object frame)");
+  static_assert(sdf_requirements::HasGradient<S>,
+                "codex SignedDistanceField: needs `Vector3 gradient(const Vector3& p) const` (the "
+                "outward unit normal)");
+  static_assert(sdf_requirements::HasHessian<S>,
+                "codex SignedDistanceField: needs `Matrix3 hessian(const Vector3& p) const` "
+                "(finite_difference_hessian() gives one from the gradient)");
+  return SignedDistanceField<S>;
+}
 
 // Central differences of the gradient, symmetrised: the documented scheme for fields without an
 // analytic Hessian.

@@ -1,18 +1,20 @@
 // The grasp-move-actuate primitive: four stages of time-stamped targets (palm pose in the world,
-// 16 joint targets) that any backend follows.
+// one target per hand joint) that any backend follows. A template on the hand
+// (BasicGraspMoveActuatePrimitive<Hand>, any HandModel); GraspMoveActuatePrimitive is the LEAP
+// hand's.
 //
-//   1 pre-contact  the palm moves to the grasp pose backed off along the approach direction;
-//   fingers
-//                  at p_pregrasp between open and grasp
-//   2 approach     the palm moves to the grasp pose T_world_object * T_object_palm(q_cand) *
-//   delta_T_hand 3 close        the fingers close to q_cand + delta_j_grasp (past contact, so that
-//   they squeeze) 4 move + act   the object is carried towards T*: the palm follows T(s) *
-//   T_object_palm_measured,
-//                  T(s) interpolating from the measured object pose to T*, with
-//                  T_object_palm_measured the object-to-hand transform measured at the end of stage
-//                  3; meanwhile the actuation finger's joint targets move its tip press_depth along
-//                  d_act (differential IK on that finger's four joints, tip target moving linearly;
-//                  PrimitiveTiming::press_start_fraction delays the press to later in the move)
+//   1 pre-contact     the palm moves to the grasp pose backed off along the approach direction;
+//                     the fingers to p_pregrasp between open and grasp
+//   2 approach        the palm moves to the grasp pose
+//                     T_world_object * T_object_palm(q_cand) * delta_T_hand
+//   3 close           the fingers close to q_cand + delta_j_grasp (past contact, so they squeeze)
+//   4 move + actuate  the object is carried towards T*: the palm follows
+//                     T(s) * T_object_palm_measured, T(s) interpolating from the measured object
+//                     pose to T*, with T_object_palm_measured the object-to-hand transform measured
+//                     at the end of stage 3; meanwhile the actuation finger's joint targets move
+//                     its tip press_depth along d_act (differential IK on that finger's own joints,
+//                     tip target moving linearly; PrimitiveTiming::press_start_fraction delays the
+//                     press to later in the move)
 // Stage 4 needs that measurement, so plan() gives stages 1-3 and carry() gives stage 4.
 #pragma once
 
@@ -20,6 +22,9 @@
 #include <codex/primitive/action.hpp>
 
 #include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <array>
 
 #include <optional>
 #include <vector>
@@ -32,7 +37,7 @@ struct PrimitiveTarget {
   double time_s = 0;  // since the primitive's start
   PrimitiveStage stage = PrimitiveStage::kPreContact;
   Pose T_world_palm = Pose::Identity();
-  Eigen::VectorXd q_target = Eigen::VectorXd::Zero(16);
+  Eigen::VectorXd q_target;  // one per hand joint, the hand's order
 };
 
 // How a stage moves from its start to its end target over normalised time s in [0, 1].
@@ -54,15 +59,20 @@ struct PrimitiveTiming {
 struct PrimitiveGeometry {
   double backoff_m = 0.06;       // stage 1 distance behind the grasp pose along the approach
   double press_depth_m = 0.012;  // stage 4 travel of the actuation fingertip along d_act
-  Eigen::VectorXd q_open = Eigen::VectorXd::Zero(16);
+  // The fingers' open posture, one value per hand joint; empty means every joint at 0.
+  Eigen::VectorXd q_open;
 };
 
 // A grasp candidate as the primitive needs it (object frame).
-struct PrimitiveCandidate {
+template <typename Hand>
+struct BasicPrimitiveCandidate {
+  static_assert(check_hand_model<Hand>());
+  using HandType = Hand;
   Pose T_object_palm = Pose::Identity();
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(16);
-  std::optional<LeapFinger> actuation_finger;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(Hand::kNumJoints);
+  std::optional<typename Hand::Finger> actuation_finger;
 };
+using PrimitiveCandidate = BasicPrimitiveCandidate<LeapHand>;
 
 inline double minimum_jerk(double s) {
   s = std::clamp(s, 0.0, 1.0);
@@ -73,10 +83,20 @@ inline double interpolation_fraction(InterpolationProfile p, double s) {
   return p == InterpolationProfile::kLinear ? std::clamp(s, 0.0, 1.0) : minimum_jerk(s);
 }
 
-class GraspMoveActuatePrimitive {
+template <typename Hand>
+class BasicGraspMoveActuatePrimitive {
+  static_assert(check_hand_model<Hand>(),
+                "BasicGraspMoveActuatePrimitive<Hand>: Hand is not a codex HandModel (see above)");
+
  public:
-  GraspMoveActuatePrimitive(const LeapHand& hand, PrimitiveTiming timing = {},
-                            PrimitiveGeometry geometry = {})
+  using HandType = Hand;
+  using Finger = typename Hand::Finger;
+  using Candidate = BasicPrimitiveCandidate<Hand>;
+  using Parameters = BasicPrimitiveParameters<Hand>;
+  static constexpr int kNumJoints = Hand::kNumJoints;
+
+  BasicGraspMoveActuatePrimitive(const Hand& hand, PrimitiveTiming timing = {},
+                                 PrimitiveGeometry geometry = {})
       : hand_(&hand), timing_(timing), geometry_(std::move(geometry)) {
     for (double d : {timing_.pre_contact_s, timing_.approach_s, timing_.close_s, timing_.move_s,
                      timing_.period_s})
@@ -85,13 +105,24 @@ class GraspMoveActuatePrimitive {
       detail::throw_bad_argument("PrimitiveTiming::press_start_fraction",
                                  detail::format_value(timing_.press_start_fraction),
                                  "must be in [0, 1)");
-    if (geometry_.q_open.size() != 16)
+    if (geometry_.q_open.size() == 0) geometry_.q_open = Eigen::VectorXd::Zero(kNumJoints);
+    if (geometry_.q_open.size() != kNumJoints)
       detail::throw_bad_argument("PrimitiveGeometry::q_open",
                                  std::to_string(geometry_.q_open.size()) + " values",
-                                 "must have 16");
+                                 "must have " + std::to_string(kNumJoints) + " (one per joint " +
+                                     "of the " + std::string(Hand::kName) + " hand) or none");
+    detail::require_finite("PrimitiveGeometry::q_open", geometry_.q_open);
+    // Each finger's joints, for the press: the coordinates on its fingertip's chain.
+    for (int f = 0; f < Hand::kNumFingers; ++f) {
+      std::vector<int> dofs = hand.tree().ancestor_dofs(hand.fingertip_link(finger_at<Hand>(f)));
+      std::sort(dofs.begin(), dofs.end());
+      finger_dofs_[static_cast<std::size_t>(f)] = std::move(dofs);
+    }
   }
 
+  const Hand& hand() const { return *hand_; }
   const PrimitiveTiming& timing() const { return timing_; }
+  const PrimitiveGeometry& geometry() const { return geometry_; }
 
   // The approach direction (world): from the palm origin towards the candidate's fingertip
   // centroid.
@@ -99,13 +130,13 @@ class GraspMoveActuatePrimitive {
     auto s = hand_->tree().make_state();
     hand_->tree().forward_kinematics(q, T_world_palm, s);
     Vector3 c = Vector3::Zero();
-    for (int f = 0; f < 4; ++f) c += hand_->fingertip_position(s, static_cast<LeapFinger>(f)) / 4.0;
+    for (int f = 0; f < Hand::kNumFingers; ++f)
+      c += fingertip_position(*hand_, s, finger_at<Hand>(f)) / double(Hand::kNumFingers);
     return (c - T_world_palm.translation()).normalized();
   }
 
   // Stages 1-3 from the palm's current pose.
-  std::vector<PrimitiveTarget> plan(const PrimitiveCandidate& candidate,
-                                    const PrimitiveParameters& params, const Pose& T_world_object,
+  std::vector<PrimitiveTarget> plan(const Candidate& candidate, const Parameters& params, const Pose& T_world_object,
                                     const Pose& T_world_palm_now,
                                     const Eigen::VectorXd& q_now) const {
     require_rigid("T_world_object", T_world_object);
@@ -133,7 +164,7 @@ class GraspMoveActuatePrimitive {
                                      const Pose& T_world_palm_measured,
                                      const Eigen::VectorXd& q_grasp_target,
                                      const Pose& T_world_object_goal,
-                                     std::optional<LeapFinger> actuation_finger,
+                                     std::optional<Finger> actuation_finger,
                                      const Vector3& d_act_object, double start_time_s) const {
     require_rigid("T_world_object_goal", T_world_object_goal);
     const Pose T_object_palm = inverse(T_world_object_measured) * T_world_palm_measured;
@@ -161,21 +192,24 @@ class GraspMoveActuatePrimitive {
     return out;
   }
 
-  // Joint targets after moving the finger's tip by delta_palm (palm frame), finger joints only.
-  Eigen::VectorXd press_step(const Eigen::VectorXd& q, LeapFinger finger,
+  // Joint targets after moving the finger's tip by delta_palm (palm frame), finger joints only
+  // (damped least squares on the tip's position Jacobian).
+  Eigen::VectorXd press_step(const Eigen::VectorXd& q, Finger finger,
                              const Vector3& delta_palm) const {
     auto s = hand_->tree().make_state();
     hand_->tree().forward_kinematics(q, Pose::Identity(), s);
-    KinematicTree::Jacobian J(6, 16);
-    hand_->tree().point_jacobian(s, hand_->fingertip_link(finger),
-                                 LeapHand::fingertip_point(finger), J);
-    const std::array<int, 4> joints = finger_joints(finger);
-    Eigen::Matrix<double, 3, 4> Jf;
-    for (int k = 0; k < 4; ++k) Jf.col(k) = J.col(joints[k]).head<3>();
+    KinematicTree::Jacobian J(6, kNumJoints);
+    hand_->tree().point_jacobian(s, hand_->fingertip_link(finger), hand_->fingertip_point(finger),
+                                 J);
+    const std::vector<int>& joints = finger_joints(finger);
+    const int n = static_cast<int>(joints.size());
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kNumJoints> Jf(3, n);
+    for (int k = 0; k < n; ++k) Jf.col(k) = J.col(joints[static_cast<std::size_t>(k)]).head<3>();
     const Eigen::Matrix3d JJt = Jf * Jf.transpose() + 1e-6 * Eigen::Matrix3d::Identity();
-    const Eigen::Vector4d dq = Jf.transpose() * JJt.ldlt().solve(delta_palm);
+    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kNumJoints, 1> dq =
+        Jf.transpose() * JJt.ldlt().solve(delta_palm);
     Eigen::VectorXd out = q;
-    for (int k = 0; k < 4; ++k) out(joints[k]) += dq(k);
+    for (int k = 0; k < n; ++k) out(joints[static_cast<std::size_t>(k)]) += dq(k);
     return hand_->tree().clamp_to_limits(out);
   }
 
@@ -185,9 +219,9 @@ class GraspMoveActuatePrimitive {
     return interpolation_fraction(timing_.profile, (s - f) / (1.0 - f));
   }
 
-  static std::array<int, 4> finger_joints(LeapFinger f) {
-    const int b = 4 * static_cast<int>(f);
-    return {b, b + 1, b + 2, b + 3};
+  // The joint coordinates that move finger f's tip, ascending.
+  const std::vector<int>& finger_joints(Finger f) const {
+    return finger_dofs_[static_cast<std::size_t>(f)];
   }
 
  private:
@@ -206,22 +240,28 @@ class GraspMoveActuatePrimitive {
     }
   }
 
-  const LeapHand* hand_;
+  const Hand* hand_;
   PrimitiveTiming timing_;
   PrimitiveGeometry geometry_;
+  std::array<std::vector<int>, Hand::kNumFingers> finger_dofs_;
 };
+using GraspMoveActuatePrimitive = BasicGraspMoveActuatePrimitive<LeapHand>;
 
 // The policy's observation: the candidate palm pose relative to the object (position, then the
 // first two columns of its rotation: a continuous 6-D representation), q_cand, and the actuation
-// finger one-hot (zeros without one): 3 + 6 + 16 + 4 = 29 values.
-inline constexpr int kPrimitiveObservationSize = 29;
-inline Eigen::VectorXd primitive_observation(const PrimitiveCandidate& c) {
-  Eigen::VectorXd o = Eigen::VectorXd::Zero(kPrimitiveObservationSize);
+// finger one-hot (zeros without one): 3 + 6 + joints + fingers values.
+template <HandModel Hand>
+inline constexpr int primitive_observation_size = 9 + Hand::kNumJoints + Hand::kNumFingers;
+inline constexpr int kPrimitiveObservationSize = primitive_observation_size<LeapHand>;
+
+template <HandModel Hand>
+Eigen::VectorXd primitive_observation(const BasicPrimitiveCandidate<Hand>& c) {
+  Eigen::VectorXd o = Eigen::VectorXd::Zero(primitive_observation_size<Hand>);
   o.head<3>() = c.T_object_palm.translation();
   o.segment<3>(3) = c.T_object_palm.linear().col(0);
   o.segment<3>(6) = c.T_object_palm.linear().col(1);
-  o.segment<16>(9) = c.q;
-  if (c.actuation_finger) o(25 + static_cast<int>(*c.actuation_finger)) = 1.0;
+  o.template segment<Hand::kNumJoints>(9) = c.q;
+  if (c.actuation_finger) o(9 + Hand::kNumJoints + static_cast<int>(*c.actuation_finger)) = 1.0;
   return o;
 }
 

@@ -16,11 +16,12 @@
 // l* is the min-weight metric over the fingertip contacts (all Hand::kNumFingers), or over all but
 // the actuation finger's when ActuationSpec::exclude_from_force_closure is set.
 //
-// Variables x (6 + Hand::kNumJoints; 22 for LEAP and Allegro): palm position t (3, m) and rotation
-// vector r (3, rad) of T_object_palm = (exp(r), t), then the hand's joints in its own order. Constraints are written c(x) <= 0 for NLopt,
-// and every one has an analytic gradient: fingertip and capsule points through the floating-base
-// Jacobian (rotation columns times the SO(3) left Jacobian of r), l* through dl*/dp and dl*/dn of
-// the force-closure module with dn/dp = -(I - n n') H / |grad sdf| from the field's Hessian.
+// Variables x (6 + Hand::kNumJoints): palm position t (3, m) and rotation vector r (3, rad) of
+// T_object_palm = (exp(r), t), then the hand's joints in its own order. Constraints are written
+// c(x) <= 0 for NLopt, and every one has an analytic gradient: fingertip and capsule points
+// through the floating-base Jacobian (rotation columns times the SO(3) left Jacobian of r), l*
+// through dl*/dp and dl*/dn of the force-closure module with dn/dp = -(I - n n') H / |grad sdf|
+// from the field's Hessian.
 //
 // Conventions. n_pad here is the pad's outward normal (Hand::pad_normal, pointing from the
 // finger into what it touches), so "pressing along the inward surface normal d_act" reads n_pad .
@@ -108,8 +109,9 @@ struct ConstraintValues {
   }
 };
 
-template <SignedDistanceField Object, typename Hand = LeapHand>
+template <typename Object, typename Hand = LeapHand>
 class FunctionalGraspProblem {
+  static_assert(check_signed_distance_field<Object>());
   static_assert(check_hand_model<Hand>());
 
  public:

@@ -137,8 +137,9 @@ struct NloptBridge {
 
 }  // namespace detail
 
-template <SignedDistanceField Object, typename Hand = LeapHand>
+template <typename Object, typename Hand = LeapHand>
 class FunctionalGraspSynthesizer {
+  static_assert(check_signed_distance_field<Object>());
   static_assert(check_hand_model<Hand>());
 
  public:

@@ -1,0 +1,116 @@
+// A functional-manipulation task, simulator-agnostic: the tool (its shape as primitive parts), where
+// and how it is actuated, where its function acts, the target it is aimed at, where it starts, and
+// how an episode is rewarded and judged. It is composed from the library's own structs: the
+// actuation is synthesis's ActuationSpec, the functional frame the goal search's, the goal-search
+// settings the geometric scorer's, the reward and success criteria the primitive's RewardParams, the
+// press the primitive's timing and geometry. A simulator adapter adds what is its own (the MuJoCo
+// example: masses, the mechanism's joint, physics overrides) by deriving from it.
+//
+// BasicFunctionalTask<Hand> names fingers of that hand; FunctionalTask is the LEAP hand's. Task
+// files (JSON) are read by task_file.hpp. The table top is the plane z = 0.
+#pragma once
+
+#include <codex/cem/geometric_scorer.hpp>
+#include <codex/env/executor.hpp>
+#include <codex/primitive/primitive.hpp>
+#include <codex/primitive/reward.hpp>
+#include <codex/synthesis/functional_grasp_problem.hpp>
+#include <codex/task/object_shape.hpp>
+
+#include <string>
+#include <vector>
+
+namespace codex {
+
+// The goal search's settings as a task states them: the geometric scorer's, with the object's
+// lowest point at T* at least 5 cm above the table.
+inline GeometricScorerParams task_goal_search_defaults() {
+  GeometricScorerParams p;
+  p.min_height_m = 0.05;
+  return p;
+}
+
+template <HandModel Hand>
+struct BasicFunctionalTask {
+  using HandType = Hand;
+  using Finger = typename Hand::Finger;
+
+  std::string name, description, source;  // source: the file it was read from
+  std::string fingerprint;  // io::task_fingerprint() of the file's JSON: which version of the task
+
+  // The tool at rest, object frame: its rigid body and its moving (mechanism) parts.
+  std::vector<ShapePart> body_parts, mechanism_parts;
+
+  // Where and how it is pressed; synthesis's p_act, d_act (inward normal), the fingers that may
+  // press and the force-closure option.
+  BasicActuationSpec<Finger> actuation{Vector3::Zero(), -Vector3::UnitX(), {Finger{}}, false};
+  FunctionalFrame function;  // p_fnc, d_fnc: where and which way the function acts
+
+  std::string target_name = "target";
+  Vector3 p_tgt_world = Vector3::Zero();
+  std::vector<ShapePart> target_parts;  // static scenery, world frame
+
+  // Start poses: the nominal one, perturbed in the table plane and in yaw (StartPoseSampler).
+  Pose T_world_object_start = Pose::Identity();
+  double start_position_noise_m = 0.01, start_yaw_noise_rad = 0.0;
+
+  GeometricScorerParams goal_search = task_goal_search_defaults();
+  // The reward's weights and scales, the success tolerances (goal_position_tolerance_m,
+  // goal_angle_tolerance_rad) and the mechanism travel that counts as actuated
+  // (actuation_threshold, in the mechanism joint's unit).
+  RewardParams reward;
+  // The press: its depth along d_act (geometry.press_depth_m) and when in the move it begins
+  // (timing.press_start_fraction).
+  PrimitiveTiming timing;
+  PrimitiveGeometry geometry;
+
+  // Every part of the object at rest (body and mechanism), object frame.
+  std::vector<ShapePart> all_object_parts() const {
+    std::vector<ShapePart> out = body_parts;
+    out.insert(out.end(), mechanism_parts.begin(), mechanism_parts.end());
+    return out;
+  }
+};
+using FunctionalTask = BasicFunctionalTask<LeapHand>;
+
+// The object at rest as one signed-distance field (object frame).
+template <HandModel Hand>
+Composite object_sdf(const BasicFunctionalTask<Hand>& task) {
+  return parts_sdf(task.all_object_parts());
+}
+
+// The grasp-move-actuate primitive as this task runs it (its press depth and press timing); the
+// trainer and the robot program both build it this way.
+template <HandModel Hand>
+BasicGraspMoveActuatePrimitive<Hand> make_primitive(const Hand& hand,
+                                                    const BasicFunctionalTask<Hand>& task) {
+  return BasicGraspMoveActuatePrimitive<Hand>(hand, task.timing, task.geometry);
+}
+
+// The task side of an episode with the object's goal pose T_goal.
+template <HandModel Hand>
+PrimitiveTask make_primitive_task(const BasicFunctionalTask<Hand>& task, const Pose& T_goal) {
+  PrimitiveTask t;
+  t.T_world_object_goal = T_goal;
+  t.p_act_object = task.actuation.p_act_object;
+  t.d_act_object = task.actuation.d_act_object;
+  return t;
+}
+
+// How far the goal tips the object's up axis from its start (aiming a tool often means tipping it).
+template <HandModel Hand>
+double goal_tilt_rad(const BasicFunctionalTask<Hand>& task, const Pose& T_goal) {
+  const Vector3 up0 = task.T_world_object_start.linear().col(2), up = T_goal.linear().col(2);
+  return std::atan2(up0.cross(up).norm(), up0.dot(up));
+}
+
+// The task's reward for the goal T_goal: its own parameters, with the tilt allowance grown by the
+// tilt the goal itself needs, so that only tilting beyond the goal's counts against lifting.
+template <HandModel Hand>
+RewardParams make_reward_params(const BasicFunctionalTask<Hand>& task, const Pose& T_goal) {
+  RewardParams r = task.reward;
+  r.max_tilt_rad += goal_tilt_rad(task, T_goal);
+  return r;
+}
+
+}  // namespace codex

@@ -1,0 +1,326 @@
+// Task files: a functional-manipulation task as JSON, read into BasicFunctionalTask<Hand> with
+// every value checked (an error names the file and the field). A simulator adapter reads its own
+// fields from the same JSON with the same TaskFileReader (see examples/mujoco/task_spec.hpp).
+// Needs nlohmann-json (the codex::io target).
+//
+// Fields (units: metres, kilograms, degrees where the name says _deg; "rpy_deg" is the URDF
+// convention R = Rz(yaw) Ry(pitch) Rx(roll)):
+//   name, description                                 strings; the name is one word (a folder name)
+//   object.parts[]                                    {shape, size, pos, rpy_deg?, rgba?}
+//       shape box (size = half extents x, y, z) | cylinder (radius, half height, along z)
+//             sphere (radius) | capsule (radius, half length of the axis, along z)
+//   object.mechanism.parts[]                          the moving part's shapes, at rest
+//   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
+//              as actuated, in the mechanism joint's unit), fingers ["index", ...] (the hand's
+//              finger names; default the first finger); optional press_depth_m (the acting
+//              fingertip's travel along d_act, default 0.012) and press_start_fraction (when in the
+//              move the press begins, in [0, 1), default 0: all through the move) and
+//              exclude_from_force_closure (true: grasps must hold without the acting finger, for
+//              buttons pressed along the axis the object is held by; default false)
+//   function:  p_fnc, d_fnc                           where and which way the function acts
+//   target:    name, p_tgt (world), parts[] (world frame, static scenery)
+//   start:     pos (object origin, world), yaw_deg, position_noise_m, yaw_noise_deg
+//   success:   goal_position_tolerance_m, goal_angle_tolerance_deg
+//   goal_search (optional): standoff_min_m, standoff_max_m, min_height_m
+//   reward (optional): w_stability, w_lifting, w_alignment, w_force (the shaped terms' weights),
+//              alignment_scale_m (how far from p_act the alignment term still pays),
+//              required_force_n (the force along d_act that earns the whole force term)
+// The object must rest on the table (z = 0) at its start pose.
+#pragma once
+
+#include <codex/io/run_files.hpp>
+#include <codex/task/functional_task.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace codex::io {
+
+// Reads typed, checked values out of a task file's JSON; every error names the file and the field.
+class TaskFileReader {
+ public:
+  explicit TaskFileReader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& why) const {
+    throw Error("task file '" + source_ + "': field '" + field + "' " + why);
+  }
+  const nlohmann::json& at(const nlohmann::json& j, const std::string& path,
+                           const std::string& key) const {
+    const std::string field = path.empty() ? key : path + "." + key;
+    if (!j.is_object()) fail(path, "must be an object");
+    const auto it = j.find(key);
+    if (it == j.end()) fail(field, "is missing");
+    return *it;
+  }
+  bool has(const nlohmann::json& j, const std::string& key) const {
+    return j.is_object() && j.contains(key);
+  }
+  bool boolean(const nlohmann::json& parent, const std::string& path, const std::string& key,
+               bool fallback) const {
+    if (!has(parent, key)) return fallback;
+    const auto& v = parent[key];
+    if (!v.is_boolean()) fail(path + "." + key, "must be true or false");
+    return v.get<bool>();
+  }
+  double number(const nlohmann::json& j, const std::string& field) const {
+    if (!j.is_number()) fail(field, "must be a number");
+    const double v = j.get<double>();
+    if (!std::isfinite(v)) fail(field, "must be finite");
+    return v;
+  }
+  double number(const nlohmann::json& parent, const std::string& path,
+                const std::string& key) const {
+    return number(at(parent, path, key), path.empty() ? key : path + "." + key);
+  }
+  double positive(const nlohmann::json& parent, const std::string& path,
+                  const std::string& key) const {
+    const double v = number(parent, path, key);
+    if (!(v > 0))
+      fail(path + "." + key, "must be positive (got " + codex::detail::format_value(v) + ")");
+    return v;
+  }
+  double non_negative(const nlohmann::json& parent, const std::string& path, const std::string& key,
+                      double fallback) const {
+    if (!has(parent, key)) return fallback;
+    const double v = number(parent, path, key);
+    if (v < 0) fail(path + "." + key, "must be >= 0 (got " + codex::detail::format_value(v) + ")");
+    return v;
+  }
+  std::vector<double> numbers(const nlohmann::json& j, const std::string& field,
+                              std::size_t min_count, std::size_t max_count) const {
+    if (!j.is_array()) fail(field, "must be an array of numbers");
+    if (j.size() < min_count || j.size() > max_count)
+      fail(field, "must have " +
+                      (min_count == max_count
+                           ? std::to_string(min_count)
+                           : std::to_string(min_count) + " to " + std::to_string(max_count)) +
+                      " numbers (got " + std::to_string(j.size()) + ")");
+    std::vector<double> out;
+    for (std::size_t i = 0; i < j.size(); ++i)
+      out.push_back(number(j[i], field + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+  Vector3 vector3(const nlohmann::json& parent, const std::string& path,
+                  const std::string& key) const {
+    const std::string field = path.empty() ? key : path + "." + key;
+    const auto v = numbers(at(parent, path, key), field, 3, 3);
+    return {v[0], v[1], v[2]};
+  }
+  Vector3 unit3(const nlohmann::json& parent, const std::string& path,
+                const std::string& key) const {
+    const Vector3 v = vector3(parent, path, key);
+    if (!(v.norm() > 1e-9)) fail(path + "." + key, "must be a non-zero direction");
+    return v.normalized();
+  }
+  std::string text(const nlohmann::json& parent, const std::string& path,
+                   const std::string& key) const {
+    const auto& j = at(parent, path, key);
+    if (!j.is_string()) fail(path.empty() ? key : path + "." + key, "must be a string");
+    return j.get<std::string>();
+  }
+
+  ShapePart part(const nlohmann::json& j, const std::string& field) const {
+    ShapePart p;
+    const std::string shape = text(j, field, "shape");
+    const auto size = numbers(at(j, field, "size"), field + ".size", 1, 3);
+    const auto need = [&](std::size_t n) {
+      if (size.size() != n)
+        fail(field + ".size", "must have " + std::to_string(n) + " numbers for a " + shape);
+      for (std::size_t i = 0; i < n; ++i)
+        if (!(size[i] > 0)) fail(field + ".size", "must be positive");
+    };
+    if (shape == "box") {
+      need(3);
+      p.kind = ShapeKind::kBox;
+      p.size = Vector3(size[0], size[1], size[2]);
+    } else if (shape == "cylinder" || shape == "capsule") {
+      need(2);
+      p.kind = shape == "cylinder" ? ShapeKind::kCylinder : ShapeKind::kCapsule;
+      p.size = Vector3(size[0], size[1], 0);
+    } else if (shape == "sphere") {
+      need(1);
+      p.kind = ShapeKind::kSphere;
+      p.size = Vector3(size[0], 0, 0);
+    } else {
+      fail(field + ".shape", "must be box, cylinder, sphere or capsule (got '" + shape + "')");
+    }
+    Vector3 rpy = Vector3::Zero();
+    if (has(j, "rpy_deg")) rpy = vector3(j, field, "rpy_deg") * std::numbers::pi / 180.0;
+    p.T_frame_part = urdf_origin(vector3(j, field, "pos"), rpy);
+    if (has(j, "rgba")) {
+      const auto c = numbers(j["rgba"], field + ".rgba", 4, 4);
+      for (int k = 0; k < 4; ++k) {
+        if (c[k] < 0 || c[k] > 1) fail(field + ".rgba", "entries must be in [0, 1]");
+        p.rgba[k] = c[k];
+      }
+    }
+    return p;
+  }
+  std::vector<ShapePart> parts(const nlohmann::json& parent, const std::string& path,
+                               bool allow_empty) const {
+    const std::string field = path + ".parts";
+    const auto& j = at(parent, path, "parts");
+    if (!j.is_array()) fail(field, "must be an array of parts");
+    if (j.empty() && !allow_empty) fail(field, "must hold at least one part");
+    std::vector<ShapePart> out;
+    for (std::size_t i = 0; i < j.size(); ++i)
+      out.push_back(part(j[i], field + "[" + std::to_string(i) + "]"));
+    return out;
+  }
+
+ private:
+  std::string source_;
+};
+
+
+// The parsed JSON of a task file; `source` names it in error messages.
+inline nlohmann::json parse_task_json(const std::string& json_text, const std::string& source) {
+  try {
+    return nlohmann::json::parse(json_text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw Error("task file '" + source + "' is not valid JSON: " + e.what());
+  }
+}
+
+inline std::string read_text_file(const std::filesystem::path& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw Error("cannot open " + what + " '" + path.string() + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Reads the simulator-agnostic part of a task file into `t` (the fields listed above).
+template <HandModel Hand>
+void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
+                          BasicFunctionalTask<Hand>& t) {
+  t.fingerprint = task_fingerprint(root);
+  t.name = r.text(root, "", "name");
+  // The name becomes a folder under --out: one word of letters, digits, '_', '-' and '.', and
+  // not "." or "..", so that it can never point outside --out.
+  const bool word = !t.name.empty() && t.name.size() <= 100 && t.name != "." && t.name != ".." &&
+                    t.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                             "0123456789_-.") == std::string::npos;
+  if (!word)
+    r.fail("name", "must be one word of letters, digits, '_', '-' and '.' (at most 100), "
+                   "not '.' or '..' (it is '" + t.name + "')");
+  t.description = r.has(root, "description") ? r.text(root, "", "description") : t.name;
+
+  const auto& object = r.at(root, "", "object");
+  t.body_parts = r.parts(object, "object", false);
+  const auto& mech = r.at(object, "object", "mechanism");
+  t.mechanism_parts = r.parts(mech, "object.mechanism", false);
+
+  const auto& act = r.at(root, "", "actuation");
+  t.actuation.p_act_object = r.vector3(act, "actuation", "p_act");
+  t.actuation.d_act_object = r.unit3(act, "actuation", "d_act");
+  t.reward.actuation_threshold = r.positive(act, "actuation", "threshold");
+  if (r.has(act, "fingers")) {
+    const auto& f = act["fingers"];
+    if (!f.is_array() || f.empty()) r.fail("actuation.fingers", "must be a non-empty array");
+    t.actuation.allowed_fingers.clear();
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string field = "actuation.fingers[" + std::to_string(i) + "]";
+      if (!f[i].is_string()) r.fail(field, "must be a string");
+      const std::string name = f[i].template get<std::string>();
+      const auto finger = Hand::finger_from_name(name);
+      if (!finger) {
+        std::string names;
+        for (int k = 0; k < Hand::kNumFingers; ++k)
+          names += std::string(k == 0 ? "" : k + 1 == Hand::kNumFingers ? " or " : ", ") +
+                   std::string(Hand::finger_name(finger_at<Hand>(k)));
+        r.fail(field, "must be " + names + " (got '" + name + "')");
+      }
+      t.actuation.allowed_fingers.push_back(*finger);
+    }
+  }
+  t.actuation.exclude_from_force_closure = r.boolean(
+      act, "actuation", "exclude_from_force_closure", t.actuation.exclude_from_force_closure);
+  if (r.has(act, "press_depth_m"))
+    t.geometry.press_depth_m = r.positive(act, "actuation", "press_depth_m");
+  t.timing.press_start_fraction =
+      r.non_negative(act, "actuation", "press_start_fraction", t.timing.press_start_fraction);
+  if (t.timing.press_start_fraction >= 1.0)
+    r.fail("actuation.press_start_fraction",
+           "must be below 1 (got " + codex::detail::format_value(t.timing.press_start_fraction) +
+               ")");
+
+  const auto& fn = r.at(root, "", "function");
+  t.function.p_fnc_object = r.vector3(fn, "function", "p_fnc");
+  t.function.d_fnc_object = r.unit3(fn, "function", "d_fnc");
+
+  const auto& target = r.at(root, "", "target");
+  t.target_name = r.text(target, "target", "name");
+  t.p_tgt_world = r.vector3(target, "target", "p_tgt");
+  t.target_parts = r.parts(target, "target", true);
+
+  const auto& start = r.at(root, "", "start");
+  const double yaw = r.number(start, "start", "yaw_deg") * std::numbers::pi / 180.0;
+  t.T_world_object_start =
+      make_pose<double>(Eigen::AngleAxisd(yaw, Vector3::UnitZ()).toRotationMatrix(),
+                        r.vector3(start, "start", "pos"));
+  t.start_position_noise_m = r.non_negative(start, "start", "position_noise_m", 0.01);
+  t.start_yaw_noise_rad =
+      r.non_negative(start, "start", "yaw_noise_deg", 0.0) * std::numbers::pi / 180.0;
+
+  const auto& success = r.at(root, "", "success");
+  t.reward.goal_position_tolerance_m = r.positive(success, "success", "goal_position_tolerance_m");
+  t.reward.goal_angle_tolerance_rad =
+      r.positive(success, "success", "goal_angle_tolerance_deg") * std::numbers::pi / 180.0;
+
+  if (r.has(root, "goal_search")) {
+    const auto& g = root["goal_search"];
+    GeometricScorerParams& s = t.goal_search;
+    s.standoff_min_m = r.non_negative(g, "goal_search", "standoff_min_m", s.standoff_min_m);
+    s.standoff_max_m = r.positive(g, "goal_search", "standoff_max_m");
+    if (s.standoff_max_m < s.standoff_min_m)
+      r.fail("goal_search.standoff_max_m", "must be >= standoff_min_m");
+    s.min_height_m = r.non_negative(g, "goal_search", "min_height_m", s.min_height_m);
+  }
+  if (r.has(root, "reward")) {
+    const auto& j = root["reward"];
+    RewardParams& w = t.reward;
+    w.w_stability = r.non_negative(j, "reward", "w_stability", w.w_stability);
+    w.w_lifting = r.non_negative(j, "reward", "w_lifting", w.w_lifting);
+    w.w_alignment = r.non_negative(j, "reward", "w_alignment", w.w_alignment);
+    w.w_force = r.non_negative(j, "reward", "w_force", w.w_force);
+    if (!(w.w_stability + w.w_lifting + w.w_alignment + w.w_force > 0))
+      r.fail("reward", "needs at least one positive weight");
+    if (r.has(j, "alignment_scale_m"))
+      w.alignment_scale_m = r.positive(j, "reward", "alignment_scale_m");
+    if (r.has(j, "required_force_n"))
+      w.required_force_n = r.positive(j, "reward", "required_force_n");
+  }
+  // The object must rest on the table: its lowest point at the start pose is at z = 0 (within 2
+  // mm).
+  double lowest = 1e9;
+  for (const auto& p : part_corners(t.all_object_parts()))
+    lowest = std::min(lowest, (t.T_world_object_start * p).z());
+  if (std::abs(lowest) > 2e-3)
+    r.fail("start.pos",
+           "puts the object's lowest point at z = " + codex::detail::format_value(lowest) +
+               " m; it must rest on the table (z = 0)");
+}
+
+// A task from JSON text (`source` names it in errors), or from a file.
+template <HandModel Hand = LeapHand>
+BasicFunctionalTask<Hand> parse_functional_task(const std::string& json_text,
+                                                const std::string& source) {
+  BasicFunctionalTask<Hand> t;
+  t.source = source;
+  read_functional_task(parse_task_json(json_text, source), TaskFileReader(source), t);
+  return t;
+}
+template <HandModel Hand = LeapHand>
+BasicFunctionalTask<Hand> load_functional_task(const std::filesystem::path& path) {
+  return parse_functional_task<Hand>(read_text_file(path, "task file"), path.string());
+}
+
+}  // namespace codex::io

@@ -1,0 +1,140 @@
+// The library's evaluation over any Simulator (here the kinematic test double): summaries in closed
+// form, the oracle's tie rule, thread-count independence, the grasp choice, and bad input.
+#include <codex/eval/evaluation.hpp>
+
+#include <gtest/gtest.h>
+
+#include "../support/kinematic_sim.hpp"
+
+namespace {
+
+using codex::Pose;
+using codex::Vector3;
+
+codex::EpisodeResult episode(bool success, bool dropped, double reward) {
+  codex::EpisodeResult e;
+  e.reward.success = e.reward.correct_movement = e.reward.correct_actuation = success;
+  e.reward.grasped = true;
+  e.reward.dropped = dropped;
+  e.reward.reward = reward;
+  return e;
+}
+
+TEST(Evaluation, SummariesAreTheFractionsOfTheirEpisodes) {
+  const std::vector<codex::EpisodeResult> e = {episode(true, false, 4.0), episode(false, true, 0.0),
+                                               episode(false, false, 1.0),
+                                               episode(true, false, 3.0)};
+  const auto s = codex::summarise(e);
+  EXPECT_EQ(s.trials, 4);
+  EXPECT_DOUBLE_EQ(s.success, 0.5);
+  EXPECT_DOUBLE_EQ(s.grasp_stability, 0.75);
+  EXPECT_DOUBLE_EQ(s.dropped, 0.25);
+  EXPECT_DOUBLE_EQ(s.mean_reward, 2.0);
+  const auto per = codex::summarise_per_candidate(e, 2);
+  ASSERT_EQ(per.size(), 2u);
+  EXPECT_DOUBLE_EQ(per[0].success, 0.5);
+  EXPECT_DOUBLE_EQ(per[1].mean_reward, 2.0);
+  EXPECT_THROW(codex::summarise_per_candidate(e, 3), codex::Error);
+  EXPECT_THROW(codex::summarise_per_candidate(e, 0), codex::Error);
+  EXPECT_EQ(codex::summarise({}).trials, 0);
+}
+
+TEST(Evaluation, TheOracleTakesSuccessThenRewardAndTheFirstOnATie) {
+  std::vector<codex::EvaluationSummary> s(4);
+  s[0].success = 0.5, s[0].mean_reward = 1.0;
+  s[1].success = 0.5, s[1].mean_reward = 2.0;
+  s[2].success = 0.5, s[2].mean_reward = 2.0;
+  s[3].success = 0.25, s[3].mean_reward = 9.0;
+  EXPECT_EQ(codex::best_candidate(s), 1u);
+}
+
+struct EvalSetup {
+  codex::LeapHand hand;
+  codex::GraspMoveActuatePrimitive primitive{hand};
+  codex::FunctionalTask task;
+  std::vector<codex::PrimitiveCandidate> candidates;
+  EvalSetup() {
+    task.T_world_object_start =
+        codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.05));
+    task.start_position_noise_m = 0.02;
+    task.start_yaw_noise_rad = 0.2;
+    task.actuation.d_act_object = -Vector3::UnitX();
+    // Candidate 0 closes to the posture the simulator attaches at; candidate 1 stays open, so it
+    // never lifts the object.
+    codex::PrimitiveCandidate c;
+    c.T_object_palm = codex::make_pose<double>(
+        codex::Matrix3(Eigen::AngleAxisd(M_PI / 2, Vector3::UnitY())), Vector3(-0.08, 0, 0.05));
+    c.q = hand.reference_posture();
+    c.actuation_finger = codex::LeapFinger::kIndex;
+    candidates = {c, c};
+    candidates[1].q.setZero();
+  }
+  auto factory() const {
+    return [this] {
+      return codex::testing::KinematicSim(hand, hand.reference_posture(),
+                                          codex::LeapFinger::kIndex, -Vector3::UnitX());
+    };
+  }
+  Pose goal() const {
+    return codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0.1, 0.3));
+  }
+};
+
+TEST(Evaluation, ResultsDoNotDependOnTheThreadCountAndFollowTheTrials) {
+  EvalSetup s;
+  std::vector<codex::Trial> trials;
+  for (const Pose& p : codex::trial_start_poses(s.task, 5, 9))
+    for (std::size_t c = 0; c < 2; ++c) trials.push_back({p, c});
+  const auto one = codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(),
+                                   trials, 1);
+  int calls = 0;
+  const auto two = codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(),
+                                   trials, 2, [&](int n) { calls = std::max(calls, n); });
+  ASSERT_EQ(one.size(), trials.size());
+  EXPECT_EQ(calls, static_cast<int>(trials.size()));
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    EXPECT_EQ(one[i].measurements.T_world_object_end.matrix(),
+              two[i].measurements.T_world_object_end.matrix());
+    EXPECT_EQ(one[i].measurements.T_world_object_start.matrix(),
+              trials[i].T_world_object_start.matrix());
+    // Candidate 0 carries the object to the goal; candidate 1 never picks it up.
+    EXPECT_EQ(one[i].reward.at_goal, trials[i].candidate == 0) << i;
+  }
+  trials.push_back({s.task.T_world_object_start, 2});
+  EXPECT_THROW(codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(), trials, 1),
+               codex::Error);
+}
+
+TEST(Evaluation, TheGraspChoiceIsTheBestCandidateOnValidationStarts) {
+  EvalSetup s;
+  std::swap(s.candidates[0], s.candidates[1]);  // the good one is now candidate 1
+  const std::vector<Eigen::VectorXd> actions(2, Eigen::VectorXd::Zero(38));
+  const auto choice = codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates,
+                                              actions, s.goal(), 3, 17, 2);
+  EXPECT_EQ(choice.chosen, 1u);
+  ASSERT_EQ(choice.validation.size(), 2u);
+  EXPECT_EQ(choice.validation[0].trials, 3);
+  EXPECT_GT(choice.validation[1].mean_reward, choice.validation[0].mean_reward);
+  EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates,
+                                       {actions[0]}, s.goal(), 3, 17, 2),
+               codex::Error);
+  EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates, actions,
+                                       s.goal(), 0, 17, 2),
+               codex::Error);
+}
+
+TEST(Evaluation, StartPosesFollowTheTasksDistributionAndTheirSeed) {
+  EvalSetup s;
+  const auto a = codex::trial_start_poses(s.task, 200, 4), b = codex::trial_start_poses(s.task, 200, 4);
+  double sum_sq = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].matrix(), b[i].matrix());
+    EXPECT_DOUBLE_EQ(a[i].translation().z(), s.task.T_world_object_start.translation().z());
+    sum_sq += (a[i].translation() - s.task.T_world_object_start.translation()).squaredNorm();
+  }
+  // Two axes of 2 cm noise: E|d|^2 = 2 * 0.02^2.
+  EXPECT_NEAR(sum_sq / 200, 2 * 0.02 * 0.02, 0.3 * 2 * 0.02 * 0.02);
+  EXPECT_NE(codex::trial_start_poses(s.task, 1, 5)[0].matrix(), a[0].matrix());
+}
+
+}  // namespace

@@ -1,0 +1,137 @@
+// Task files read into the library's FunctionalTask: the fields land in the library's own structs,
+// finger names are the hand's, and bad files are refused naming the field.
+#include <codex/kinematics/allegro_hand.hpp>
+#include <codex/task/task_file.hpp>
+
+#include <gtest/gtest.h>
+
+#include "../support/three_finger_hand.hpp"
+
+namespace {
+
+nlohmann::json minimal_task() {
+  return nlohmann::json::parse(R"({
+    "name": "press_block",
+    "object": {"mass_kg": 0.1,
+               "parts": [{"shape": "box", "size": [0.03, 0.03, 0.05], "pos": [0, 0, 0.05]}],
+               "mechanism": {"joint": "button", "type": "slide", "pos": [0, 0, 0.1],
+                             "axis": [0, 0, -1], "range": [0, 0.01], "stiffness": 100,
+                             "mass_kg": 0.01,
+                             "parts": [{"shape": "cylinder", "size": [0.01, 0.003],
+                                        "pos": [0, 0, 0.102]}]}},
+    "actuation": {"p_act": [0, 0, 0.105], "d_act": [0, 0, -2], "threshold": 0.004,
+                  "fingers": ["thumb", "index"], "press_depth_m": 0.008},
+    "function": {"p_fnc": [0.03, 0, 0.08], "d_fnc": [1, 0, 0]},
+    "target": {"name": "wall", "p_tgt": [0.8, 0, 0.2], "parts": []},
+    "start": {"pos": [0.5, 0, 0], "yaw_deg": 90, "position_noise_m": 0.02, "yaw_noise_deg": 10},
+    "success": {"goal_position_tolerance_m": 0.04, "goal_angle_tolerance_deg": 30},
+    "goal_search": {"standoff_max_m": 0.3},
+    "reward": {"w_force": 2}
+  })");
+}
+
+TEST(TaskFile, FieldsLandInTheLibrarysStructs) {
+  const auto t = codex::io::parse_functional_task(minimal_task().dump(), "inline.json");
+  EXPECT_EQ(t.name, "press_block");
+  EXPECT_EQ(t.description, "press_block");
+  EXPECT_EQ(t.source, "inline.json");
+  EXPECT_FALSE(t.fingerprint.empty());
+  ASSERT_EQ(t.body_parts.size(), 1u);
+  ASSERT_EQ(t.mechanism_parts.size(), 1u);
+  EXPECT_EQ(t.all_object_parts().size(), 2u);
+  EXPECT_EQ(t.actuation.d_act_object, -codex::Vector3::UnitZ());  // normalised
+  EXPECT_EQ(t.actuation.allowed_fingers,
+            (std::vector<codex::LeapFinger>{codex::LeapFinger::kThumb, codex::LeapFinger::kIndex}));
+  EXPECT_DOUBLE_EQ(t.reward.actuation_threshold, 0.004);
+  EXPECT_DOUBLE_EQ(t.reward.goal_angle_tolerance_rad, 30 * M_PI / 180);
+  EXPECT_DOUBLE_EQ(t.reward.w_force, 2.0);
+  EXPECT_DOUBLE_EQ(t.geometry.press_depth_m, 0.008);
+  EXPECT_DOUBLE_EQ(t.timing.press_start_fraction, 0.0);
+  EXPECT_DOUBLE_EQ(t.goal_search.standoff_max_m, 0.3);
+  EXPECT_DOUBLE_EQ(t.goal_search.min_height_m, 0.05);
+  EXPECT_EQ(t.function.d_fnc_object, codex::Vector3::UnitX());
+  EXPECT_NEAR(t.start_yaw_noise_rad, 10 * M_PI / 180, 1e-15);
+  EXPECT_TRUE(t.T_world_object_start.linear().isApprox(
+      Eigen::AngleAxisd(M_PI / 2, codex::Vector3::UnitZ()).toRotationMatrix()));
+  // What a run needs from it.
+  const codex::LeapHand hand;
+  EXPECT_DOUBLE_EQ(codex::make_primitive(hand, t).geometry().press_depth_m, 0.008);
+  const auto pt = codex::make_primitive_task(t, t.T_world_object_start);
+  EXPECT_EQ(pt.p_act_object, t.actuation.p_act_object);
+  EXPECT_DOUBLE_EQ(codex::make_reward_params(t, t.T_world_object_start).max_tilt_rad,
+                   codex::RewardParams{}.max_tilt_rad);
+}
+
+TEST(TaskFile, FingerNamesAreTheHandsOwn) {
+  auto j = minimal_task();
+  const auto allegro = codex::io::parse_functional_task<codex::AllegroHand>(j.dump(), "a.json");
+  EXPECT_EQ(allegro.actuation.allowed_fingers[0], codex::AllegroFinger::kThumb);
+  j["actuation"]["fingers"] = {"b"};
+  const auto three =
+      codex::io::parse_functional_task<codex::testing::ThreeFingerHand>(j.dump(), "t.json");
+  EXPECT_EQ(three.actuation.allowed_fingers[0], codex::testing::ThreeFinger::kB);
+  j["actuation"]["fingers"] = {"thumb"};
+  try {
+    codex::io::parse_functional_task<codex::testing::ThreeFingerHand>(j.dump(), "t.json");
+    ADD_FAILURE() << "accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'actuation.fingers[0]' must be a, b or c (got 'thumb')"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+void expect_refused(const nlohmann::json& j, const std::string& needle) {
+  try {
+    codex::io::parse_functional_task(j.dump(), "bad.json");
+    ADD_FAILURE() << "accepted; expected an error with: " << needle;
+  } catch (const codex::Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("task file 'bad.json'"), std::string::npos) << what;
+    EXPECT_NE(what.find(needle), std::string::npos) << what;
+  }
+}
+
+TEST(TaskFile, BadFilesAreRefusedNamingTheField) {
+  auto j = minimal_task();
+  j.erase("actuation");
+  expect_refused(j, "field 'actuation' is missing");
+  j = minimal_task();
+  j["start"]["pos"] = {0.5, 0, 0.03};
+  expect_refused(j, "field 'start.pos' puts the object's lowest point at z = 0.0");
+  j = minimal_task();
+  j["name"] = "../escape";
+  expect_refused(j, "field 'name' must be one word");
+  j = minimal_task();
+  j["actuation"]["press_start_fraction"] = 1.0;
+  expect_refused(j, "'actuation.press_start_fraction' must be below 1");
+  j = minimal_task();
+  j["object"]["mechanism"]["parts"] = nlohmann::json::array();
+  expect_refused(j, "'object.mechanism.parts' must hold at least one part");
+  j = minimal_task();
+  j["function"]["d_fnc"] = {0, 0, 0};
+  expect_refused(j, "'function.d_fnc' must be a non-zero direction");
+  j = minimal_task();
+  j["reward"] = {{"w_stability", 0}, {"w_lifting", 0}, {"w_alignment", 0}, {"w_force", 0}};
+  expect_refused(j, "'reward' needs at least one positive weight");
+  try {
+    codex::io::parse_functional_task("{\"name\": ", "cut.json");
+    ADD_FAILURE();
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("task file 'cut.json' is not valid JSON"),
+              std::string::npos);
+  }
+  EXPECT_THROW(codex::io::load_functional_task("/nonexistent/task.json"), codex::Error);
+}
+
+TEST(TaskFile, TheFingerprintFollowsTheContentNotItsLayout) {
+  const auto j = minimal_task();
+  const auto a = codex::io::parse_functional_task(j.dump(), "a.json");
+  const auto b = codex::io::parse_functional_task(j.dump(2), "b.json");
+  EXPECT_EQ(a.fingerprint, b.fingerprint);
+  auto edited = j;
+  edited["actuation"]["threshold"] = 0.005;
+  EXPECT_NE(codex::io::parse_functional_task(edited.dump(), "c.json").fingerprint, a.fingerprint);
+}
+
+}  // namespace
