@@ -14,5 +14,5 @@ else()
   endif()
 endif()
 
-add_executable(codex_downstream_app main.cpp)
+add_executable(codex_downstream_app main.cpp second_unit.cpp)
 target_link_libraries(codex_downstream_app PRIVATE codex::codex)
