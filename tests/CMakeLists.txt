@@ -46,6 +46,7 @@ endif()
 codex_add_test(cem search)
 codex_add_test(cem cem_proposer)
 codex_add_test(cem spaces)
+codex_add_test(cem space_properties)
 codex_add_test(cem pivot_proposer)
 codex_add_test(cem anchor)
 codex_add_test(cem geometric_scorer)
@@ -56,6 +57,7 @@ codex_add_test(rl normalizer)
 codex_add_test(rl gae)
 codex_add_test(rl gaussian_policy)
 codex_add_test(rl ppo)
+codex_add_test(core callbacks)
 
 codex_add_test(kinematics kinematic_tree)
 codex_add_test(kinematics leap_hand)
@@ -91,7 +93,7 @@ function(codex_add_compile_fail_test name source expect)
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DINCLUDES=${codex_compile_fail_includes}"
             -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/${source}
             "-DEXPECT=${expect}" -P ${CMAKE_CURRENT_SOURCE_DIR}/env/compile_fail/run_compile_fail.cmake)
-  set_tests_properties(compile_fail.${name} PROPERTIES LABELS "unit;compile_fail")
+  set_tests_properties(compile_fail.${name} PROPERTIES LABELS "compile_fail")
 endfunction()
 codex_add_compile_fail_test(check_simulator_missing_object_pose missing_object_pose.cpp
                             "needs object_pose\\(\\)")
@@ -114,7 +116,10 @@ endif()
 
 # Every public header compiles on its own, and twice in one translation unit (its include guard
 # works): one generated translation unit per header, built with the tests. Headers that need an
-# optional dependency are built with the target that provides it, when it exists.
+# optional dependency are built with the target that provides it, when it exists. (The sanitizer
+# build turns this off: it checks compilation only, which the regular build has done.)
+option(CODEX_CHECK_HEADERS "compile every public header on its own" ON)
+if(CODEX_CHECK_HEADERS)
 file(GLOB_RECURSE codex_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/codex/*.hpp)
 set(codex_headers_needing_io codex/io/run_files.hpp codex/task/task_file.hpp)
@@ -143,4 +148,5 @@ endif()
 if(TARGET codex::qhull)
   add_library(codex_header_units_qhull OBJECT ${codex_header_units_qhull})
   target_link_libraries(codex_header_units_qhull PRIVATE codex::qhull codex_project_warnings)
+endif()
 endif()

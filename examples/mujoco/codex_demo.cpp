@@ -166,54 +166,50 @@ struct TaskReport {
   EvaluationSummary policy_every_candidate;  // the policy with each candidate in turn
   std::size_t chosen_candidate = 0;
   double training_s = 0, episodes_per_s = 0;
-  long training_episodes = 0;
+  long training_episodes = 0, training_updates = 0;
   bool interrupted = false;
 };
 
-TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
-  const TaskSpec task = load_task(task_file);
-  const auto dir = o.out / task.name;
-  std::filesystem::create_directories(dir);
-  const int threads = o.threads > 0 ? o.threads : default_thread_count();
-  std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
-            << "  output in " << dir.string() << ", " << threads << " threads, seed " << o.seed
-            << "\n";
-  const LeapHand hand;
-  const std::string xml = scene_mjcf(hand, task);
-  write_file_atomically(dir / "scene.xml", xml);
-  const auto model = MujocoModel::from_string(xml, task.mechanism.joint_name);
-  // Every run file records the task it was made for; on --resume, files made for another version
-  // of the task file are not reused (the run says so and recomputes everything).
-  const io::RunProvenance provenance{task.name, task.fingerprint};
-  const json task_record = io::provenance_json(provenance);
-  bool resume = o.resume;
-  if (resume) {
-    for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"}) {
-      if (!std::filesystem::exists(dir / name)) continue;
-      try {
-        io::check_run_provenance(io::RunFileReader(dir / name), provenance);
-      } catch (const Error& e) {
-        std::cerr << "codex-demo: not resuming: " << e.what()
-                  << "\n  the goal pose, the candidates and the policy are recomputed\n";
-        resume = false;
-        break;
-      }
-    }
-  }
-  json report = {{"task", task.name},
-                 {"task_fingerprint", task.fingerprint},
-                 {"description", task.description},
-                 {"task_file", task_file.string()},
-                 {"seed", o.seed},
-                 {"threads", threads}};
+constexpr int kValidationStarts = 10;  // the policy's grasp choice: validation starts per candidate
 
-  // 1: goal pose (reused on --resume).
+// What every stage of one task's run shares.
+struct TaskRun {
+  const Options& o;
+  TaskSpec task;
+  std::filesystem::path dir;
+  int threads = 1;
+  LeapHand hand;
+  std::shared_ptr<const MujocoModel> model;
+  json task_record;
+  bool resume = false;  // false when a run file was made for another version of the task
+  json report;
+};
+
+// The one "reuse the file if present, else compute and write it" rule of --resume: the run file
+// `name` in the task's folder is read back (validated; read(path) says what it reused) when
+// resuming and it exists, and computed (compute(path) writes it) otherwise; either way its JSON
+// goes into the report under `key`.
+template <typename Read, typename Compute>
+auto reuse_or_compute(TaskRun& r, const char* name, const char* key, Read&& read,
+                      Compute&& compute) {
+  const auto file = r.dir / name;
+  if (r.resume && std::filesystem::exists(file)) {
+    auto value = read(file);
+    r.report[key] = io::RunFileReader(file).root();
+    return value;
+  }
+  auto value = compute(file);
+  r.report[key] = io::RunFileReader(file).root();
+  return value;
+}
+
+// 1: the goal pose T*, by the VLM or the geometric search; writes goal_file.
+Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const json& task_record = r.task_record;
   Pose T_goal;
-  const auto goal_file = dir / "goal.json";
-  if (resume && std::filesystem::exists(goal_file)) {
-    T_goal = io::read_goal_file(goal_file).T_world_object_goal;
-    std::cerr << "  goal pose: reused from " << goal_file.string() << "\n";
-  } else if (o.scorer == "vlm") {
+  if (o.scorer == "vlm") {
 #ifdef CODEX_DEMO_HAS_VLM
     const auto t0 = Clock::now();
     vlm::ChatOptions co = vlm::ChatOptions::from_environment();
@@ -226,7 +222,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     if (const auto why = client.unreachable(std::min(co.timeout, std::chrono::milliseconds(10000))))
       throw Error("--scorer vlm: " + *why +
                   " (start the server first, or give --vlm-url; see README.md)");
-    vlm::MujocoPoseImager imager(model, task);
+    vlm::MujocoPoseImager imager(r.model, task);
     const vlm::VlmTaskText text{task.description, task.target_name, task.p_tgt_world};
     vlm::VlmPoseScorer scorer(client, text, std::ref(imager),
                               vlm::read_prompt(o.vlm_prompts / "score_pose.txt"));
@@ -324,16 +320,18 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                            {"evaluations", goal.evaluations},
                            {"seconds", dt}});
   }
-  report["goal"] = io::RunFileReader(goal_file).root();
+  return T_goal;
+}
 
-  // 2: grasp candidates (reused on --resume).
+// 2: grasp candidates, from --candidates or synthesised; writes cand_file.
+std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goal,
+                                                   const std::filesystem::path& cand_file) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const LeapHand& hand = r.hand;
+  const json& task_record = r.task_record;
   std::vector<PrimitiveCandidate> candidates;
-  const auto cand_file = dir / "candidates.json";
-  if (resume && std::filesystem::exists(cand_file)) {
-    candidates = io::read_candidates_file(cand_file, hand).candidates;
-    std::cerr << "  grasp candidates: " << candidates.size() << " reused from "
-              << cand_file.string() << "\n";
-  } else if (!o.candidates_file.empty()) {
+  if (!o.candidates_file.empty()) {
     // Candidates from elsewhere (codex-synthesize, another planner): validated like our own, each
     // must press with a finger the task allows, and those that would put the hand into the table
     // at T* are dropped, as synthesised ones are.
@@ -373,7 +371,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
     const auto t0 = Clock::now();
     GraspSettings gs;
     gs.candidates_wanted = o.candidates;
-    gs.num_threads = threads;
+    gs.num_threads = r.threads;
     gs.seed = o.seed;
     ProgressBar bar("grasp synthesis    ", 2 * o.candidates);
     const auto grasps =
@@ -400,36 +398,47 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                            {"rejected_at_goal", grasps.rejected_at_goal},
                            {"seconds", dt}});
   }
-  report["candidates"] = io::RunFileReader(cand_file).root();
+  return candidates;
+}
 
-  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
-  const auto starts = trial_start_poses(task, o.trials, o.seed + 7919);
-  TaskReport out;
-  out.name = task.name;
-
-  // 3: the Analytical baseline: every candidate from every start pose, zero residual action.
-  {
-    std::vector<Trial> trials;
-    for (std::size_t c = 0; c < candidates.size(); ++c)
-      for (const Pose& s : starts) trials.push_back({s, c, Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize)});
-    ProgressBar bar("analytic baseline  ", static_cast<long>(trials.size()));
-    const auto t0 = Clock::now();
-    const auto episodes = evaluate(simulator_factory(model, task), task, primitive, candidates,
-                                   T_goal, trials, threads, [&](int n) { bar.show(n, ""); });
-    out.analytic_average = summarise(episodes);
-    const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
-    out.analytic_oracle = per_candidate[best_candidate(per_candidate)];
-    json per = json::array();
-    for (const auto& s : per_candidate) per.push_back(summary_json(s));
-    bar.finish("success " + percent(out.analytic_average.success) + " average, " +
-               percent(out.analytic_oracle.success) + " best candidate, " +
-               format(seconds_since(t0)) + " s");
-    report["analytic"] = {{"average", summary_json(out.analytic_average)},
+// 3: the Analytical baseline: every candidate from every start pose, zero residual action.
+void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
+                       const std::vector<PrimitiveCandidate>& candidates, const Pose& T_goal,
+                       const std::vector<Pose>& starts, TaskReport& out) {
+  const TaskSpec& task = r.task;
+  std::vector<Trial> trials;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    for (const Pose& s : starts)
+      trials.push_back({s, c, Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize)});
+  ProgressBar bar("analytic baseline  ", static_cast<long>(trials.size()));
+  const auto t0 = Clock::now();
+  const auto episodes = evaluate(simulator_factory(r.model, task), task, primitive, candidates,
+                                 T_goal, trials, r.threads, [&](int n) { bar.show(n, ""); });
+  out.analytic_average = summarise(episodes);
+  const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
+  out.analytic_oracle = per_candidate[best_candidate(per_candidate)];
+  json per = json::array();
+  for (const auto& s : per_candidate) per.push_back(summary_json(s));
+  bar.finish("success " + percent(out.analytic_average.success) + " average, " +
+             percent(out.analytic_oracle.success) + " best candidate, " +
+             format(seconds_since(t0)) + " s");
+  r.report["analytic"] = {{"average", summary_json(out.analytic_average)},
                           {"oracle", summary_json(out.analytic_oracle)},
                           {"per_candidate", per}};
-  }
+}
 
-  // 4: PPO training of the residual primitive parameters.
+// 4: PPO training of the residual primitive parameters (resumed from the checkpoint on --resume);
+// returns the trained policy's deterministic action per candidate, or nothing when interrupted.
+std::optional<std::vector<Eigen::VectorXd>> train_policy(
+    TaskRun& r, const GraspMoveActuatePrimitive& primitive,
+    const std::vector<PrimitiveCandidate>& candidates, const Pose& T_goal, TaskReport& out) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const auto& dir = r.dir;
+  const auto& model = r.model;
+  const json& task_record = r.task_record;
+  const bool resume = r.resume;
+  const int threads = r.threads;
   PrimitiveEnvConfig ec;
   ec.task = make_primitive_task(task, T_goal);
   ec.T_world_object_start = task.T_world_object_start;
@@ -466,55 +475,71 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   const long batch = long(pc.num_steps) * o.envs;
   const long planned = std::max(1L, o.budget / batch);
   {
+    // The library's training loop with the callback protocol: stop on Ctrl-C (after the update in
+    // flight), checkpoint and record after every update, show progress.
     ProgressBar bar("PPO training       ", planned);
     double recent = 0;
     const auto t0 = Clock::now();
     const double trained_before = trained_s;
-    while (ppo.updates_done() < planned && !g_interrupted) {
-      const auto stats = ppo.iterate(planned);
-      double sum = 0;
-      for (double r : stats.finished_episode_returns) sum += r;
-      recent =
-          stats.finished_episode_returns.empty() ? 0 : sum / stats.finished_episode_returns.size();
-      trained_s = trained_before + seconds_since(t0);
-      ppo.save_checkpoint(checkpoint);
+    const auto write_record = [&](const Ppo<float, Env>& p) {
       write_json(train_state, {{"training_seconds", trained_s},
                                {"task", task_record},
-                               {"episodes", ppo.global_step()},
-                               {"updates", ppo.updates_done()},
+                               {"episodes", p.global_step()},
+                               {"updates", p.updates_done()},
                                {"last_mean_return", recent}});
-      bar.show(ppo.updates_done(), "mean return " + format(recent) + ", " +
-                                       std::to_string(ppo.global_step()) + " episodes");
-    }
+    };
+    ppo.train(planned * batch, StopWhen(g_interrupted),
+              [&](const PpoUpdateStats& stats) {
+                recent = stats.mean_finished_return();
+                trained_s = trained_before + seconds_since(t0);
+              },
+              CheckpointEvery(checkpoint, 1, write_record), OnProgress([&](StepProgress p) {
+                bar.show(p.done, "mean return " + format(recent) + ", " +
+                                     std::to_string(ppo.global_step()) + " episodes");
+              }));
     bar.finish("mean return " + format(recent) + ", " + format(trained_s) + " s");
   }
   out.training_s = trained_s;
   out.training_episodes = ppo.global_step();
   out.episodes_per_s = trained_s > 0 ? out.training_episodes / trained_s : 0;
+  out.training_updates = ppo.updates_done();
   if (g_interrupted) {
     out.interrupted = true;
     std::cerr << "codex-demo: interrupted; the checkpoint is saved. Continue with --resume.\n";
-    return out;
+    return std::nullopt;
   }
-
-  // 5: the trained policy (its mean action) from the same start poses.
   std::vector<Eigen::VectorXd> actions;
   for (const auto& c : candidates)
     actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
+  return actions;
+}
+
+// 5: the trained policy: its grasp choice on validation starts, saved for the robot, then tested
+// from the same start poses as the baseline. Returns the test trials.
+std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
+                                   const std::vector<PrimitiveCandidate>& candidates,
+                                   const std::vector<Eigen::VectorXd>& actions, const Pose& T_goal,
+                                   const std::vector<Pose>& starts, TaskReport& out) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const auto& dir = r.dir;
+  const auto& model = r.model;
+  const json& task_record = r.task_record;
+  const int threads = r.threads;
+  json& report = r.report;
   // The policy's observation depends only on the candidate, so its deterministic output is one
   // action per candidate, and deploying it means choosing a grasp: the candidate whose action
   // does best on validation starts of their own (never the test starts below).
-  const int validation_starts = 10;
   CandidateChoice choice;
   {
     ProgressBar bar("grasp choice       ", 1);
     const auto t0 = Clock::now();
     choice = choose_candidate(simulator_factory(model, task), task, primitive, candidates, actions,
-                              T_goal, validation_starts, o.seed + 104729, threads);
+                              T_goal, kValidationStarts, o.seed + 104729, threads);
     out.chosen_candidate = choice.chosen;
     bar.finish("candidate " + std::to_string(choice.chosen) + " (validation success " +
                percent(choice.validation[choice.chosen].success) + " over " +
-               std::to_string(validation_starts) + " starts), " + format(seconds_since(t0)) +
+               std::to_string(kValidationStarts) + " starts), " + format(seconds_since(t0)) +
                " s");
   }
   // Saved for running on the robot (codex-run-policy), with the chosen candidate.
@@ -529,7 +554,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
                                      {"task", task_record},
                                      {"chosen_candidate", choice.chosen},
                                      {"layout", "codex PrimitiveActionLayout (" +
-                                                    std::to_string(PrimitiveActionLayout::kSize) + ")"}});
+                                                    std::to_string(PrimitiveActionLayout::kSize) +
+                                                    ")"}});
   }
   // Test trials: the chosen grasp from every start, and every candidate in turn (as the
   // Analytical average does) to show what the choice is worth.
@@ -554,15 +580,25 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   }
   report["policy"] = summary_json(out.policy);
   report["policy"]["chosen_candidate"] = choice.chosen;
-  report["policy"]["validation_starts"] = validation_starts;
+  report["policy"]["validation_starts"] = kValidationStarts;
   report["policy_every_candidate"] = summary_json(out.policy_every_candidate);
   report["training"] = {{"episodes", out.training_episodes},
                         {"seconds", out.training_s},
                         {"episodes_per_second", out.episodes_per_s},
                         {"environments", o.envs},
-                        {"updates", ppo.updates_done()}};
+                        {"updates", out.training_updates}};
+  return trials;
+}
 
-  // 6: renders (a machine without EGL still gets the report).
+// 6: renders of the goal, the chosen grasp and the first test trial's end (a machine without EGL
+// still gets the report).
+json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
+                  const std::vector<PrimitiveCandidate>& candidates, const Pose& T_goal,
+                  const std::vector<Trial>& trials, std::size_t chosen) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const auto& dir = r.dir;
+  const auto& model = r.model;
   json renders = json::object();
   if (o.render) {
     try {
@@ -571,9 +607,10 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
                           Vector3(0, 0, 0.08);
       const CameraView view{mid, 0.75, 135, -22};
-      sim.place(T_goal, make_sim_options(task).T_world_palm_home, Eigen::VectorXd::Zero(LeapHand::kNumJoints));
+      sim.place(T_goal, make_sim_options(task).T_world_palm_home,
+                Eigen::VectorXd::Zero(LeapHand::kNumJoints));
       write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
-      const PrimitiveCandidate& shown = candidates[choice.chosen];
+      const PrimitiveCandidate& shown = candidates[chosen];
       sim.place(task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
                 shown.q);
       write_file_atomically(
@@ -583,7 +620,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
               {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
       sim.reset(trials[0].T_world_object_start, 1000);
       execute_primitive(sim, primitive, candidates[trials[0].candidate],
-                        decode_action(trials[0].action), ec.task, ec.reward);
+                        decode_action(trials[0].action), make_primitive_task(task, T_goal),
+                        make_reward_params(task, T_goal));
       write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
       renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};
     } catch (const Error& e) {
@@ -591,14 +629,22 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
       renders = {{"error", e.what()}};
     }
   }
-  report["renders"] = renders;
-  write_json(dir / "report.json", report);
+  return renders;
+}
 
+// The task's Markdown report.
+void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t n_candidates,
+                           const json& renders) {
+  const Options& o = r.o;
+  const TaskSpec& task = r.task;
+  const auto& dir = r.dir;
+  const json& report = r.report;
+  const int threads = r.threads;
   std::ostringstream md;
   md << "# codex-demo: " << task.name << "\n\n" << task.description << "\n\n";
   // Warnings of the goal-pose search (e.g. a fallback to the anchor) head the report.
-  if (report["goal"].contains("warnings"))
-    for (const auto& w : report["goal"]["warnings"])
+  if (report.contains("goal") && report.at("goal").contains("warnings"))
+    for (const auto& w : report.at("goal").at("warnings"))
       md << "**Warning:** " << w.get<std::string>() << "\n\n";
   md << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
      << "|---|---|---|---|---|---|\n";
@@ -607,7 +653,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
        << percent(s.correct_movement) << " | " << percent(s.correct_actuation) << " | "
        << percent(s.grasp_stability) << " |\n";
   };
-  row("Analytical (average over " + std::to_string(candidates.size()) + " candidates)",
+  row("Analytical (average over " + std::to_string(n_candidates) + " candidates)",
       out.analytic_average);
   row("Analytical (best candidate, oracle)", out.analytic_oracle);
   row("CoDex policy (PPO), its chosen grasp (candidate " + std::to_string(out.chosen_candidate) +
@@ -617,13 +663,85 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   md << "\nTraining: " << out.training_episodes << " episodes in " << format(out.training_s)
      << " s (" << format(out.episodes_per_s) << " episodes/s, " << o.envs << " environments, "
      << threads << " threads). Seed " << o.seed << ". The policy's grasp is the candidate whose "
-     << "action did best on " << validation_starts
+     << "action did best on " << kValidationStarts
      << " validation starts, drawn apart from the test starts.\n\n";
   if (renders.contains("goal"))
     md << "Goal pose: ![goal](goal.png)  Chosen grasp: ![grasp](grasp.png)  Final state: "
           "![final](final.png)\n";
   write_file_atomically(dir / "report.md", md.str());
   std::cerr << "codex-demo: report in " << (dir / "report.md").string() << "\n";
+}
+
+TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file) {
+  TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}};
+  const TaskSpec& task = r.task;
+  r.dir = o.out / task.name;
+  const auto& dir = r.dir;
+  std::filesystem::create_directories(dir);
+  r.threads = o.threads > 0 ? o.threads : default_thread_count();
+  const int threads = r.threads;
+  std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
+            << "  output in " << dir.string() << ", " << threads << " threads, seed " << o.seed
+            << "\n";
+  const std::string xml = scene_mjcf(r.hand, task);
+  write_file_atomically(dir / "scene.xml", xml);
+  r.model = MujocoModel::from_string(xml, task.mechanism.joint_name);
+  // Every run file records the task it was made for; on --resume, files made for another version
+  // of the task file are not reused (the run says so and recomputes everything).
+  const io::RunProvenance provenance{task.name, task.fingerprint};
+  r.task_record = io::provenance_json(provenance);
+  if (r.resume) {
+    for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"}) {
+      if (!std::filesystem::exists(dir / name)) continue;
+      try {
+        io::check_run_provenance(io::RunFileReader(dir / name), provenance);
+      } catch (const Error& e) {
+        std::cerr << "codex-demo: not resuming: " << e.what()
+                  << "\n  the goal pose, the candidates and the policy are recomputed\n";
+        r.resume = false;
+        break;
+      }
+    }
+  }
+  r.report = {{"task", task.name},
+              {"task_fingerprint", task.fingerprint},
+              {"description", task.description},
+              {"task_file", task_file.string()},
+              {"seed", o.seed},
+              {"threads", threads}};
+  return r;
+}
+
+TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
+  TaskRun r = start_task_run(o, task_file);
+  const Pose T_goal = reuse_or_compute(
+      r, "goal.json", "goal",
+      [](const std::filesystem::path& f) {
+        const Pose T = io::read_goal_file(f).T_world_object_goal;
+        std::cerr << "  goal pose: reused from " << f.string() << "\n";
+        return T;
+      },
+      [&](const std::filesystem::path& f) { return compute_goal(r, f); });
+  const auto candidates = reuse_or_compute(
+      r, "candidates.json", "candidates",
+      [&](const std::filesystem::path& f) {
+        auto c = io::read_candidates_file(f, r.hand).candidates;
+        std::cerr << "  grasp candidates: " << c.size() << " reused from " << f.string() << "\n";
+        return c;
+      },
+      [&](const std::filesystem::path& f) { return compute_candidates(r, T_goal, f); });
+  const GraspMoveActuatePrimitive primitive = make_primitive(r.hand, r.task);
+  const auto starts = trial_start_poses(r.task, o.trials, o.seed + 7919);
+  TaskReport out;
+  out.name = r.task.name;
+  evaluate_analytic(r, primitive, candidates, T_goal, starts, out);
+  const auto actions = train_policy(r, primitive, candidates, T_goal, out);
+  if (!actions) return out;
+  const auto trials = evaluate_policy(r, primitive, candidates, *actions, T_goal, starts, out);
+  const json renders = render_views(r, primitive, candidates, T_goal, trials, out.chosen_candidate);
+  r.report["renders"] = renders;
+  write_json(r.dir / "report.json", r.report);
+  write_markdown_report(r, out, candidates.size(), renders);
   return out;
 }
 

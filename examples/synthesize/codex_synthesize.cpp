@@ -93,9 +93,9 @@ Outcome run(const Request& request, const Object& object, const Eigen::AlignedBo
     act = a;
   }
   Synthesizer synth(hand, object, bounds, act, request.options);
-  const auto result = synth.run([](const codex::SynthesisStats& s, int found) {
-    std::cerr << "codex-synthesize: " << s.attempts << " attempts, " << found << " candidates, "
-              << s.total_time_s << " s\n";
+  const auto result = synth.run([](const codex::SynthesisProgress& p) {
+    std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
+              << " candidates, " << p.stats.total_time_s << " s\n";
   });
   Json list = Json::array();
   for (const auto& c : result.candidates) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <codex/atomic_file.hpp>
+#include <codex/callbacks.hpp>
 #include <codex/cem/anchor.hpp>
 #include <codex/cem/cem_proposer.hpp>
 #include <codex/cem/geometric_scorer.hpp>

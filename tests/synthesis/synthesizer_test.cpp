@@ -249,7 +249,7 @@ TEST(Synthesizer, StoppedRunsResumeWithTheSameRestarts) {
   const auto all = whole.run();
   // Stop after the first batch (attempts 0 and 1), then resume from attempt 2.
   codex::FunctionalGraspSynthesizer<codex::Sphere> first(hand, s, box, std::nullopt, o);
-  const auto a = first.run([](const codex::SynthesisStats&, int) { return true; });
+  const auto a = first.run(codex::StopAfterSteps(1));
   EXPECT_EQ(a.stats.attempts, 2);
   o.first_attempt = 2;
   o.max_attempts = 6;

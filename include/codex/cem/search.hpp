@@ -12,6 +12,7 @@
 // the outcome does not depend on the order in which scores arrive, only on the seed.
 #pragma once
 
+#include <codex/callbacks.hpp>
 #include <codex/error.hpp>
 
 #include <algorithm>
@@ -134,6 +135,10 @@ struct SearchProgress {
   const History<Candidate>& history;
   const ScoredCandidate<Candidate>* best = nullptr;  // null while no score is valid
   int failures_this_round = 0;
+  int rounds_planned = 0;
+
+  // For callbacks (codex/callbacks.hpp): rounds done of planned.
+  StepProgress progress() const { return {round, rounds_planned}; }
 };
 
 namespace detail {
@@ -243,8 +248,9 @@ History<Candidate> elites_of(const History<Candidate>& h, double rho) {
 
 }  // namespace detail
 
-// Runs Algorithm 1 from `anchor`. Callbacks are callables bool(const SearchProgress<Candidate>&),
-// called after the anchor is scored and after every round; one returning true stops the search.
+// Runs Algorithm 1 from `anchor`. Callbacks follow codex/callbacks.hpp: each is called after the
+// anchor is scored and after every round, with (the result so far, const SearchProgress&) or with
+// the progress alone; one returning true stops the search.
 template <typename Candidate, typename P, typename S, typename... Callbacks>
 SearchResult<Candidate> cross_entropy_search(const Candidate& anchor, P& proposer, S& scorer,
                                              const SearchOptions& options, Rng& gen,
@@ -256,12 +262,11 @@ SearchResult<Candidate> cross_entropy_search(const Candidate& anchor, P& propose
   auto& history = result.history;
 
   const auto notify = [&](int round, int failures) {
-    [[maybe_unused]] const SearchProgress<Candidate> progress{round, history,
-                                                              detail::best_of(history), failures};
-    bool stop = false;
-    ((stop = static_cast<bool>(callbacks(progress)) || stop), ...);
-    return stop;
+    const SearchProgress<Candidate> progress{round, history, detail::best_of(history), failures,
+                                             options.rounds};
+    return detail::callbacks_step(result, progress, callbacks...);
   };
+  detail::callbacks_begin(result, callbacks...);
 
   {
     std::vector<Candidate> first{anchor};
@@ -300,6 +305,7 @@ SearchResult<Candidate> cross_entropy_search(const Candidate& anchor, P& propose
   } else {
     result.best = history.front();
   }
+  detail::callbacks_end(result, callbacks...);
   return result;
 }
 

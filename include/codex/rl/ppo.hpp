@@ -10,6 +10,7 @@
 #pragma once
 
 #include <codex/atomic_file.hpp>
+#include <codex/callbacks.hpp>
 #include <codex/rl/adam.hpp>
 #include <codex/rl/gae.hpp>
 #include <codex/rl/gaussian_policy.hpp>
@@ -105,6 +106,16 @@ struct PpoUpdateStats {
   bool early_stopped = false;
   std::vector<double>
       finished_episode_returns;  // raw (unscaled) returns of episodes ended this rollout
+  long planned_updates = 0;      // of the run this update belongs to
+
+  // For callbacks (codex/callbacks.hpp): updates done of planned.
+  StepProgress progress() const { return {update, planned_updates}; }
+  // The mean raw return of the episodes ended this rollout (0 when none ended).
+  double mean_finished_return() const {
+    double sum = 0;
+    for (double r : finished_episode_returns) sum += r;
+    return finished_episode_returns.empty() ? 0 : sum / finished_episode_returns.size();
+  }
 };
 
 template <typename Scalar, VectorEnvironment Env>
@@ -154,18 +165,19 @@ class Ppo {
   }
 
   // Trains until total_env_steps environment steps (all environments) have been taken, counting the
-  // steps of a resumed run. callback(const PpoUpdateStats&) -> bool: true stops after that update.
-  template <typename Callback>
-  void train(long total_env_steps, Callback&& callback) {
+  // steps of a resumed run. Callbacks follow codex/callbacks.hpp: each is called after every update
+  // with (*this, const PpoUpdateStats&) or with the stats alone; one returning true stops after
+  // that update (StopWhen, CheckpointEvery, OnProgress, or a plain lambda).
+  template <typename... Callbacks>
+  void train(long total_env_steps, Callbacks&&... callbacks) {
     const long batch = long(config_.num_steps) * env_->num_envs();
     const long planned = total_env_steps / batch;
+    detail::callbacks_begin(*this, callbacks...);
     while (update_ < planned) {
       const PpoUpdateStats stats = iterate(planned);
-      if (callback(stats)) break;
+      if (detail::callbacks_step(*this, stats, callbacks...)) break;
     }
-  }
-  void train(long total_env_steps) {
-    train(total_env_steps, [](const PpoUpdateStats&) { return false; });
+    detail::callbacks_end(*this, callbacks...);
   }
 
   // Checkpoint: the agent, Adam state, normalisers, counters, generators and (if the environment
@@ -262,6 +274,7 @@ class Ppo {
   PpoUpdateStats optimize(long planned_updates) {
     PpoUpdateStats stats;
     stats.update = update_;
+    stats.planned_updates = planned_updates;
     stats.global_step = global_step_;
     stats.finished_episode_returns = finished_returns_;
     double lr = config_.learning_rate;

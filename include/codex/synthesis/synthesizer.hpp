@@ -20,6 +20,7 @@
 // the run.
 #pragma once
 
+#include <codex/callbacks.hpp>
 #include <codex/geometry/so3_sampling.hpp>
 #include <codex/parallel.hpp>
 #include <codex/synthesis/functional_grasp_problem.hpp>
@@ -72,6 +73,14 @@ struct BasicGraspCandidate {
 struct SynthesisStats {
   int attempts = 0, solver_converged = 0, feasible = 0, duplicates = 0;
   double total_time_s = 0;
+};
+
+// What synthesis callbacks see after each batch of restarts (codex/callbacks.hpp).
+struct SynthesisProgress {
+  const SynthesisStats& stats;
+  int found = 0;   // distinct feasible candidates so far
+  int wanted = 0;  // SynthesisOptions::candidates_wanted
+  StepProgress progress() const { return {found, wanted}; }
 };
 
 using GraspCandidate = BasicGraspCandidate<LeapFinger>;
@@ -194,8 +203,12 @@ class FunctionalGraspSynthesizer {
     }
   }
 
-  template <typename Progress>
-  Result run(Progress&& progress) {
+  // Runs restarts in batches (one per thread) until candidates_wanted distinct candidates, the
+  // attempts or the time budget run out. Callbacks follow codex/callbacks.hpp: each is called after
+  // every batch with (*this, const SynthesisProgress&) or with the progress alone; one returning
+  // true stops after that batch.
+  template <typename... Callbacks>
+  Result run(Callbacks&&... callbacks) {
     Result result;
     if (actuation_) {
       const double off = std::abs(object_->distance(actuation_->p_act_object));
@@ -205,6 +218,7 @@ class FunctionalGraspSynthesizer {
         return result;
       }
     }
+    detail::callbacks_begin(*this, callbacks...);
     const auto t0 = std::chrono::steady_clock::now();
     const int threads = options_.num_threads > 0 ? options_.num_threads : default_thread_count();
     std::vector<Candidate> found;
@@ -237,14 +251,12 @@ class FunctionalGraspSynthesizer {
       next_attempt += batch;
       result.stats.total_time_s =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      // A progress callback may return true to stop the run after this batch.
-      if constexpr (std::is_same_v<decltype(progress(result.stats, 0)), bool>) {
-        if (progress(result.stats, static_cast<int>(found.size()))) break;
-      } else {
-        progress(result.stats, static_cast<int>(found.size()));
-      }
+      const SynthesisProgress step{result.stats, static_cast<int>(found.size()),
+                                   options_.candidates_wanted};
+      if (detail::callbacks_step(*this, step, callbacks...)) break;
       if (result.stats.total_time_s > options_.time_budget_s) break;
     }
+    detail::callbacks_end(*this, callbacks...);
     std::stable_sort(found.begin(), found.end(),
                      [](const auto& a, const auto& b) { return a.l_bar > b.l_bar; });
     if (static_cast<int>(found.size()) > options_.candidates_wanted)
@@ -255,9 +267,6 @@ class FunctionalGraspSynthesizer {
                       " attempts (" + std::to_string(result.stats.solver_converged) +
                       " solver runs converged)";
     return result;
-  }
-  Result run() {
-    return run([](const SynthesisStats&, int) {});
   }
 
   // One attempt; converged says whether SLSQP stopped on its tolerances.

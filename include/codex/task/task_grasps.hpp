@@ -60,9 +60,8 @@ BasicGraspOutcome<Hand> synthesize_grasps(
   o.candidates_wanted = 2 * s.candidates_wanted;
   BasicGraspOutcome<Hand> out;
   FunctionalGraspSynthesizer<Composite, Hand> synth(hand, sdf, bounds, task.actuation, o);
-  const auto result = synth.run([&](const SynthesisStats&, int found) {
-    progress(std::min(found, o.candidates_wanted), o.candidates_wanted);
-    return false;
+  const auto result = synth.run([&](const SynthesisProgress& p) {
+    progress(std::min(p.found, o.candidates_wanted), o.candidates_wanted);
   });
   out.stats = result.stats;
   out.reason = result.reason;
