@@ -65,27 +65,28 @@ class MinWeightMetric {
       const double mu = c.mu.value_or(model_.mu);
       // Weighted sums of the pyramid edge coordinates: F_i = R_i e_bar.
       const auto alpha_i = solver_.alpha().segment(static_cast<Eigen::Index>(i) * ns, ns);
-      Vector3 e_bar;
+      Vector3 e_bar = Vector3::Zero();
       if (c.mu && *c.mu != model_.mu) {
-        e_bar.setZero();
         for (int j = 0; j < ns; ++j) e_bar += alpha_i(j) * friction_pyramid_edge(mu, ns, j);
       } else {
-        e_bar.noalias() = edges_ * alpha_i;
+        for (int j = 0; j < ns; ++j) e_bar += alpha_i(j) * edges_.col(j);
       }
       const Vector3& n = c.n_object;
       const Vector3 a = c.tangent_object ? *c.tangent_object : default_tangent_reference(n);
-      const Vector3 u = a - a.dot(n) * n;
+      const double a_n = a.dot(n);
+      const Vector3 u = a - a_n * n;
       const double u_norm = u.norm();
       const Vector3 tx = u / u_norm;
       const Vector3 ty = n.cross(tx);
       const Vector3 F = e_bar.x() * tx + e_bar.y() * ty + e_bar.z() * n;
       const Vector3 h = y_f + y_tau.cross(c.p_object);
-      // d tx / dn and d ty / dn at fixed a.
-      const Matrix3 du_dn = -a.dot(n) * Matrix3::Identity() - n * a.transpose();
-      const Matrix3 dtx_dn = (Matrix3::Identity() - tx * tx.transpose()) * du_dn / u_norm;
-      const Matrix3 dty_dn = -hat(tx) + hat(n) * dtx_dn;
-      const Vector3 g_n = e_bar.x() * (dtx_dn.transpose() * h) +
-                          e_bar.y() * (dty_dn.transpose() * h) + e_bar.z() * h;
+      // g_n = (dtx/dn)' h ex + (dty/dn)' h ey + h ez with dty/dn = -hat(tx) + hat(n) dtx/dn, so
+      // g_n = (dtx/dn)' (ex h + ey h x n) + ey tx x h + ez h, and (dtx/dn)' v = du/dn' P v / |u|
+      // with P = I - tx tx' and du/dn = -(a.n) I - n a' (u = a - (a.n) n at fixed a).
+      const Vector3 v = e_bar.x() * h + e_bar.y() * h.cross(n);
+      const Vector3 pv = v - tx.dot(v) * tx;
+      const Vector3 dtx_t_v = (-a_n * pv - n.dot(pv) * a) / u_norm;
+      const Vector3 g_n = dtx_t_v + e_bar.y() * tx.cross(h) + e_bar.z() * h;
       gradients[i].dl_dp = F.cross(y_tau);
       gradients[i].dl_dn = g_n - n.dot(g_n) * n;
     }

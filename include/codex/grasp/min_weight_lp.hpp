@@ -15,9 +15,11 @@
 // The dual problem is solved by the simplex method in inequality form: a basis of six rows,
 // starting from six fictitious "free-variable" rows e_q (which leave the basis and never return),
 // with the basis inverse kept by rank-one updates and refactorised periodically and before the
-// answer is reported. Pricing is Dantzig's rule; after repeated degenerate (zero-length) steps it
-// switches to Bland's rule, which cannot cycle. The reported solution is re-derived from a fresh
-// factorisation of the final basis and satisfies primal feasibility, dual feasibility and
+// answer is reported when needed. Pricing is Dantzig's rule; after repeated degenerate (zero-length)
+// steps it switches to Bland's rule, which cannot cycle. At the optimum the basis equations
+// (B y = rhs, B' lambda = -c) are checked with the updated inverse; when they hold to 1e-13
+// (relative) the answer is reported as is, otherwise it is re-derived from a fresh factorisation of
+// the final basis and priced again. Either way it satisfies primal feasibility, dual feasibility and
 // complementary slackness to ~1e-12 (the tests check the certificate to 1e-9).
 //
 // Rows of W are scaled to unit RMS internally; l* is invariant to any invertible linear map of
@@ -31,7 +33,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
-#include <Eigen/LU>
 
 #include <array>
 #include <cmath>
@@ -144,16 +145,72 @@ class MinWeightSolver {
       B.row(s) = basis_row(s).transpose();
       rhs(s) = basis_[s] >= 0 ? 1.0 : ys_(s);
     }
-    // Partial pivoting suffices: the ratio test only admits rows with a pivot above tolerance, so
-    // the basis is well-conditioned; a vanishing U diagonal still reports failure.
-    const Eigen::PartialPivLU<Matrix6> lu(B);
-    const auto u_diag = lu.matrixLU().diagonal().cwiseAbs();
-    if (!(u_diag.minCoeff() > 1e-14 * std::max(1.0, u_diag.maxCoeff()))) return false;
-    Binv_ = lu.inverse();
-    ys_ = Binv_ * rhs;
-    slack_.noalias() = -(A_.transpose() * ys_);
-    slack_.array() += 1.0;
+    if (!invert_basis(B, Binv_)) return false;
+    ys_.noalias() = Binv_ * rhs;
+    slack_.noalias() = A_.transpose() * ys_;  // a_j'y, then 1 - a_j'y below (no temporary)
+    slack_.array() = 1.0 - slack_.array();
     return true;
+  }
+
+  // Whether the current y and multipliers solve the basis equations B y = rhs and B' lambda = -c
+  // to rounding (1e-13 relative): then the rank-one-updated inverse is as good as a fresh one and
+  // the answer is reported without refactorising.
+  bool basis_equations_hold() const {
+    Vector6 r_y, r_lambda = c_;
+    double scale_y = 1.0, scale_lambda = std::max(1.0, c_.cwiseAbs().maxCoeff());
+    for (int s = 0; s < 6; ++s) {
+      if (basis_[s] >= 0) {
+        const auto a = A_.col(basis_[s]);
+        r_y(s) = a.dot(ys_) - 1.0;
+        r_lambda.noalias() += lambda_(s) * a;
+        const double a_max = a.cwiseAbs().maxCoeff();
+        scale_y = std::max(scale_y, a_max * ys_.cwiseAbs().maxCoeff());
+        scale_lambda = std::max(scale_lambda, a_max * std::abs(lambda_(s)));
+      } else {
+        r_y(s) = 0.0;  // a free row e_s holds y_s at its own value
+        r_lambda(s) += lambda_(s);
+      }
+    }
+    return r_y.cwiseAbs().maxCoeff() <= 1e-13 * scale_y &&
+           r_lambda.cwiseAbs().maxCoeff() <= 1e-13 * scale_lambda;
+  }
+
+  // Gauss–Jordan inversion of the 6 x 6 basis with partial pivoting (the pivots are those of
+  // PartialPivLU). Partial pivoting suffices: the ratio test only admits rows with a pivot above
+  // tolerance, so the basis is well-conditioned; a vanishing pivot still reports failure. Written out
+  // for the fixed size because Eigen's generic LU inverse spends most of its time in blocked-kernel
+  // set-up at 6 x 6.
+  static bool invert_basis(const Matrix6& B, Matrix6& inverse) {
+    Matrix6 a = B;
+    inverse.setIdentity();
+    double min_pivot = std::numeric_limits<double>::infinity(), max_pivot = 0.0;
+    for (int k = 0; k < 6; ++k) {
+      int p = k;
+      double best = std::abs(a(k, k));
+      for (int r = k + 1; r < 6; ++r)
+        if (std::abs(a(r, k)) > best) {
+          best = std::abs(a(r, k));
+          p = r;
+        }
+      min_pivot = std::min(min_pivot, best);
+      max_pivot = std::max(max_pivot, best);
+      if (!(best > 0.0)) return false;
+      if (p != k) {
+        a.row(p).swap(a.row(k));
+        inverse.row(p).swap(inverse.row(k));
+      }
+      const double inv_pivot = 1.0 / a(k, k);
+      a.row(k) *= inv_pivot;
+      inverse.row(k) *= inv_pivot;
+      for (int r = 0; r < 6; ++r) {
+        if (r == k) continue;
+        const double f = a(r, k);
+        if (f == 0.0) continue;
+        a.row(r) -= f * a.row(k);
+        inverse.row(r) -= f * inverse.row(k);
+      }
+    }
+    return min_pivot > 1e-14 * std::max(1.0, max_pivot);
   }
 
   Options options_;
@@ -242,8 +299,9 @@ inline const MinWeightSolution& MinWeightSolver::solve(const Eigen::Ref<const Wr
     }
 
     if (leave < 0) {
-      // Optimal for the current factorisation: confirm on a fresh one before reporting.
-      if (since_refactor == 0 || refinements >= 3) {
+      // Optimal for the current (updated) inverse. Accept when the basis equations hold to
+      // rounding; otherwise confirm on a fresh factorisation before reporting.
+      if (since_refactor == 0 || refinements >= 3 || basis_equations_hold()) {
         status = LpStatus::kOptimal;
         break;
       }
@@ -266,10 +324,14 @@ inline const MinWeightSolution& MinWeightSolver::solve(const Eigen::Ref<const Wr
     double t_min = std::numeric_limits<double>::infinity();
     double pivot = 0.0;
     for (Eigen::Index j = 0; j < m; ++j) {
-      if (in_basis_[static_cast<std::size_t>(j)]) continue;
       const double v = step_(j);
       if (!(v > ptol)) continue;
-      const double t = std::max(slack_(j), 0.0) / v;
+      const double s = std::max(slack_(j), 0.0);
+      // Rows whose step length is clearly above the best so far are skipped without the division
+      // (the bound is looser than the tie test below, so no decision changes).
+      if (s > (t_min + 2e-12 * std::max(1.0, t_min)) * v) continue;
+      if (in_basis_[static_cast<std::size_t>(j)]) continue;
+      const double t = s / v;
       const double tie = 1e-12 * std::max(1.0, t_min);
       if (t < t_min - tie || (std::abs(t - t_min) <= tie && !bland && v > pivot)) {
         enter = static_cast<int>(j);
@@ -288,11 +350,11 @@ inline const MinWeightSolution& MinWeightSolver::solve(const Eigen::Ref<const Wr
     slack_(enter) = 0.0;
 
     // Sherman–Morrison update of Binv for replacing row `leave` with a_enter.
-    const Vector6 col = Binv_.col(leave);
     Eigen::Matrix<double, 1, 6> delta = A_.col(enter).transpose() * Binv_;
     const double denom = delta(leave);  // a_enter' Binv e_leave, equals -v / sign: nonzero
     delta(leave) -= 1.0;
-    Binv_.noalias() -= (col / denom) * delta;
+    const Vector6 col = Binv_.col(leave) / denom;
+    for (int k = 0; k < 6; ++k) Binv_.col(k) -= delta(k) * col;
     if (basis_[leave] >= 0) in_basis_[static_cast<std::size_t>(basis_[leave])] = false;
     basis_[leave] = enter;
     in_basis_[static_cast<std::size_t>(enter)] = true;
@@ -331,7 +393,7 @@ inline const MinWeightSolution& MinWeightSolver::solve(const Eigen::Ref<const Wr
   }
   // Back to the original wrench coordinates: the scaled problem's constraint is m * (a_j'y) <= 1.
   y_ = row_scale_.cwiseProduct(ys_) * inv_m;
-  z_ = (1.0 + (W.transpose() * y_).sum()) * inv_m;
+  z_ = (1.0 + W.rowwise().sum().dot(y_)) * inv_m;  // 1'W'y without an m-vector temporary
 
   // Rank: free rows left in the basis span the null space of the real basis rows; the wrenches span
   // R^6 only if every combination of those directions is seen by some a_j.

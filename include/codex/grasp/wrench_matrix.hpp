@@ -45,17 +45,26 @@ inline void fill_wrench_matrix(std::span<const Contact> contacts, const Friction
   const double inv_scale = 1.0 / model.torque_scale;
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
-    const Matrix3 R = contact_frame(c);
+    // Normals were validated by the caller; only an explicit tangent still needs its check.
+    Matrix3 R;
+    if (c.tangent_object) {
+      R = contact_frame(c.n_object, *c.tangent_object);
+    } else {
+      R.col(0) = any_orthogonal(c.n_object);
+      R.col(2) = c.n_object;
+      R.col(1) = c.n_object.cross(R.col(0));
+    }
+    // [f; p x f / s] = G e with G = [R; hat(p) R / s]: one 6 x 3 map per contact.
+    Eigen::Matrix<double, 6, 3> G;
+    G.topRows<3>() = R;
+    G.bottomRows<3>().noalias() = (inv_scale * hat(c.p_object)) * R;
     const Eigen::Index first = static_cast<Eigen::Index>(i) * ns;
     if (c.mu && *c.mu != model.mu) {
       for (int j = 0; j < ns; ++j)
-        W.col(first + j).head<3>() = R * friction_pyramid_edge(*c.mu, ns, j);
+        W.col(first + j).noalias() = G * friction_pyramid_edge(*c.mu, ns, j);
     } else {
-      W.block(0, first, 3, ns).noalias() = R * edges;
+      for (int j = 0; j < ns; ++j) W.col(first + j).noalias() = G * edges.col(j);
     }
-    for (int j = 0; j < ns; ++j)
-      W.col(first + j).tail<3>() =
-          c.p_object.cross(Vector3(W.col(first + j).head<3>())) * inv_scale;
   }
 }
 }  // namespace detail
