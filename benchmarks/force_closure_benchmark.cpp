@@ -70,6 +70,40 @@ void BM_FerrariCanny(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
+// qhull's own time for the same hulls: qh_new_qhull on the wrenches already laid out as qhull's
+// coordinates, with the options ferrari_canny_epsilon passes, and the facet scan; none of codex's
+// wrapper (validation, wrench matrix, copies, result). The difference to BM_FerrariCanny is all
+// the wrapper costs.
+void BM_QhullHullOnly(benchmark::State& state) {
+  const int nc = static_cast<int>(state.range(0)), ns = static_cast<int>(state.range(1));
+  const auto& grasps = grasp_set(nc, ns);
+  std::vector<std::vector<coordT>> points;
+  for (const auto& g : grasps) {
+    const codex::WrenchMatrix W = codex::primitive_wrench_matrix(g, {0.5, ns, 1.0});
+    points.emplace_back(W.data(), W.data() + W.size());
+  }
+  FILE* err = std::fopen("/dev/null", "w");
+  std::vector<coordT> work(points.front().size());
+  std::size_t k = 0;
+  qhT qh;
+  for (auto _ : state) {
+    std::copy(points[k].begin(), points[k].end(), work.begin());  // qhull may scale its input
+    qh_zero(&qh, err);
+    char command[] = "qhull Q5";
+    double eps = 0.0;
+    if (qh_new_qhull(&qh, 6, nc * ns, work.data(), False, command, nullptr, err) == 0)
+      for (facetT* f = qh.facet_list; f && f->next; f = f->next)
+        eps = std::min(eps, -static_cast<double>(f->offset));
+    benchmark::DoNotOptimize(eps);
+    qh_freeqhull(&qh, !qh_ALL);
+    int curlong = 0, totlong = 0;
+    qh_memfreeshort(&qh, &curlong, &totlong);
+    k = (k + 1) % grasps.size();
+  }
+  std::fclose(err);
+  state.SetItemsProcessed(state.iterations());
+}
 #endif
 
 // Grasps per second through evaluate_min_weight_batch on `threads` threads (4/4 grasps).
@@ -97,6 +131,7 @@ BENCHMARK(BM_MinWeight)->Apply(sizes);
 BENCHMARK(BM_MinWeightWithGradient)->Apply(sizes);
 #ifdef CODEX_HAS_QHULL
 BENCHMARK(BM_FerrariCanny)->Apply(sizes);
+BENCHMARK(BM_QhullHullOnly)->Apply(sizes);
 #endif
 BENCHMARK(BM_MinWeightBatch)->Arg(1)->Arg(2)->UseRealTime();
 

@@ -42,7 +42,7 @@ struct FerrariCannyResult {
   HullStatus status = HullStatus::kDegenerate;
   double epsilon = 0.0;
   bool in_force_closure = false;  // epsilon > 0
-  int num_facets = 0;
+  int num_facets = 0;  // facets of the hull; a merged (non-simplicial) facet counts once
   std::string error;  // why, when status is kNotComputed
 };
 
@@ -82,8 +82,13 @@ inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMat
   auto qh = std::make_unique<qhT>();
   FILE* err = detail::qhull_null_stream();
   qh_zero(qh.get(), err);
-  // Qt: triangulate merged facets, so each facet has a well-defined plane.
-  char command[] = "qhull Qt";
+  // qhull's defaults for 6-D input (exact pre-merges, Qx) plus Q5 (no outer planes, which only the
+  // output of merged facets' extents uses). Every facet qhull keeps, merged or not, has its own
+  // hyperplane, and epsilon reads only those: triangulating (Qt) would split merged facets into
+  // simplices on the same planes, the same epsilon for 1.5x the time (measured: 657 vs 423 us on
+  // the benchmark's 4 x 4 grasps; Q5 takes it to 376 us). Joggling (QJ) or no merging (Q0) would
+  // change epsilon and is not used.
+  char command[] = "qhull Q5";
   const int exitcode =
       qh_new_qhull(qh.get(), 6, static_cast<int>(m), points.data(), False, command, nullptr, err);
   if (exitcode == 0) {
