@@ -138,16 +138,19 @@ class Cylinder {
   }
   double radius() const { return r_; }
   double half_height() const { return hh_; }
+  // sqrt(a^2 + b^2), not std::hypot: hypot's overflow-safe scaling costs about 15 % of a grasp
+  // synthesis on a composite with a cylinder, and lengths here are metres (no overflow).
   double distance(const Vector3& p) const {
-    const double q0 = std::hypot(p.x(), p.y()) - r_, q1 = std::abs(p.z()) - hh_;
-    return std::hypot(std::max(q0, 0.0), std::max(q1, 0.0)) + std::min(std::max(q0, q1), 0.0);
+    const double q0 = std::sqrt(p.x() * p.x() + p.y() * p.y()) - r_, q1 = std::abs(p.z()) - hh_;
+    const double o0 = std::max(q0, 0.0), o1 = std::max(q1, 0.0);
+    return std::sqrt(o0 * o0 + o1 * o1) + std::min(std::max(q0, q1), 0.0);
   }
   Vector3 gradient(const Vector3& p) const {
-    const double rho = std::hypot(p.x(), p.y());
+    const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y());
     const Vector3 radial = rho > 0 ? Vector3(p.x() / rho, p.y() / rho, 0.0) : Vector3::UnitX();
     const Vector3 axial(0, 0, p.z() < 0 ? -1.0 : 1.0);
     const double q0 = rho - r_, q1 = std::abs(p.z()) - hh_;
-    if (q0 > 0 && q1 > 0) return (q0 * radial + q1 * axial) / std::hypot(q0, q1);
+    if (q0 > 0 && q1 > 0) return (q0 * radial + q1 * axial) / std::sqrt(q0 * q0 + q1 * q1);
     if (q0 > 0 || (q1 <= 0 && q0 >= q1)) return radial;
     return axial;
   }

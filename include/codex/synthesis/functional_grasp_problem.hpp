@@ -129,7 +129,7 @@ class FunctionalGraspProblem {
         options_(options),
         actuation_(std::move(actuation)),
         act_finger_(actuation_finger),
-        collision_(hand),
+        collision_{&hand.collision_capsules()},
         metric_(options.friction),
         state_(hand.tree().make_state()) {
     if (actuation_) {
@@ -201,15 +201,13 @@ class FunctionalGraspProblem {
   // -l*(x) and its gradient (grad may be null).
   double objective(const double* x, double* grad) {
     update(x);
-    const MinWeightSolution& sol =
-        grad ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
-             : metric_.evaluate(holding_contacts_);
+    const MinWeightSolution& sol = force_closure(grad != nullptr);
     const double l =
         sol.status == LpStatus::kOptimal ? sol.l_star : -1.0 / num_wrench_edges();
     if (grad) {
       Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>> g(grad);
       g.setZero();
-      if (sol.status == LpStatus::kOptimal) g = -l_star_gradient();
+      if (sol.status == LpStatus::kOptimal) g = -lp_gradient_;
     }
     return -l;
   }
@@ -259,13 +257,11 @@ class FunctionalGraspProblem {
     }
     // Force closure: l_bar_min - m l* <= 0.
     {
-      const MinWeightSolution& sol =
-          jac ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
-              : metric_.evaluate(holding_contacts_);
+      const MinWeightSolution& sol = force_closure(jac != nullptr);
       const double m_edges = num_wrench_edges();
       const double l_bar = sol.status == LpStatus::kOptimal ? sol.l_bar : -1.0;
       c[row] = options_.l_bar_min - l_bar;
-      if (jac && sol.status == LpStatus::kOptimal) J_row(row) = -m_edges * l_star_gradient();
+      if (jac && sol.status == LpStatus::kOptimal) J_row(row) = -m_edges * lp_gradient_;
       ++row;
     }
     if (actuation_) {
@@ -381,14 +377,23 @@ class FunctionalGraspProblem {
     J.template rightCols<kNumJoints>() = J6_.template block<3, kNumJoints>(3, 6);
     return J;
   }
-  Eigen::Matrix<double, 3, kNumVariables> tip_jacobian(int f) {
-    return point_jacobian(hand_->fingertip_link(finger(f)), hand_->fingertip_point(finger(f)));
+  // Computed once per x (the contact rows, the actuation rows and dl*/dx all use it).
+  const Eigen::Matrix<double, 3, kNumVariables>& tip_jacobian(int f) {
+    const auto k = static_cast<std::size_t>(f);
+    if (!tip_jacobian_valid_[k]) {
+      tip_jacobians_[k] =
+          point_jacobian(hand_->fingertip_link(finger(f)), hand_->fingertip_point(finger(f)));
+      tip_jacobian_valid_[k] = true;
+    }
+    return tip_jacobians_[k];
   }
 
   void update(const double* x) {
     if (have_x_ && std::equal(x, x + kNumVariables, x_.begin())) return;
     std::copy(x, x + kNumVariables, x_.begin());
     have_x_ = true;
+    tip_jacobian_valid_.fill(false);
+    lp_solved_ = lp_has_gradient_ = false;
     hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
     left_jacobian_ = detail::so3_left_jacobian<double>(Vector3(x[3], x[4], x[5]));
     for (int i = 0; i < kNumFingers; ++i) {
@@ -407,6 +412,18 @@ class FunctionalGraspProblem {
   }
 
  private:
+  // The force-closure LP at the current x, solved once per iterate however many times the
+  // objective and the constraints ask (with dl*/dx in lp_gradient_ when with_gradient).
+  const MinWeightSolution& force_closure(bool with_gradient) {
+    if (lp_solved_ && (lp_has_gradient_ || !with_gradient)) return lp_solution_;
+    lp_solution_ = with_gradient ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
+                                 : metric_.evaluate(holding_contacts_);
+    lp_solved_ = true;
+    lp_has_gradient_ = with_gradient;
+    if (with_gradient && lp_solution_.status == LpStatus::kOptimal) lp_gradient_ = l_star_gradient();
+    return lp_solution_;
+  }
+
   // dl*/dx from the contact gradients of the last evaluate_with_gradient.
   Eigen::Matrix<double, 1, kNumVariables> l_star_gradient() {
     Eigen::Matrix<double, 1, kNumVariables> g = Eigen::Matrix<double, 1, kNumVariables>::Zero();
@@ -453,7 +470,13 @@ class FunctionalGraspProblem {
   FunctionalGraspOptions options_;
   std::optional<Actuation> actuation_;
   Finger act_finger_;
-  HandCollisionModel collision_;
+  // The hand's collision capsules (its own list; synthesis measures them against the object's SDF,
+  // so no collision-library geometry is built per problem).
+  struct Capsules {
+    const std::vector<LinkCapsule>* list;
+    std::size_t size() const { return list->size(); }
+    const LinkCapsule& capsule(std::size_t i) const { return (*list)[i]; }
+  } collision_;
   std::vector<bool> fingertip_capsule_;
   // Per finger pair (index-middle, index-ring, index-thumb, middle-ring, middle-thumb, ring-thumb):
   // the capsule index pairs whose least distance is D_fg.
@@ -469,6 +492,11 @@ class FunctionalGraspProblem {
   bool have_x_ = false;
   Matrix3 left_jacobian_ = Matrix3::Identity();
   KinematicTree::Jacobian J6_ = KinematicTree::Jacobian(6, kNumVariables);
+  std::array<Eigen::Matrix<double, 3, kNumVariables>, kNumFingers> tip_jacobians_;
+  std::array<bool, kNumFingers> tip_jacobian_valid_{};
+  MinWeightSolution lp_solution_;
+  Eigen::Matrix<double, 1, kNumVariables> lp_gradient_ = Eigen::Matrix<double, 1, kNumVariables>::Zero();
+  bool lp_solved_ = false, lp_has_gradient_ = false;
 };
 
 }  // namespace codex

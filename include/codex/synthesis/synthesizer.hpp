@@ -398,11 +398,11 @@ class FunctionalGraspSynthesizer {
   // Damped least squares on the fingertips: each to its closest surface point (the actuation finger
   // to p_act), joints clamped to their limits.
   void warm_start(Problem& problem, Finger act, Variables& x) const {
-    const int n_res = 3 * Hand::kNumFingers;
+    constexpr int n_res = 3 * Hand::kNumFingers;
+    Eigen::Matrix<double, n_res, kNumVariables> J;
+    Eigen::Matrix<double, n_res, 1> r;
     for (int it = 0; it < 30; ++it) {
       problem.update(x.data());
-      Eigen::Matrix<double, Eigen::Dynamic, kNumVariables> J(n_res, kNumVariables);
-      Eigen::VectorXd r(n_res);
       for (int f = 0; f < Hand::kNumFingers; ++f) {
         const Vector3 p = problem.tip_position(f);
         Vector3 target;
@@ -410,13 +410,13 @@ class FunctionalGraspSynthesizer {
           target = actuation_->p_act_object;
         else
           target = p - object_->distance(p) * object_->gradient(p);
-        r.segment<3>(3 * f) = target - p;
+        r.template segment<3>(3 * f) = target - p;
         J.template middleRows<3>(3 * f) = problem.tip_jacobian(f);
       }
       if (r.norm() < 1e-4) break;
-      const Eigen::MatrixXd JJt =
-          J * J.transpose() + 1e-4 * Eigen::MatrixXd::Identity(n_res, n_res);
-      const Eigen::VectorXd dx = J.transpose() * JJt.ldlt().solve(r);
+      const Eigen::Matrix<double, n_res, n_res> JJt =
+          J * J.transpose() + 1e-4 * Eigen::Matrix<double, n_res, n_res>::Identity();
+      const Eigen::Matrix<double, kNumVariables, 1> dx = J.transpose() * JJt.ldlt().solve(r);
       const double scale = std::min(
           1.0,
           0.05 / std::max(1e-12, dx.template head<6>().norm() +
