@@ -1,11 +1,19 @@
 find_package(benchmark REQUIRED)
 
 # codex_add_benchmark(<name> [LIBS ...]): benchmarks/<name>.cpp as executable <name>.
+# codex is header-only, so the instruction set is the user's choice; the benchmarks are built
+# without -march flags (SSE2 on x86-64) unless this is on, which measures what this machine's
+# vector units give (AVX2/FMA GEMM in Eigen, for the PPO update).
+option(CODEX_BENCHMARK_MARCH_NATIVE "Build the benchmarks with -march=native" OFF)
+
 function(codex_add_benchmark name)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE codex::codex codex_project_warnings benchmark::benchmark
                         ${ARG_LIBS})
+  if(CODEX_BENCHMARK_MARCH_NATIVE)
+    target_compile_options(${name} PRIVATE -march=native)
+  endif()
 endfunction()
 
 if(TARGET codex::qhull)
@@ -21,6 +29,17 @@ if(OpenMP_CXX_FOUND)
   codex_add_benchmark(ppo_update_benchmark LIBS OpenMP::OpenMP_CXX)
 else()
   codex_add_benchmark(ppo_update_benchmark)
+endif()
+# The same PPO update in LibTorch, measured beside codex's in one run: optional, built only when
+# CMake finds LibTorch (Debian libtorch-dev); nothing else needs it.
+find_package(Torch QUIET)
+if(Torch_FOUND)
+  if(OpenMP_CXX_FOUND)
+    codex_add_benchmark(ppo_update_libtorch_benchmark LIBS ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
+  else()
+    codex_add_benchmark(ppo_update_libtorch_benchmark LIBS ${TORCH_LIBRARIES})
+  endif()
+  message(STATUS "codex: LibTorch ${Torch_VERSION} found, building ppo_update_libtorch_benchmark")
 endif()
 codex_add_benchmark(kinematics_geometry_benchmark)
 codex_add_benchmark(grasp_synthesis_benchmark)
