@@ -44,6 +44,11 @@ inline void* counted_allocate(std::size_t size) {
 // Thrown out of Eigen's allocation check when Eigen is about to allocate while counting.
 struct EigenHeapAllocation {};
 
+// The replacement operator delete frees through this out-of-line call: inlined, GCC would see
+// std::free applied to what operator new returned and warn (-Wmismatched-new-delete), although the
+// replacement operator new allocates with std::malloc.
+[[gnu::noinline]] inline void counted_free(void* p) noexcept { std::free(p); }
+
 // Eigen reports an allocation while malloc is "not allowed" through eigen_assert: that one is
 // counted and ends the measured call (count_allocations catches it); any other failed Eigen
 // assertion aborts, as it would in a Debug build.
@@ -83,10 +88,10 @@ long count_allocations(F&& f) {
 }  // namespace codex::testing
 
 // Replacement allocation functions ([replacement.functions]); expand in exactly one translation unit.
-#define CODEX_DEFINE_COUNTING_OPERATOR_NEW()                                                   \
-  void* operator new(std::size_t size) { return codex::testing::counted_allocate(size); }   \
-  void* operator new[](std::size_t size) { return codex::testing::counted_allocate(size); } \
-  void operator delete(void* p) noexcept { std::free(p); }                                  \
-  void operator delete[](void* p) noexcept { std::free(p); }                                \
-  void operator delete(void* p, std::size_t) noexcept { std::free(p); }                     \
-  void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#define CODEX_DEFINE_COUNTING_OPERATOR_NEW()                                                      \
+  void* operator new(std::size_t size) { return codex::testing::counted_allocate(size); }      \
+  void* operator new[](std::size_t size) { return codex::testing::counted_allocate(size); }    \
+  void operator delete(void* p) noexcept { codex::testing::counted_free(p); }                  \
+  void operator delete[](void* p) noexcept { codex::testing::counted_free(p); }                \
+  void operator delete(void* p, std::size_t) noexcept { codex::testing::counted_free(p); }     \
+  void operator delete[](void* p, std::size_t) noexcept { codex::testing::counted_free(p); }
