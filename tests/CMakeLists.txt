@@ -123,7 +123,7 @@ option(CODEX_CHECK_HEADERS "compile every public header on its own" ON)
 if(CODEX_CHECK_HEADERS)
 file(GLOB_RECURSE codex_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/include/codex/*.hpp)
-set(codex_headers_needing_io codex/io/run_files.hpp codex/task/task_file.hpp)
+set(codex_headers_needing_io codex/io/run_files.hpp codex/io/synthesis_json.hpp codex/task/task_file.hpp)
 set(codex_headers_needing_qhull codex/grasp/ferrari_canny.hpp)
 set(codex_header_units_plain "")
 set(codex_header_units_io "")

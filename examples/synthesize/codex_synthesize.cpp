@@ -15,12 +15,8 @@
 // l_bar) is taken over the other three fingertips. The JSON goes to stdout, or atomically to FILE
 // with --out.
 #include <codex/atomic_file.hpp>
-#include <codex/geometry/mesh_sdf.hpp>
 #include <codex/io/arguments.hpp>
-#include <codex/io/run_files.hpp>
-#include <codex/io/utf8.hpp>
-#include <codex/kinematics/allegro_hand.hpp>
-#include <codex/synthesis/synthesizer.hpp>
+#include <codex/io/synthesis_json.hpp>
 
 #include <filesystem>
 #include <iostream>
@@ -58,85 +54,11 @@ codex::Vector3 vector3(const std::string& text, const std::string& what) {
   return {v[0], v[1], v[2]};
 }
 
-Json vec(const codex::Vector3& v) { return {v.x(), v.y(), v.z()}; }
-
-struct Outcome {
-  Json json;
-  bool found = false;
-};
-
-// What the command line asks for, whatever the hand.
-struct Request {
-  std::optional<codex::Vector3> p_act, d_act;
-  std::vector<std::string> fingers = {"index"};
-  bool hold_without_actuation_finger = false;
-  codex::SynthesisOptions options;
-  std::string object_text;
-};
-
-template <typename Hand, typename Object>
-Outcome run(const Request& request, const Object& object, const Eigen::AlignedBox3d& bounds) {
-  const Hand hand;
-  using Synthesizer = codex::FunctionalGraspSynthesizer<Object, Hand>;
-  std::optional<typename Synthesizer::Actuation> act;
-  if (request.p_act) {
-    typename Synthesizer::Actuation a;
-    a.p_act_object = *request.p_act;
-    a.d_act_object = *request.d_act;
-    a.allowed_fingers.clear();
-    for (const auto& name : request.fingers) {
-      const auto f = Hand::finger_from_name(name);
-      if (!f) throw codex::Error("the " + std::string(Hand::kName) + " hand has no finger '" + name + "'");
-      a.allowed_fingers.push_back(*f);
-    }
-    a.exclude_from_force_closure = request.hold_without_actuation_finger;
-    act = a;
-  }
-  Synthesizer synth(hand, object, bounds, act, request.options);
-  const auto result = synth.run([](const codex::SynthesisProgress& p) {
-    std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
-              << " candidates, " << p.stats.total_time_s << " s\n";
-  });
-  Json list = Json::array();
-  for (const auto& c : result.candidates) {
-    Json j = {{"T_object_palm", codex::io::pose_json(c.T_object_palm)},
-              {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
-              {"actuation_finger",
-               c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"}};
-    Json contacts = Json::array();
-    for (std::size_t k = 0; k < c.contacts.size(); ++k)
-      contacts.push_back(
-          {{"finger", std::string(Hand::finger_name(static_cast<typename Hand::Finger>(k)))},
-           {"p", vec(c.contacts[k].p_object)},
-           {"n", vec(c.contacts[k].n_object)}});
-    j["contacts"] = contacts;
-    j["l_star"] = c.l_star;
-    j["l_bar"] = c.l_bar;
-    j["worst_constraint"] = c.constraints.worst();
-    j["solve_time_s"] = c.solve_time_s;
-    j["attempt"] = c.attempt;
-    list.push_back(j);
-  }
-  Outcome out;
-  out.found = !result.candidates.empty();
-  out.json = {{"object", codex::io::sanitize_utf8(request.object_text)},
-              {"hand", Hand::kName},
-              {"candidates", list},
-              {"stats",
-               {{"attempts", result.stats.attempts},
-                {"solver_converged", result.stats.solver_converged},
-                {"feasible", result.stats.feasible},
-                {"duplicates", result.stats.duplicates},
-                {"total_time_s", result.stats.total_time_s}}},
-              {"reason", codex::io::sanitize_utf8(result.reason)}};
-  return out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string object_arg, out_path, hand_name = "leap";
-  Request request;
+  std::string object_arg, out_path;
+  codex::io::SynthesisRequest request;
   auto& p_act = request.p_act;
   auto& d_act = request.d_act;
   auto& options = request.options;
@@ -172,9 +94,9 @@ int main(int argc, char** argv) {
       else if (a == "--avoid-finger-collisions")
         options.problem.finger_collision = true;
       else if (a == "--hand") {
-        hand_name = value();
-        if (hand_name != "leap" && hand_name != "allegro")
-          usage("--hand must be leap or allegro (got '" + hand_name + "')");
+        request.hand = value();
+        if (request.hand != "leap" && request.hand != "allegro")
+          usage("--hand must be leap or allegro (got '" + request.hand + "')");
       }
       else if (a == "--count")
         options.candidates_wanted =
@@ -199,72 +121,27 @@ int main(int argc, char** argv) {
   if (p_act.has_value() != d_act.has_value()) usage("--p-act and --d-act go together");
   if (request.hold_without_actuation_finger && !p_act)
     usage("--hold-without-actuation-finger needs --p-act and --d-act");
-  request.object_text = object_arg;
   if (!out_path.empty() && std::filesystem::is_directory(out_path))
     usage("--out '" + out_path + "' is a directory; give a file name");
+  codex::ObjectSpec spec;
   try {
-    const auto colon = object_arg.find(':');
-    if (colon == std::string::npos) usage("--object must be KIND:SIZES");
-    const std::string kind = object_arg.substr(0, colon), spec = object_arg.substr(colon + 1);
-    Outcome outcome;
-    const auto synthesize = [&](const auto& object, const Eigen::AlignedBox3d& bounds) {
-      return hand_name == "allegro" ? run<codex::AllegroHand>(request, object, bounds)
-                                    : run<codex::LeapHand>(request, object, bounds);
-    };
-    if (kind == "mesh") {
-      const auto comma = spec.rfind(',');
-      double scale = 1.0;
-      std::string path = spec;
-      if (comma != std::string::npos && codex::detail::parse_number(spec.substr(comma + 1), scale))
-        path = spec.substr(0, comma);
-      if (!(scale > 0)) usage("mesh scale must be positive");
-      codex::TriangleMesh mesh = codex::load_mesh(path);
-      for (auto& v : mesh.vertices) v *= scale;
-      const codex::MeshSdf sdf(mesh, path);
-      outcome = synthesize(sdf, mesh.bounds());
-    } else {
-      std::vector<double> s;
-      try {
-        std::size_t n = 1;
-        for (char c : spec) n += c == ',';
-        s = codex::io::parse_number_list_argument("--object " + kind, spec, n);
-      } catch (const codex::Error& e) {
-        usage(e.what());
-      }
-      const auto need = [&](std::size_t n) {
-        if (s.size() != n) usage("--object " + kind + " needs " + std::to_string(n) + " sizes");
-      };
-      if (kind == "sphere") {
-        need(1);
-        outcome = synthesize(
-            codex::Sphere(s[0]),
-            Eigen::AlignedBox3d(codex::Vector3::Constant(-s[0]), codex::Vector3::Constant(s[0])));
-      } else if (kind == "box") {
-        need(3);
-        const codex::Vector3 h(s[0], s[1], s[2]);
-        outcome = synthesize(codex::Box(h), Eigen::AlignedBox3d(-h, h));
-      } else if (kind == "cylinder") {
-        need(2);
-        outcome = synthesize(codex::Cylinder(s[0], s[1]),
-                             Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1]),
-                                                 codex::Vector3(s[0], s[0], s[1])));
-      } else if (kind == "capsule") {
-        need(2);
-        outcome = synthesize(codex::Capsule(s[0], s[1]),
-                             Eigen::AlignedBox3d(codex::Vector3(-s[0], -s[0], -s[1] - s[0]),
-                                                 codex::Vector3(s[0], s[0], s[1] + s[0])));
-      } else {
-        usage("unknown object kind '" + kind + "'");
-      }
-    }
-    const std::string text = outcome.json.dump(2) + "\n";
+    spec = codex::parse_object_spec(object_arg);
+  } catch (const codex::Error& e) {
+    usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
+  }
+  try {
+    const Json json = codex::io::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
+      std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
+                << " candidates, " << p.stats.total_time_s << " s\n";
+    });
+    const std::string text = json.dump(2) + "\n";
     if (out_path.empty())
       std::cout << text;
     else
       codex::write_file_atomically(out_path, text);
-    if (!outcome.found) {
-      std::cerr << "codex-synthesize: no candidate found: "
-                << outcome.json["reason"].get<std::string>() << "\n";
+    if (json["candidates"].empty()) {
+      std::cerr << "codex-synthesize: no candidate found: " << json["reason"].get<std::string>()
+                << "\n";
       return 3;
     }
   } catch (const codex::Error& e) {

@@ -1,0 +1,136 @@
+// A synthesis request by name (hand, object text, actuation fingers by name) run to the JSON that
+// codex-synthesize writes and the Python codex.synthesize() returns, so that both give the same
+// fields for the same request:
+//
+//   {"object": TEXT, "hand": "leap"|"allegro",
+//    "candidates": [{"T_object_palm": {"position", "quaternion_wxyz"}, "q_motor_order": [...],
+//                    "actuation_finger": NAME|"none", "contacts": [{"finger", "p", "n"}, ...],
+//                    "l_star", "l_bar", "worst_constraint", "solve_time_s", "attempt"}, ...],
+//    "stats": {"attempts", "solver_converged", "feasible", "duplicates", "total_time_s"},
+//    "reason": why there are no candidates (empty otherwise)}
+//
+// q_motor_order is in the hand's own joint order (LEAP: motor ids). Needs codex::io.
+#pragma once
+
+#include <codex/io/run_files.hpp>
+#include <codex/io/utf8.hpp>
+#include <codex/kinematics/allegro_hand.hpp>
+#include <codex/kinematics/leap_hand.hpp>
+#include <codex/synthesis/object_spec.hpp>
+#include <codex/synthesis/synthesizer.hpp>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace codex::io {
+
+struct SynthesisRequest {
+  std::string hand = "leap";  // leap | allegro
+  // With an actuation point: the candidates press p_act along d_act (the inward surface normal,
+  // object frame) with one of `fingers`; hold_without_actuation_finger takes force closure (and
+  // l*, l_bar) over the other fingertips.
+  std::optional<Vector3> p_act, d_act;
+  std::vector<std::string> fingers = {"index"};
+  bool hold_without_actuation_finger = false;
+  SynthesisOptions options;
+};
+
+// Checks what does not depend on the object: the hand's name, p_act and d_act together, the
+// fingers' names. Throws codex::Error naming the field.
+inline void validate_synthesis_request(const SynthesisRequest& r) {
+  if (r.hand != "leap" && r.hand != "allegro")
+    throw Error("hand must be leap or allegro (got '" + sanitize_utf8(r.hand) + "')");
+  if (r.p_act.has_value() != r.d_act.has_value())
+    throw Error("p_act and d_act go together: give both or neither");
+  if (r.hold_without_actuation_finger && !r.p_act)
+    throw Error("hold_without_actuation_finger needs p_act and d_act");
+  if (r.p_act && r.fingers.empty()) throw Error("fingers: give at least one finger");
+  for (const auto& f : r.fingers)
+    if (!leap_finger_from_name(f))  // both hands name their fingers alike
+      throw Error("unknown finger '" + sanitize_utf8(f) + "' (index, middle, ring, thumb)");
+}
+
+template <HandModel Hand>
+Json synthesis_candidate_json(const BasicGraspCandidate<typename Hand::Finger>& c) {
+  const auto vec = [](const Vector3& v) { return Json{v.x(), v.y(), v.z()}; };
+  Json j = {{"T_object_palm", pose_json(c.T_object_palm)},
+            {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
+            {"actuation_finger",
+             c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"}};
+  Json contacts = Json::array();
+  for (std::size_t k = 0; k < c.contacts.size(); ++k)
+    contacts.push_back(
+        {{"finger", std::string(Hand::finger_name(static_cast<typename Hand::Finger>(k)))},
+         {"p", vec(c.contacts[k].p_object)},
+         {"n", vec(c.contacts[k].n_object)}});
+  j["contacts"] = contacts;
+  j["l_star"] = c.l_star;
+  j["l_bar"] = c.l_bar;
+  j["worst_constraint"] = c.constraints.worst();
+  j["solve_time_s"] = c.solve_time_s;
+  j["attempt"] = c.attempt;
+  return j;
+}
+
+// Synthesis with Hand on an object (any SDF); callbacks as FunctionalGraspSynthesizer::run takes.
+template <HandModel Hand, typename Object, typename... Callbacks>
+Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
+                     const SynthesisRequest& request, const std::string& object_text,
+                     Callbacks&&... callbacks) {
+  validate_synthesis_request(request);
+  const Hand hand;
+  using Synthesizer = FunctionalGraspSynthesizer<Object, Hand>;
+  std::optional<typename Synthesizer::Actuation> act;
+  if (request.p_act) {
+    typename Synthesizer::Actuation a;
+    a.p_act_object = *request.p_act;
+    a.d_act_object = *request.d_act;
+    a.allowed_fingers.clear();
+    for (const auto& name : request.fingers) {
+      const auto f = Hand::finger_from_name(name);
+      if (!f)
+        throw Error("the " + std::string(Hand::kName) + " hand has no finger '" + name + "'");
+      a.allowed_fingers.push_back(*f);
+    }
+    a.exclude_from_force_closure = request.hold_without_actuation_finger;
+    act = a;
+  }
+  Synthesizer synth(hand, object, bounds, act, request.options);
+  const auto result = synth.run(std::forward<Callbacks>(callbacks)...);
+  Json list = Json::array();
+  for (const auto& c : result.candidates) list.push_back(synthesis_candidate_json<Hand>(c));
+  return {{"object", sanitize_utf8(object_text)},
+          {"hand", Hand::kName},
+          {"candidates", list},
+          {"stats",
+           {{"attempts", result.stats.attempts},
+            {"solver_converged", result.stats.solver_converged},
+            {"feasible", result.stats.feasible},
+            {"duplicates", result.stats.duplicates},
+            {"total_time_s", result.stats.total_time_s}}},
+          {"reason", sanitize_utf8(result.reason)}};
+}
+
+// The same with the hand chosen by request.hand.
+template <typename Object, typename... Callbacks>
+Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& bounds,
+                              const SynthesisRequest& request, const std::string& object_text,
+                              Callbacks&&... callbacks) {
+  validate_synthesis_request(request);
+  if (request.hand == "allegro")
+    return synthesize_json<AllegroHand>(object, bounds, request, object_text, callbacks...);
+  return synthesize_json<LeapHand>(object, bounds, request, object_text, callbacks...);
+}
+
+// The object given as text (object_spec.hpp).
+template <typename... Callbacks>
+Json synthesize_json(const ObjectSpec& spec, const SynthesisRequest& request,
+                     Callbacks&&... callbacks) {
+  validate_synthesis_request(request);
+  return visit_object(spec, [&](const auto& object, const Eigen::AlignedBox3d& bounds) {
+    return synthesize_json_for_hand(object, bounds, request, spec.text, callbacks...);
+  });
+}
+
+}  // namespace codex::io

@@ -1,0 +1,120 @@
+// An object to synthesise grasps on, written as one line of text: what codex-synthesize's --object
+// and the Python codex.synthesize() accept.
+//
+//   sphere:R | box:HX,HY,HZ | cylinder:R,HALF_HEIGHT | capsule:R,HALF_LENGTH | mesh:PATH[,SCALE]
+//
+// Sizes are metres (half extents for boxes; cylinders and capsules along z); a mesh is an OBJ or
+// STL file whose coordinates are multiplied by SCALE (default 1). parse_object_spec() checks the
+// form only (a kind it knows, the right number of finite numbers); visit_object() builds the
+// signed-distance field, which checks the values (a negative radius, an open mesh) and loads the
+// file, and calls the visitor with it and its bounding box. The two steps are apart so that a
+// program can tell a malformed request (a usage error) from an object that cannot be used.
+#pragma once
+
+#include <codex/geometry/mesh_sdf.hpp>
+#include <codex/geometry/signed_distance.hpp>
+#include <codex/geometry/triangle_mesh.hpp>
+
+#include <string>
+#include <vector>
+
+namespace codex {
+
+struct ObjectSpec {
+  enum class Kind { kSphere, kBox, kCylinder, kCapsule, kMesh };
+  Kind kind = Kind::kSphere;
+  std::vector<double> sizes;  // the numbers after the colon (primitives)
+  std::string mesh_path;      // kMesh
+  double mesh_scale = 1.0;    // kMesh
+  std::string text;           // as given
+};
+
+// Throws codex::Error naming what is wrong with the text's form.
+inline ObjectSpec parse_object_spec(const std::string& text) {
+  ObjectSpec spec;
+  spec.text = text;
+  const auto colon = text.find(':');
+  if (colon == std::string::npos)
+    throw Error("object '" + text +
+                "' must be KIND:SIZES (sphere:R, box:HX,HY,HZ, cylinder:R,HH, capsule:R,HL or "
+                "mesh:PATH[,SCALE])");
+  const std::string kind = text.substr(0, colon), rest = text.substr(colon + 1);
+  if (kind == "mesh") {
+    spec.kind = ObjectSpec::Kind::kMesh;
+    spec.mesh_path = rest;
+    const auto comma = rest.rfind(',');
+    double scale = 1.0;
+    if (comma != std::string::npos && detail::parse_number(rest.substr(comma + 1), scale)) {
+      spec.mesh_path = rest.substr(0, comma);
+      if (!(scale > 0 && std::isfinite(scale)))
+        throw Error("object '" + text + "': the mesh scale must be a positive number");
+      spec.mesh_scale = scale;
+    }
+    if (spec.mesh_path.empty()) throw Error("object '" + text + "': mesh: needs a file name");
+    return spec;
+  }
+  std::size_t wanted = 0;
+  if (kind == "sphere") {
+    spec.kind = ObjectSpec::Kind::kSphere;
+    wanted = 1;
+  } else if (kind == "box") {
+    spec.kind = ObjectSpec::Kind::kBox;
+    wanted = 3;
+  } else if (kind == "cylinder") {
+    spec.kind = ObjectSpec::Kind::kCylinder;
+    wanted = 2;
+  } else if (kind == "capsule") {
+    spec.kind = ObjectSpec::Kind::kCapsule;
+    wanted = 2;
+  } else {
+    throw Error("object '" + text + "': unknown object kind '" + kind +
+                "' (sphere, box, cylinder, capsule or mesh)");
+  }
+  std::size_t begin = 0;
+  while (true) {
+    const auto comma = rest.find(',', begin);
+    const std::string item = rest.substr(begin, comma == std::string::npos ? comma : comma - begin);
+    double v = 0;
+    if (!detail::parse_number(item, v) || !std::isfinite(v))
+      throw Error("object '" + text + "': '" + item + "' is not a finite number");
+    spec.sizes.push_back(v);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  if (spec.sizes.size() != wanted)
+    throw Error("object '" + text + "': " + kind + " needs " + std::to_string(wanted) +
+                (wanted == 1 ? " size" : " sizes") + ", got " + std::to_string(spec.sizes.size()));
+  return spec;
+}
+
+// visitor(const auto& sdf, const Eigen::AlignedBox3d& bounds); returns what the visitor returns.
+template <typename Visitor>
+decltype(auto) visit_object(const ObjectSpec& spec, Visitor&& visitor) {
+  const auto& s = spec.sizes;
+  switch (spec.kind) {
+    case ObjectSpec::Kind::kSphere:
+      return visitor(Sphere(s[0]),
+                     Eigen::AlignedBox3d(Vector3::Constant(-s[0]), Vector3::Constant(s[0])));
+    case ObjectSpec::Kind::kBox: {
+      const Vector3 h(s[0], s[1], s[2]);
+      return visitor(Box(h), Eigen::AlignedBox3d(-h, h));
+    }
+    case ObjectSpec::Kind::kCylinder:
+      return visitor(Cylinder(s[0], s[1]), Eigen::AlignedBox3d(Vector3(-s[0], -s[0], -s[1]),
+                                                               Vector3(s[0], s[0], s[1])));
+    case ObjectSpec::Kind::kCapsule:
+      return visitor(Capsule(s[0], s[1]),
+                     Eigen::AlignedBox3d(Vector3(-s[0], -s[0], -s[1] - s[0]),
+                                         Vector3(s[0], s[0], s[1] + s[0])));
+    case ObjectSpec::Kind::kMesh: {
+      TriangleMesh mesh = load_mesh(spec.mesh_path);
+      for (auto& v : mesh.vertices) v *= spec.mesh_scale;
+      const Eigen::AlignedBox3d bounds = mesh.bounds();
+      const MeshSdf sdf(std::move(mesh), spec.mesh_path);
+      return visitor(sdf, bounds);
+    }
+  }
+  throw Error("visit_object: unknown object kind");
+}
+
+}  // namespace codex
