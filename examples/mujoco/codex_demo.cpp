@@ -439,13 +439,7 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   const json& task_record = r.task_record;
   const bool resume = r.resume;
   const int threads = r.threads;
-  PrimitiveEnvConfig ec;
-  ec.task = make_primitive_task(task, T_goal);
-  ec.T_world_object_start = task.T_world_object_start;
-  ec.start_position_noise_m = task.start_position_noise_m;
-  ec.start_yaw_noise_rad = task.start_yaw_noise_rad;
-  ec.reward = make_reward_params(task, T_goal);
-  ec.num_threads = threads;
+  const PrimitiveEnvConfig ec = make_env_config(task, T_goal, threads);
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
   using Env = PrimitiveEnv<MujocoSim>;

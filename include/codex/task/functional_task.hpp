@@ -12,6 +12,7 @@
 
 #include <codex/cem/geometric_scorer.hpp>
 #include <codex/env/executor.hpp>
+#include <codex/env/primitive_env.hpp>
 #include <codex/primitive/primitive.hpp>
 #include <codex/primitive/reward.hpp>
 #include <codex/synthesis/functional_grasp_problem.hpp>
@@ -111,6 +112,21 @@ RewardParams make_reward_params(const BasicFunctionalTask<Hand>& task, const Pos
   RewardParams r = task.reward;
   r.max_tilt_rad += goal_tilt_rad(task, T_goal);
   return r;
+}
+
+// The training environment's configuration for the task at the goal T_goal: the task's start
+// distribution and reward, on num_threads threads (0 = every core).
+template <HandModel Hand>
+PrimitiveEnvConfig make_env_config(const BasicFunctionalTask<Hand>& task, const Pose& T_goal,
+                                   int num_threads = 0) {
+  PrimitiveEnvConfig ec;
+  ec.task = make_primitive_task(task, T_goal);
+  ec.T_world_object_start = task.T_world_object_start;
+  ec.start_position_noise_m = task.start_position_noise_m;
+  ec.start_yaw_noise_rad = task.start_yaw_noise_rad;
+  ec.reward = make_reward_params(task, T_goal);
+  ec.num_threads = num_threads;
+  return ec;
 }
 
 }  // namespace codex
