@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev nlohmann-json3-dev zlib1g-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   libcurl4-openssl-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest
 )
 
 missing=()

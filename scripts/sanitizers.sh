@@ -9,7 +9,7 @@ bash scripts/install_deps.sh
 jobs=$(nproc)
 configure() {
   cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-  -DCODEX_BUILD_EXAMPLES="$1" -DCODEX_BUILD_BENCHMARKS=OFF -DCODEX_CHECK_HEADERS=OFF \
+  -DCODEX_BUILD_EXAMPLES="$1" -DCODEX_BUILD_BENCHMARKS=OFF -DCODEX_CHECK_HEADERS=OFF -DCODEX_BUILD_PYTHON=OFF \
   -DCMAKE_CXX_FLAGS="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 }

@@ -20,7 +20,7 @@ endfunction()
 set(downstream "${CODEX_SOURCE_DIR}/tests/package/downstream")
 if(MODE STREQUAL "find_package")
   run(${CMAKE_COMMAND} -S "${CODEX_SOURCE_DIR}" -B "${WORK_DIR}/codex-build" -G "${GENERATOR}"
-      -DCODEX_BUILD_TESTS=OFF -DCODEX_BUILD_EXAMPLES=OFF -DCODEX_BUILD_BENCHMARKS=OFF
+      -DCODEX_BUILD_TESTS=OFF -DCODEX_BUILD_EXAMPLES=OFF -DCODEX_BUILD_BENCHMARKS=OFF -DCODEX_BUILD_PYTHON=OFF
       -DCMAKE_INSTALL_PREFIX=${WORK_DIR}/prefix)
   run(${CMAKE_COMMAND} --install "${WORK_DIR}/codex-build")
   if(NOT EXISTS "${WORK_DIR}/prefix/share/codex/cmake/codexConfigVersion.cmake")
