@@ -44,13 +44,20 @@ inline Matrix3 rotation_between(const Vector3& a, const Vector3& b) {
 // reference axis on the plane orthogonal to n (the world x axis, or the y axis when |n_x| > 0.9 so
 // that the projection never degenerates), t_y = n x t_x. Deterministic and orthonormal for every
 // normal, including the coordinate axes. The friction pyramid's first edge leans towards t_x.
-inline Matrix3 contact_frame(const Vector3& n) {
-  detail::require_unit("normal", n);
+namespace detail {
+// contact_frame(n) for a normal already known to be unit (callers on hot paths that validated it).
+inline Matrix3 contact_frame_of_unit_normal(const Vector3& n) {
   Matrix3 R;
   R.col(0) = any_orthogonal(n);
   R.col(2) = n;
   R.col(1) = n.cross(R.col(0));
   return R;
+}
+}  // namespace detail
+
+inline Matrix3 contact_frame(const Vector3& n) {
+  detail::require_unit("normal", n);
+  return detail::contact_frame_of_unit_normal(n);
 }
 
 // The contact frame with an explicit tangent: t_x is the tangent's projection on the plane

@@ -25,6 +25,7 @@ extern "C" {
 }
 
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <string>
@@ -45,6 +46,14 @@ struct FerrariCannyResult {
   int num_facets = 0;  // facets of the hull; a merged (non-simplicial) facet counts once
   std::string error;  // why, when status is kNotComputed
 };
+
+// The options ferrari_canny_epsilon gives qhull: its defaults for 6-D input (exact pre-merges, Qx)
+// plus Q5 (no outer planes, which only the output of merged facets' extents uses). Every facet
+// qhull keeps, merged or not, has its own hyperplane, and epsilon reads only those: triangulating
+// (Qt) would split merged facets into simplices on the same planes, the same epsilon for 1.5x the
+// time (565 vs 385 us on the benchmark's 4 x 4 grasps with Q5; benchmarks/README.md). Joggling
+// (QJ) or no merging (Q0) would change epsilon and is not used.
+inline constexpr char kFerrariCannyQhullOptions[] = "qhull Q5";
 
 struct FerrariCannyOptions {
   // More wrenches than this are refused: 4 contacts x 8 edges = 32 is typical; 4,000 (1,000
@@ -82,13 +91,8 @@ inline FerrariCannyResult ferrari_canny_epsilon(const Eigen::Ref<const WrenchMat
   auto qh = std::make_unique<qhT>();
   FILE* err = detail::qhull_null_stream();
   qh_zero(qh.get(), err);
-  // qhull's defaults for 6-D input (exact pre-merges, Qx) plus Q5 (no outer planes, which only the
-  // output of merged facets' extents uses). Every facet qhull keeps, merged or not, has its own
-  // hyperplane, and epsilon reads only those: triangulating (Qt) would split merged facets into
-  // simplices on the same planes, the same epsilon for 1.5x the time (measured: 657 vs 423 us on
-  // the benchmark's 4 x 4 grasps; Q5 takes it to 376 us). Joggling (QJ) or no merging (Q0) would
-  // change epsilon and is not used.
-  char command[] = "qhull Q5";
+  char command[sizeof(kFerrariCannyQhullOptions)];
+  std::memcpy(command, kFerrariCannyQhullOptions, sizeof(command));  // qhull wants it writable
   const int exitcode =
       qh_new_qhull(qh.get(), 6, static_cast<int>(m), points.data(), False, command, nullptr, err);
   if (exitcode == 0) {

@@ -46,14 +46,8 @@ inline void fill_wrench_matrix(std::span<const Contact> contacts, const Friction
   for (std::size_t i = 0; i < contacts.size(); ++i) {
     const Contact& c = contacts[i];
     // Normals were validated by the caller; only an explicit tangent still needs its check.
-    Matrix3 R;
-    if (c.tangent_object) {
-      R = contact_frame(c.n_object, *c.tangent_object);
-    } else {
-      R.col(0) = any_orthogonal(c.n_object);
-      R.col(2) = c.n_object;
-      R.col(1) = c.n_object.cross(R.col(0));
-    }
+    const Matrix3 R = c.tangent_object ? contact_frame(c.n_object, *c.tangent_object)
+                                       : contact_frame_of_unit_normal(c.n_object);
     // [f; p x f / s] = G e with G = [R; hat(p) R / s]: one 6 x 3 map per contact.
     Eigen::Matrix<double, 6, 3> G;
     G.topRows<3>() = R;
