@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstring>
 #include <map>
 #include <random>
 
@@ -90,7 +91,8 @@ void BM_QhullHullOnly(benchmark::State& state) {
   for (auto _ : state) {
     std::copy(points[k].begin(), points[k].end(), work.begin());  // qhull may scale its input
     qh_zero(&qh, err);
-    char command[] = "qhull Q5";
+    char command[sizeof(codex::kFerrariCannyQhullOptions)];
+    std::memcpy(command, codex::kFerrariCannyQhullOptions, sizeof(command));
     double eps = 0.0;
     if (qh_new_qhull(&qh, 6, nc * ns, work.data(), False, command, nullptr, err) == 0)
       for (facetT* f = qh.facet_list; f && f->next; f = f->next)
@@ -120,6 +122,42 @@ void BM_MinWeightBatch(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(grasps.size()));
 }
 
+// The grasps the Python batch benchmark (python_batch_benchmark.py) streams: 60,000 force-closure
+// grasps of 4 contacts at directions drawn from an isotropic Gaussian on a sphere of radius 5 cm,
+// inward normals; the same distribution, drawn here, so that the bindings' throughput has a C++
+// anchor on the same kind of input (not in cache, a new grasp every time).
+const std::vector<std::vector<codex::Contact>>& sphere_stream() {
+  static const auto set = [] {
+    std::vector<std::vector<codex::Contact>> out;
+    std::mt19937_64 gen(7);
+    std::normal_distribution<double> normal;
+    codex::MinWeightMetric metric({0.5, 4, 1.0});
+    while (out.size() < 60000) {
+      std::vector<codex::Contact> g(4);
+      for (auto& c : g) {
+        const codex::Vector3 d =
+            codex::Vector3(normal(gen), normal(gen), normal(gen)).normalized();
+        c.p_object = 0.05 * d;
+        c.n_object = -d;
+      }
+      if (metric.evaluate(g).in_force_closure) out.push_back(std::move(g));
+    }
+    return out;
+  }();
+  return set;
+}
+
+void BM_MinWeightBatchSphereStream(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  const auto& grasps = sphere_stream();
+  std::vector<codex::MinWeightSolution> results;
+  for (auto _ : state) {
+    codex::evaluate_min_weight_batch(grasps, {0.5, 4, 1.0}, results, threads);
+    benchmark::DoNotOptimize(results.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(grasps.size()));
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   for (int nc : {3, 4, 5})
     for (int ns : {4, 8}) b->Args({nc, ns});
@@ -134,5 +172,6 @@ BENCHMARK(BM_FerrariCanny)->Apply(sizes);
 BENCHMARK(BM_QhullHullOnly)->Apply(sizes);
 #endif
 BENCHMARK(BM_MinWeightBatch)->Arg(1)->Arg(2)->UseRealTime();
+BENCHMARK(BM_MinWeightBatchSphereStream)->Arg(1)->Arg(2)->UseRealTime();
 
 BENCHMARK_MAIN();

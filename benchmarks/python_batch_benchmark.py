@@ -6,7 +6,8 @@
 Grasps: 4 contacts, 4 pyramid edges, mu 0.5, random force-closure grasps on a sphere (the C++
 benchmark's BM_MinWeightBatch uses random force-closure grasps on spheres, boxes and cylinders).
 Prints grasps/s per thread count for Python (median of 7 calls on 60,000 grasps, the time including
-the NumPy argument checks and the result arrays), then runs BM_MinWeightBatch for the C++ figure.
+the NumPy argument checks and the result arrays), then runs BM_MinWeightBatch (60 grasps, in cache) and BM_MinWeightBatchSphereStream (60,000
+grasps of the distribution drawn here) for the C++ figures.
 """
 import json
 import statistics
