@@ -45,6 +45,21 @@ else()
   message(STATUS "codex: qhull not found, Ferrari-Canny epsilon skipped (install libqhull-dev)")
 endif()
 
+# Optional: mesh files of any common format through assimp (codex/geometry/mesh_loading.hpp). The
+# target codex::assimp adds the define and the library.
+find_package(assimp CONFIG QUIET)
+if(TARGET assimp::assimp)
+  add_library(codex_assimp INTERFACE)
+  add_library(codex::assimp ALIAS codex_assimp)
+  target_link_libraries(codex_assimp INTERFACE codex assimp::assimp)
+  target_compile_definitions(codex_assimp INTERFACE CODEX_HAS_ASSIMP=1)
+  set_target_properties(codex_assimp PROPERTIES EXPORT_NAME assimp)
+  list(APPEND codex_export_targets codex_assimp)
+  message(STATUS "codex: assimp found, mesh loading enabled (codex::assimp)")
+else()
+  message(STATUS "codex: assimp not found, codex/geometry/mesh_loading.hpp unusable (install libassimp-dev)")
+endif()
+
 # Optional: the run-file readers and writers (codex/io/run_files.hpp) through nlohmann/json. The
 # target codex::io adds the library, so only users who read or write run files need it.
 find_package(nlohmann_json 3 QUIET)

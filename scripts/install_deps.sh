@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libfcl-dev libccd-dev libnlopt-dev libnlopt-cxx-dev libqhull-dev
+  libeigen3-dev libfcl-dev libccd-dev libnlopt-dev libnlopt-cxx-dev libqhull-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev nlohmann-json3-dev zlib1g-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   libcurl4-openssl-dev
