@@ -147,18 +147,6 @@ void write_json(const std::filesystem::path& path, const json& j) {
 
 const char* finger_name(std::optional<LeapFinger> f) { return f ? leap_finger_name(*f) : "none"; }
 
-std::filesystem::path resolve_task(const Options& o, const std::string& name) {
-  // A path when it names a file (or ends in .json); a folder of that name (say, an earlier run's
-  // output under --out .) never shadows the task of that name.
-  const std::filesystem::path direct(name);
-  if (direct.extension() == ".json" || std::filesystem::is_regular_file(direct)) return direct;
-  const auto in_dir = o.tasks_dir / (name + ".json");
-  if (!std::filesystem::exists(in_dir))
-    throw Error("no task '" + name + "': looked for '" + in_dir.string() +
-                "' (give a task file, or --tasks-dir)");
-  return in_dir;
-}
-
 struct TaskReport {
   std::string name;
   EvaluationSummary analytic_average, analytic_oracle;
@@ -830,7 +818,7 @@ int main(int argc, char** argv) {
       std::sort(files.begin(), files.end());
       if (files.empty()) throw Error("no task files in '" + o.tasks_dir.string() + "'");
     } else {
-      files.push_back(resolve_task(o, o.task));
+      files.push_back(resolve_task(o.task, o.tasks_dir));
     }
     std::vector<TaskReport> reports;
     for (const auto& f : files) {

@@ -102,4 +102,17 @@ inline TaskSpec load_task(const std::filesystem::path& path) {
   return parse_task(io::read_text_file(path, "task file"), path.string());
 }
 
+// A task given by name or path: a path when it names a file (or ends in .json); otherwise
+// tasks_dir/NAME.json. A folder of that name (say, an earlier run's output) never shadows the task.
+inline std::filesystem::path resolve_task(const std::string& name,
+                                          const std::filesystem::path& tasks_dir) {
+  const std::filesystem::path direct(name);
+  if (direct.extension() == ".json" || std::filesystem::is_regular_file(direct)) return direct;
+  const auto in_dir = tasks_dir / (name + ".json");
+  if (!std::filesystem::exists(in_dir))
+    throw Error("no task '" + name + "': looked for '" + in_dir.string() +
+                "' (give a task file, or another tasks folder)");
+  return in_dir;
+}
+
 }  // namespace codex::mujoco

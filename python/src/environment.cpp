@@ -30,22 +30,14 @@ namespace {
 using mujoco::MujocoSim;
 using Env = PrimitiveEnv<MujocoSim>;
 
-std::filesystem::path resolve_task(const std::string& name) {
-  const std::filesystem::path direct(name);
-  if (direct.extension() == ".json" || std::filesystem::is_regular_file(direct)) return direct;
-  const auto in_dir = std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / (name + ".json");
-  if (!std::filesystem::exists(in_dir))
-    throw py::value_error("no task '" + name + "': looked for '" + in_dir.string() +
-                          "' (give a task file's path)");
-  return in_dir;
-}
 
 class PythonPrimitiveEnv {
  public:
   PythonPrimitiveEnv(const std::string& task_name, const py::object& goal,
                      const py::object& candidates, int num_envs, int num_candidates,
                      long long seed, int threads)
-      : task_(mujoco::load_task(resolve_task(task_name))) {
+      : task_(mujoco::load_task(
+            mujoco::resolve_task(task_name, std::filesystem::path(CODEX_MUJOCO_TASKS_DIR)))) {
     if (num_envs < 1) throw py::value_error("num_envs must be >= 1");
     if (num_candidates < 1) throw py::value_error("num_candidates must be >= 1");
     if (seed < 0) throw py::value_error("seed must be >= 0");
@@ -163,9 +155,11 @@ class PythonPrimitiveEnv {
       terminated.mutable_at(i) = true;
       truncated.mutable_at(i) = false;
     }
+    std::vector<py::dict> per_episode;
+    for (const auto& e : episodes) per_episode.push_back(episode_info(e));
     for (const char* key : kInfoKeys) {
       py::list values;
-      for (const auto& e : episodes) values.append(episode_info(e)[key]);
+      for (const auto& d : per_episode) values.append(d[key]);
       info[key] = py::module_::import("numpy").attr("asarray")(values);
     }
     info["final_observation"] = observations(out.final_observations);
