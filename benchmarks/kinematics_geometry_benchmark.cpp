@@ -71,6 +71,23 @@ const codex::MeshSdf& sphere_mesh_10k() {
   return mesh;
 }
 void BM_SdfMeshExact10k(benchmark::State& s) { run_sdf(s, sphere_mesh_10k()); }
+// The same sphere signed by the generalized winding number (what an open mesh gets), and the
+// hierarchical winding number alone (Barill et al. 2018, second-order far field, beta = 2).
+void BM_SdfMeshWinding10k(benchmark::State& s) {
+  static const codex::MeshSdf mesh(codex::testing::uv_sphere(0.05, 51, 100), "sphere",
+                                   codex::MeshSign::kWindingNumber);
+  run_sdf(s, mesh);
+}
+void BM_MeshWindingNumber10k(benchmark::State& state) {
+  static const codex::MeshSdf mesh(codex::testing::uv_sphere(0.05, 51, 100), "sphere",
+                                   codex::MeshSign::kWindingNumber);
+  const auto ps = query_points();
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(mesh.winding_number(ps[k]));
+    k = (k + 1) & 1023;
+  }
+}
 void BM_SdfMeshGrid10k(benchmark::State& s) {
   static const codex::GridSdf grid(sphere_mesh_10k(), sphere_mesh_10k().mesh().bounds(), 0.002,
                                    0.04);
@@ -124,6 +141,8 @@ BENCHMARK(BM_SdfSphere);
 BENCHMARK(BM_SdfBox);
 BENCHMARK(BM_SdfCylinder);
 BENCHMARK(BM_SdfMeshExact10k);
+BENCHMARK(BM_SdfMeshWinding10k);
+BENCHMARK(BM_MeshWindingNumber10k);
 BENCHMARK(BM_SdfMeshGrid10k);
 BENCHMARK(BM_HandObjectCollisionCheck)->Unit(benchmark::kMicrosecond);
 

@@ -59,7 +59,8 @@ const Vector3 kHalf(0.03, 0.02, 0.05);
 
 TEST(MeshRepair, WeldsSeamDuplicatedVerticesIntoAClosedMesh) {
   TriangleMesh m = seamed_box(kHalf);
-  EXPECT_THROW(codex::MeshSdf(m, "seamed"), codex::Error);  // open along every seam as given
+  // Open along every seam as given: no pseudonormal sign (the winding number would still sign it).
+  EXPECT_THROW(codex::MeshSdf(m, "seamed", codex::MeshSign::kPseudonormal), codex::Error);
   const MeshRepairReport r = codex::repair_mesh(m);
   EXPECT_EQ(r.welded_vertices, 16);
   EXPECT_EQ(m.vertices.size(), 8u);

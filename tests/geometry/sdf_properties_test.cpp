@@ -67,6 +67,24 @@ struct FieldCase<codex::MeshSdf> {
   static Eigen::AlignedBox3d bounds() { return {-Vector3(0.03, 0.04, 0.05), Vector3(0.03, 0.04, 0.05)}; }
 };
 
+// Two overlapping closed boxes as one mesh: signed by the generalized winding number.
+struct OverlappingBoxesSdf : codex::MeshSdf {
+  OverlappingBoxesSdf() : codex::MeshSdf(mesh(), "two boxes") {}
+  static codex::TriangleMesh mesh() {
+    auto m = codex::testing::box_mesh(Vector3(0.03, 0.04, 0.05), 2);
+    const auto b = codex::testing::box_mesh(Vector3(0.03, 0.03, 0.03), 2);
+    const int base = static_cast<int>(m.vertices.size());
+    for (const auto& v : b.vertices) m.vertices.push_back(v + Vector3(0.02, 0.01, 0.03));
+    for (const auto& t : b.triangles) m.triangles.push_back(t + Eigen::Vector3i::Constant(base));
+    return m;
+  }
+};
+template <>
+struct FieldCase<OverlappingBoxesSdf> {
+  static OverlappingBoxesSdf make() { return {}; }
+  static Eigen::AlignedBox3d bounds() { return {-Vector3(0.03, 0.04, 0.05), Vector3(0.05, 0.04, 0.06)}; }
+};
+
 template <typename F>
 class SdfProperties : public ::testing::Test {
  protected:
@@ -84,7 +102,7 @@ class SdfProperties : public ::testing::Test {
 };
 
 using Fields = ::testing::Types<codex::Sphere, codex::Box, codex::Cylinder, codex::Capsule,
-                                codex::Composite, codex::MeshSdf>;
+                                codex::Composite, codex::MeshSdf, OverlappingBoxesSdf>;
 TYPED_TEST_SUITE(SdfProperties, Fields);
 
 TYPED_TEST(SdfProperties, SatisfiesTheConcept) {

@@ -4,9 +4,15 @@
 
 #include <codex/geometry/triangle_mesh.hpp>
 
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <map>
 #include <numbers>
 #include <sstream>
+#include <utility>
+#include <vector>
 
 namespace codex::testing {
 
@@ -114,6 +120,82 @@ inline std::string to_binary_stl(const TriangleMesh& m) {
     out.append(2, '\0');
   }
   return out;
+}
+
+// An open cup: the side of a cylinder of the given radius from z = 0 to z = height and a bottom
+// disc, no lid; wound counter-clockwise seen from outside the cup's wall and below its bottom.
+inline TriangleMesh open_cup(double radius, double height, int segments, int rings) {
+  TriangleMesh m;
+  const auto side = [&](int i, int j) { return i * segments + (j % segments); };
+  for (int i = 0; i <= rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double phi = 2 * std::numbers::pi * j / segments;
+      m.vertices.push_back(Vector3(radius * std::cos(phi), radius * std::sin(phi),
+                                   height * i / rings));
+    }
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      m.triangles.emplace_back(side(i, j), side(i, j + 1), side(i + 1, j + 1));
+      m.triangles.emplace_back(side(i, j), side(i + 1, j + 1), side(i + 1, j));
+    }
+  const int centre = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(Vector3::Zero());
+  for (int j = 0; j < segments; ++j) m.triangles.emplace_back(centre, side(0, j + 1), side(0, j));
+  return m;
+}
+
+// A UV sphere as textured exports store it: every ring has its own copy of the seam vertex
+// (longitude 0 and 2 pi), so the mesh is open along the seam as indexed although closed in space.
+// The triangles that would be degenerate at the poles are left out.
+inline TriangleMesh seamed_uv_sphere(double r, int rings, int segments) {
+  TriangleMesh m;
+  for (int i = 0; i <= rings; ++i)
+    for (int j = 0; j <= segments; ++j) {
+      const double th = std::numbers::pi * i / rings, ph = 2 * std::numbers::pi * j / segments;
+      m.vertices.emplace_back(r * std::sin(th) * std::cos(ph), r * std::sin(th) * std::sin(ph),
+                              r * std::cos(th));
+    }
+  const auto id = [&](int i, int j) { return i * (segments + 1) + j; };
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      if (i + 1 < rings) m.triangles.emplace_back(id(i, j), id(i + 1, j), id(i + 1, j + 1));
+      if (i > 0) m.triangles.emplace_back(id(i, j), id(i + 1, j + 1), id(i, j + 1));
+    }
+  return m;
+}
+
+// A closed surface of revolution about z: the profile (radius, z) pairs, from the axis at the
+// bottom round to the axis at the top (first and last radius 0), swept through `segments` steps;
+// counter-clockwise seen from outside when the profile runs bottom to top on its outer side. A cup
+// is (0, 0), (R, 0), (R, H), (r, H), (r, t), (0, t): outer wall up, rim, inner wall down, floor.
+inline TriangleMesh lathe(const std::vector<std::pair<double, double>>& profile, int segments) {
+  TriangleMesh m;
+  const int n = static_cast<int>(profile.size());
+  std::vector<int> first(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    first[static_cast<std::size_t>(i)] = static_cast<int>(m.vertices.size());
+    const auto [r, z] = profile[static_cast<std::size_t>(i)];
+    if (r == 0) {
+      m.vertices.emplace_back(0, 0, z);
+      continue;
+    }
+    for (int j = 0; j < segments; ++j) {
+      const double phi = 2 * std::numbers::pi * j / segments;
+      m.vertices.emplace_back(r * std::cos(phi), r * std::sin(phi), z);
+    }
+  }
+  const auto at = [&](int i, int j) {
+    return profile[static_cast<std::size_t>(i)].first == 0
+               ? first[static_cast<std::size_t>(i)]
+               : first[static_cast<std::size_t>(i)] + (j % segments);
+  };
+  for (int i = 0; i + 1 < n; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const int a = at(i, j), b = at(i, j + 1), c = at(i + 1, j + 1), d = at(i + 1, j);
+      if (a != b) m.triangles.emplace_back(a, b, c);
+      if (c != d) m.triangles.emplace_back(a, c, d);
+    }
+  return m;
 }
 
 }  // namespace codex::testing
