@@ -3,11 +3,13 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
+#include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <functional>
 
@@ -20,13 +22,16 @@ struct Row {
   std::string hand, name;
   double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
          time_to_5_2core_s = 0;
-  int found_2core = 0;
+  int found_2core = 0, failed_exact_check_2core = 0;
   std::vector<double> l_bars;
 };
 
+// exact: the field candidates are checked on when object approximates it (a mesh's GridSdf).
 template <typename Hand = codex::LeapHand, typename Object>
 Row measure(const std::string& name, const Object& object, const Eigen::AlignedBox3d& bounds,
-            std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act) {
+            std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act,
+            const codex::MeshSdf* exact = nullptr) {
+  using Synthesizer = codex::FunctionalGraspSynthesizer<Object, Hand, codex::MeshSdf>;
   const Hand hand;
   Row row;
   row.hand = Hand::kName;
@@ -38,7 +43,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.max_attempts = 200;
     o.time_budget_s = 60;
     o.min_palm_separation_m = 0;
-    codex::FunctionalGraspSynthesizer<Object, Hand> s(hand, object, bounds, act, o);
+    Synthesizer s(hand, object, bounds, act, o, exact);
     const auto r = s.run();
     row.success_rate = double(r.stats.feasible) / r.stats.attempts;
     row.per_candidate_1core_s = r.stats.feasible ? r.stats.total_time_s / r.stats.feasible : 1e9;
@@ -50,9 +55,10 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
     o.seed = 2;
-    codex::FunctionalGraspSynthesizer<Object, Hand> s(hand, object, bounds, act, o);
+    Synthesizer s(hand, object, bounds, act, o, exact);
     const auto r = s.run();
     row.found_2core = static_cast<int>(r.candidates.size());
+    row.failed_exact_check_2core = r.stats.failed_exact_check;
     row.time_to_5_2core_s = r.stats.total_time_s;
     row.candidates_per_s_2core = r.stats.feasible / std::max(1e-9, r.stats.total_time_s);
   }
@@ -63,6 +69,57 @@ double percentile(std::vector<double> v, double p) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(
       std::min<double>(v.size() - 1, std::floor(p * (v.size() - 1) + 0.5)))];
+}
+
+// Meshes of about 25,000 triangles (issue 20): preparing the object (repair, exact MeshSdf, a 3 mm
+// GridSdf on both cores), then synthesis on the grid with every candidate checked on the exact
+// mesh, against synthesis on the exact mesh alone (the anchor, same run).
+void large_meshes() {
+  using codex::Vector3;
+  struct Case {
+    std::string name;
+    codex::TriangleMesh mesh;
+    std::optional<codex::ActuationSpec> act;
+  };
+  std::vector<Case> cases;
+  cases.push_back({"UV sphere r4.5cm", codex::testing::uv_sphere(0.045, 80, 160), std::nullopt});
+  cases.push_back({"box 5x10x14cm + button (index or middle)",
+                   codex::testing::box_mesh(Vector3(0.025, 0.05, 0.07), 46),
+                   codex::ActuationSpec{Vector3(0.025, 0, 0.03),
+                                        Vector3(-1, 0, 0),
+                                        {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle}}});
+  cases.push_back({"open cup r3 h8cm (winding-number sign)",
+                   codex::testing::open_cup(0.03, 0.08, 256, 48), std::nullopt});
+  std::printf(
+      "\n| mesh | triangles | sign | prepare (2 cores) | grid: 5 candidates (2 cores) | grid: per "
+      "feasible, 1 core | refused by the exact check | exact only: 5 candidates (2 cores) | exact "
+      "only: per feasible, 1 core | l_bar min / median / max (grid) |\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n");
+  for (auto& c : cases) {
+    codex::MeshObjectOptions mo;
+    mo.threads = 2;
+    mo.grid_above_triangles = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const codex::MeshObject object(c.mesh, c.name, mo);
+    const double prepare_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const Row grid = measure(c.name, *object.grid(), object.bounds(), c.act, &object.exact());
+    const Row exact = measure(c.name, object.exact(), object.bounds(), c.act);
+    const auto five = [](const Row& r) {
+      return r.found_2core >= 5 ? std::to_string(int(1e3 * r.time_to_5_2core_s)) + " ms"
+                                : std::to_string(r.found_2core) + " found in 2 s";
+    };
+    std::printf(
+        "| %s | %d | %s | %.0f ms | %s (%.0f ms with preparing) | %.1f ms | %d | %s | %.1f ms | "
+        "%.2f / %.2f / %.2f |\n",
+        c.name.c_str(), object.triangles(), codex::to_string(object.exact().info().sign_method),
+        1e3 * prepare_s, five(grid).c_str(), 1e3 * (prepare_s + grid.time_to_5_2core_s),
+        1e3 * grid.per_candidate_1core_s, grid.failed_exact_check_2core, five(exact).c_str(),
+        1e3 * exact.per_candidate_1core_s, grid.l_bars.empty() ? 0.0 : percentile(grid.l_bars, 0),
+        grid.l_bars.empty() ? 0.0 : percentile(grid.l_bars, 0.5),
+        grid.l_bars.empty() ? 0.0 : percentile(grid.l_bars, 1));
+    std::fflush(stdout);
+  }
 }
 
 }  // namespace
@@ -166,5 +223,6 @@ int main() {
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",
       per_allegro.size(), 1e3 * percentile(per_allegro, 0.5));
+  large_meshes();
   return 0;
 }

@@ -14,6 +14,8 @@ configure() {
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 }
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+# Leaks inside third-party libraries codex cannot free (each one explained in the file).
+export LSAN_OPTIONS="suppressions=$PWD/scripts/lsan_suppressions.txt:print_suppressions=0"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 configure OFF
 cmake --build build-sanitize --parallel "$jobs"

@@ -6,6 +6,9 @@ if(NOT TARGET codex::io)
 endif()
 add_executable(codex-synthesize codex_synthesize.cpp)
 target_link_libraries(codex-synthesize PRIVATE codex::io codex_project_warnings)
+if(TARGET codex::assimp)
+  target_link_libraries(codex-synthesize PRIVATE codex::assimp)
+endif()
 install(TARGETS codex-synthesize RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
 if(CODEX_BUILD_TESTS)
   set(data ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -45,9 +48,14 @@ if(CODEX_BUILD_TESTS)
     EXPECT_ERR "is a directory" EXPECT_RC 2 NO_STDOUT)
   codex_add_cli_test(NAME examples.synthesize.speck PROGRAM codex-synthesize
     ARGS --object mesh:${data}/box.obj,1e-6 EXPECT_ERR "min_object_size_m" EXPECT_RC 1 NO_STDOUT)
+  # An open mesh (a cup without a lid) is signed by its winding number and gets candidates.
+  codex_add_cli_test(NAME examples.synthesize.open_mesh PROGRAM codex-synthesize
+    ARGS --object mesh:${data}/open_cup.obj --count 1 --seed 3 --threads 2
+    EXPECT "\"T_object_palm\".*\"boundary_edges\": 48.*\"sign\": \"winding number\"")
+  # An inside-out mesh is turned round by the repair, and the JSON says so.
   codex_add_cli_test(NAME examples.synthesize.inside_out_mesh PROGRAM codex-synthesize
-    ARGS --object mesh:${data}/box_inside_out.obj EXPECT_ERR "mesh is inside out" EXPECT_RC 1
-    NO_STDOUT)
+    ARGS --object mesh:${data}/box_inside_out.obj --count 1 --seed 3 --threads 2
+    EXPECT "\"flipped_faces\": 12.*\"sign\": \"pseudonormal\"")
   codex_add_cli_test(NAME examples.synthesize.actuator_off_the_surface PROGRAM codex-synthesize
     ARGS --object sphere:0.04 --p-act 1,0,0 --d-act -1,0,0
     EXPECT "\"candidates\": \\[\\]" EXPECT_ERR "no candidate found: p_act is" EXPECT_RC 3)

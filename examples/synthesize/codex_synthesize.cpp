@@ -8,9 +8,10 @@
 //                    [--count N] [--seed S] [--threads T] [--table-height Z] [--out FILE]
 //                    [--hand leap|allegro]
 //
-// Sizes are metres (half extents for boxes); a mesh is OBJ or STL, scaled by SCALE (default 1).
-// With
-// --p-act the candidates press the actuation point along --d-act (the inward surface normal) with
+// Sizes are metres (half extents for boxes); a mesh is any file assimp reads (OBJ, STL, PLY,
+// glTF/GLB, OFF, ...), scaled by SCALE (default 1), repaired, and signed by its winding number when
+// it is not one closed surface; a mesh of more than 1000 triangles is solved on a 3 mm grid of its
+// signed distance and every candidate checked on the exact one. With --p-act the candidates press the actuation point along --d-act (the inward surface normal) with
 // one of --fingers (default index); with --hold-without-actuation-finger, force closure (and l*,
 // l_bar) is taken over the other three fingertips. The JSON goes to stdout, or atomically to FILE
 // with --out.
@@ -37,7 +38,11 @@ constexpr const char* kUsage =
     "\n"
     "Functional grasp candidates for a hand on an object (Eq. 1 of CoDex), as JSON with the\n"
     "candidate fields every codex program reads (T_object_palm, q_motor_order, actuation_finger;\n"
-    "codex-demo --candidates FILE takes LEAP output). Sizes in metres; a mesh is OBJ or STL.\n"
+    "codex-demo --candidates FILE takes LEAP output). Sizes in metres. A mesh is any file assimp\n"
+    "reads (OBJ, STL, PLY, glTF/GLB, OFF, ...), SCALE times its coordinates; it is repaired (seams\n"
+    "welded, degenerate faces dropped, faces oriented), signed by its generalized winding number\n"
+    "when it is open or has several parts, and, above 1000 triangles, solved on a 3 mm grid with\n"
+    "every candidate checked on the exact mesh (\"object_model\" in the JSON says what was done).\n"
     "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in the\n"
     "hand's own joint order, and the file's \"hand\" field says which.\n"
     "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default for now).\n"

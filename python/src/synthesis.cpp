@@ -128,9 +128,10 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
     const std::string text = "arrays:" + std::to_string(mesh.vertices.size()) + " vertices," +
                              std::to_string(mesh.triangles.size()) + " faces";
     py::gil_scoped_release release;
-    const Eigen::AlignedBox3d bounds = mesh.bounds();
-    const MeshSdf sdf(std::move(mesh), "object (vertex and face arrays)");
-    json = io::synthesize_json_for_hand(sdf, bounds, request, text, check_signals);
+    MeshObjectOptions options = request.mesh;
+    if (options.threads == 0) options.threads = request.options.num_threads;
+    const MeshObject prepared(std::move(mesh), "object (vertex and face arrays)", options);
+    json = io::synthesize_json(prepared, request, text, check_signals);
   } else {
     std::string text;
     if (py::isinstance<py::str>(object)) {
@@ -140,7 +141,7 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
     } else {
       throw py::value_error(
           "object must be 'sphere:R', 'box:HX,HY,HZ', 'cylinder:R,HH', 'capsule:R,HL', "
-          "'mesh:PATH[,SCALE]', a path to an OBJ/STL file, or (vertices, faces) arrays");
+          "'mesh:PATH[,SCALE]', a path to a mesh file, or (vertices, faces) arrays");
     }
     // A bare path to a file is a mesh.
     if (text.find(':') == std::string::npos && std::filesystem::is_regular_file(text))
@@ -166,9 +167,12 @@ void bind_synthesis(py::module_& m) {
         R"(Functional grasp candidates (Eq. 1 of CoDex) for the LEAP or Allegro right hand.
 
 object: 'sphere:R', 'box:HX,HY,HZ' (half extents), 'cylinder:R,HALF_HEIGHT',
-'capsule:R,HALF_LENGTH' (metres, along z), 'mesh:PATH[,SCALE]' or a path (OBJ or STL), or a
-(vertices (V, 3), faces (F, 3)) pair of arrays with counter-clockwise faces seen from outside;
-`scale` multiplies a mesh's coordinates. actuation: {'p_act': (3,), 'd_act': (3,) inward normal,
+'capsule:R,HALF_LENGTH' (metres, along z), 'mesh:PATH[,SCALE]' or a path (any file assimp reads:
+OBJ, STL, PLY, glTF/GLB, OFF, ...), or a (vertices (V, 3), faces (F, 3)) pair of arrays; `scale`
+multiplies a mesh's coordinates. A mesh is repaired (seams welded, degenerate faces dropped, faces
+oriented), signed by its generalized winding number when it is open or has several parts, and
+above 1000 triangles solved on a 3 mm grid with every candidate checked on the exact mesh; the
+result's 'object_model' says what was done. actuation: {'p_act': (3,), 'd_act': (3,) inward normal,
 'fingers': ['index', ...], 'hold_without_actuation_finger': False}: candidates press p_act along
 d_act with one of the fingers. table_height: the table plane z in the object frame.
 Returns the dict codex-synthesize writes: 'candidates' (best l_bar first, each with

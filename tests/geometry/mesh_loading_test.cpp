@@ -3,6 +3,9 @@
 // up-axis options; clear errors for files that cannot be used.
 #include <codex/geometry/mesh_loading.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
+#if defined(CODEX_TEST_SYNTHESIS_JSON)
+#include <codex/io/synthesis_json.hpp>
+#endif
 
 #include <assimp/Exporter.hpp>
 #include <gtest/gtest.h>
@@ -11,6 +14,8 @@
 #include <fstream>
 #include <memory>
 #include <random>
+
+#include "../support/meshes.hpp"
 
 namespace {
 
@@ -132,7 +137,7 @@ TEST_F(MeshLoading, WithoutRepairTheSeamsStayOpen) {
   codex::MeshLoadOptions o;
   o.repair = false;
   const auto raw = codex::load_mesh_file(dir_ / "sphere_binary.stl", o);
-  EXPECT_THROW(codex::MeshSdf(raw.mesh, "raw"), codex::Error);
+  EXPECT_THROW(codex::MeshSdf(raw.mesh, "raw", codex::MeshSign::kPseudonormal), codex::Error);
 }
 
 TEST_F(MeshLoading, ErrorsNameTheFileAndTheReason) {
@@ -160,5 +165,140 @@ TEST_F(MeshLoading, ErrorsNameTheFileAndTheReason) {
   bad.scale = -1;
   EXPECT_THROW(codex::load_mesh_file(dir_ / "sphere.ply", bad), codex::Error);
 }
+
+// The formats the hand-written readers used to parse (they are gone: assimp reads them): an indexed
+// OBJ and ASCII and binary STL soups of one box load to the box, welded and closed.
+TEST_F(MeshLoading, ObjAndBothStlFormsGiveTheBox) {
+  const TriangleMesh box = codex::testing::box_mesh(Vector3(0.05, 0.03, 0.02), 3);
+  const codex::MeshSdf expected(box, "box");
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"box.obj", codex::testing::to_obj(box)},
+      {"box_ascii.stl", codex::testing::to_ascii_stl(box)},
+      {"box_binary.stl", codex::testing::to_binary_stl(box)}};
+  std::mt19937_64 gen(4);
+  std::uniform_real_distribution<double> u(-0.08, 0.08);
+  for (const auto& [name, text] : files) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    const auto loaded = codex::load_mesh_file(dir_ / name);
+    EXPECT_TRUE(loaded.repair.closed) << name << ": " << loaded.repair.summary();
+    EXPECT_EQ(loaded.mesh.vertices.size(), box.vertices.size()) << name;
+    EXPECT_EQ(loaded.mesh.triangles.size(), box.triangles.size()) << name;
+    const codex::MeshSdf sdf(loaded.mesh, name);
+    EXPECT_EQ(sdf.info().sign_method, codex::MeshSign::kPseudonormal) << name;
+    for (int k = 0; k < 200; ++k) {
+      const Vector3 p(u(gen), u(gen), u(gen));
+      EXPECT_NEAR(sdf.distance(p), expected.distance(p), 1e-8) << name;  // float32 in STL
+    }
+  }
+  // OBJ polygons are triangulated; negative and v/vt/vn indices and a missing material library
+  // are fine.
+  std::ofstream(dir_ / "quad.obj")
+      << "o quad\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvt 0 0\n"
+         "s off\nf -4/1/1 -3/1/1 -2/1/1 -1/1/1\n";
+  const auto quad = codex::load_mesh_file(dir_ / "quad.obj");
+  EXPECT_EQ(quad.mesh.vertices.size(), 4u);
+  EXPECT_EQ(quad.mesh.triangles.size(), 2u);
+  EXPECT_FALSE(quad.repair.closed);
+}
+
+TEST_F(MeshLoading, CorruptedFilesAreRefusedWithTheFileNamed) {
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"index.obj", "v 0 0 0\nv 1 0 0\nf 1 2 5\n"},
+      {"short.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\n"},
+      {"noise.stl", std::string(200, '\x7f')},
+      {"empty.ply", ""}};
+  for (const auto& [name, text] : files) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+    try {
+      codex::load_mesh_file(dir_ / name);
+      ADD_FAILURE() << name << " loaded";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find((dir_ / name).string()), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Valid files with random mutations, and random bytes, either load to a usable mesh or throw
+// codex::Error: no crash, no other exception, no sanitizer finding in codex's code.
+TEST_F(MeshLoading, FuzzedFilesNeverCrash) {
+  std::mt19937_64 gen(811);
+  const TriangleMesh box = codex::testing::box_mesh(Vector3(1, 2, 3), 2);
+  std::ifstream ply_in(dir_ / "sphere.ply", std::ios::binary);
+  const std::string ply((std::istreambuf_iterator<char>(ply_in)), std::istreambuf_iterator<char>());
+  const std::vector<std::pair<std::string, std::string>> seeds = {
+      {"obj", codex::testing::to_obj(box)},
+      {"stl", codex::testing::to_ascii_stl(box)},
+      {"stl", codex::testing::to_binary_stl(box)},
+      {"ply", ply}};
+  std::uniform_int_distribution<int> byte(0, 255);
+  int loaded = 0, rejected = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto& [ext, seed] = seeds[static_cast<std::size_t>(trial % 4)];
+    std::string data = seed;
+    if (trial % 10 == 0) {
+      data.resize(static_cast<std::size_t>(std::uniform_int_distribution<int>(0, 600)(gen)));
+      for (auto& c : data) c = static_cast<char>(byte(gen));
+    } else {
+      const int edits = std::uniform_int_distribution<int>(1, 8)(gen);
+      for (int e = 0; e < edits && !data.empty(); ++e) {
+        const std::size_t at = std::uniform_int_distribution<std::size_t>(0, data.size() - 1)(gen);
+        switch (byte(gen) % 3) {
+          case 0:
+            data[at] = static_cast<char>(byte(gen));
+            break;
+          case 1:
+            data.erase(at, std::uniform_int_distribution<std::size_t>(1, 40)(gen));
+            break;
+          default:
+            data.insert(at, 1, static_cast<char>(byte(gen)));
+        }
+      }
+    }
+    const auto file = dir_ / ("fuzz." + ext);
+    std::ofstream(file, std::ios::binary | std::ios::trunc) << data;
+    try {
+      const auto mesh = codex::load_mesh_file(file).mesh;
+      for (const auto& v : mesh.vertices) ASSERT_TRUE(v.allFinite());
+      for (const auto& t : mesh.triangles)
+        for (int k = 0; k < 3; ++k) {
+          ASSERT_GE(t(k), 0);
+          ASSERT_LT(static_cast<std::size_t>(t(k)), mesh.vertices.size());
+        }
+      ++loaded;
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+      ++rejected;
+    }
+  }
+  std::printf("fuzzed mesh files: %d loaded, %d rejected with codex::Error\n", loaded, rejected);
+  EXPECT_GT(loaded, 0);
+  EXPECT_GT(rejected, 0);
+}
+
+#if defined(CODEX_TEST_SYNTHESIS_JSON)
+// What codex-synthesize does with --object mesh:FILE, for every format: candidates, whose contacts
+// lie on the sphere, and an object_model that says the mesh was welded and closed.
+TEST_F(MeshLoading, EveryFormatGivesCandidatesThroughTheSynthesisRequest) {
+  for (const auto& [format, file] : kFiles) {
+    codex::io::SynthesisRequest request;
+    request.options.candidates_wanted = 1;
+    request.options.num_threads = 2;
+    request.options.seed = 4;
+    request.options.max_attempts = 60;
+    const auto json =
+        codex::io::synthesize_json(codex::parse_object_spec("mesh:" + (dir_ / file).string()),
+                                   request);
+    ASSERT_FALSE(json["candidates"].empty()) << file << ": " << json["reason"];
+    for (const auto& contact : json["candidates"][0]["contacts"]) {
+      const Vector3 p(contact["p"][0].get<double>(), contact["p"][1].get<double>(),
+                      contact["p"][2].get<double>());
+      EXPECT_NEAR(p.norm(), kRadius, 2e-3) << file;  // 0.5 mm tolerance + the chord error
+    }
+    EXPECT_EQ(json["object_model"]["kind"], "mesh");
+    EXPECT_TRUE(json["object_model"]["repair"]["closed"].get<bool>()) << file;
+    EXPECT_EQ(json["object_model"]["sign"], "pseudonormal") << file;
+  }
+}
+#endif
 
 }  // namespace

@@ -115,3 +115,36 @@ def test_bad_requests_are_refused_by_name():
     # p_act off the surface: no candidates, and the reason says why.
     r = codex.synthesize("sphere:0.04", actuation={"p_act": [1, 0, 0], "d_act": [-1, 0, 0]})
     assert r["candidates"] == [] and "p_act" in r["reason"]
+
+
+def open_cup(radius, height, segments, rings):
+    """The side of a cylinder and its bottom disc, no lid: an open mesh."""
+    phi = 2 * np.pi * np.arange(segments) / segments
+    side = [[radius * np.cos(a), radius * np.sin(a), height * i / rings]
+            for i in range(rings + 1) for a in phi]
+    v = np.array(side + [[0.0, 0.0, 0.0]])
+    idx = lambda i, j: i * segments + j % segments
+    f = []
+    for i in range(rings):
+        for j in range(segments):
+            f += [[idx(i, j), idx(i, j + 1), idx(i + 1, j + 1)], [idx(i, j), idx(i + 1, j + 1), idx(i + 1, j)]]
+    centre = len(side)
+    f += [[centre, idx(0, j + 1), idx(0, j)] for j in range(segments)]
+    return v, np.array(f)
+
+
+def test_an_open_mesh_gets_the_winding_number_sign_and_contacts_on_its_surface():
+    radius, height = 0.03, 0.08
+    v, f = open_cup(radius, height, 48, 8)
+    r = codex.synthesize((v, f), count=2, seed=3, threads=2)
+    model = r["object_model"]
+    assert model["sign"] == "winding number" and not model["repair"]["closed"]
+    assert model["repair"]["boundary_edges"] == 48  # the rim
+    assert len(r["candidates"]) == 2, r["reason"]
+    for c in r["candidates"]:
+        for contact in c["contacts"]:
+            p = np.array(contact["p"])
+            rho = np.hypot(p[0], p[1])
+            wall = np.hypot(rho - radius, max(0.0, p[2] - height, -p[2]))
+            bottom = np.hypot(max(0.0, rho - radius), p[2])
+            assert min(wall, bottom) <= 0.5e-3 + 1e-4, p  # contact tolerance + the facets' chord

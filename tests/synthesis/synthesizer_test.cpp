@@ -1,3 +1,4 @@
+#include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/kinematics/hand_collision.hpp>
@@ -18,13 +19,12 @@ void recheck(const codex::BasicGraspCandidate<typename Hand::Finger>& c, const O
              const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
              const codex::SynthesisOptions& o,
              const std::optional<codex::BasicActuationSpec<typename Hand::Finger>>& act,
-             const std::string& what) {
+             const std::string& what, double slack = 1e-6) {
   using Finger = typename Hand::Finger;
   const Hand hand;
   auto s = hand.tree().make_state();
   hand.tree().forward_kinematics(c.q, c.T_object_palm, s);
   const auto& p = o.problem;
-  const double slack = 1e-6;
   EXPECT_TRUE(hand.tree().within_limits(c.q, 1e-12)) << what;
   ASSERT_EQ(c.contacts.size(), std::size_t(Hand::kNumFingers));
   for (int f = 0; f < Hand::kNumFingers; ++f) {
@@ -215,6 +215,49 @@ TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {
   const codex::MeshSdf sdf(mesh);
   synthesize_and_check(sdf, mesh.bounds(), one(codex::make_collision_geometry(mesh)), std::nullopt,
                        "mesh", 5);
+}
+
+// A large mesh solved on its grid (MeshObject) and checked on the exact MeshSdf: every candidate
+// passes the independent check on the exact mesh, to the exact check's slack.
+TEST(Synthesizer, GridSolvedCandidatesHoldOnTheExactMesh) {
+  const auto mesh = codex::testing::uv_sphere(0.045, 40, 80);  // 6,240 triangles
+  codex::MeshObjectOptions mo;
+  mo.threads = 2;
+  const codex::MeshObject object(mesh, "sphere mesh", mo);
+  ASSERT_NE(object.grid(), nullptr);
+  const codex::LeapHand hand;
+  codex::SynthesisOptions o;
+  o.candidates_wanted = 3;
+  o.max_attempts = 120;
+  o.num_threads = 2;
+  o.seed = 21;
+  codex::FunctionalGraspSynthesizer<codex::GridSdf, codex::LeapHand, codex::MeshSdf> synth(
+      hand, *object.grid(), object.bounds(), std::nullopt, o, &object.exact());
+  const auto result = synth.run();
+  ASSERT_EQ(result.candidates.size(), 3u) << result.reason;
+  for (const auto& c : result.candidates)
+    recheck(c, object.exact(), one(codex::make_collision_geometry(mesh)), o, std::nullopt,
+            "grid-solved mesh", o.exact_check_slack);
+  std::printf("grid-solved: %d feasible, %d refused by the exact check, of %d attempts\n",
+              result.stats.feasible, result.stats.failed_exact_check, result.stats.attempts);
+}
+
+// The exact check refuses what only the solver's field allows: solved on a 4.5 cm sphere and
+// checked on a 4.3 cm one, no contact is within tolerance and nothing is kept.
+TEST(Synthesizer, TheExactCheckRefusesCandidatesOffTheExactSurface) {
+  const codex::LeapHand hand;
+  const codex::Sphere solver_field(0.045), exact(0.043);
+  codex::SynthesisOptions o;
+  o.candidates_wanted = 2;
+  o.max_attempts = 16;
+  o.num_threads = 2;
+  codex::FunctionalGraspSynthesizer<codex::Sphere> synth(
+      hand, solver_field, {Vector3::Constant(-0.045), Vector3::Constant(0.045)}, std::nullopt, o,
+      &exact);
+  const auto result = synth.run();
+  EXPECT_TRUE(result.candidates.empty());
+  EXPECT_GT(result.stats.failed_exact_check, 0);
+  EXPECT_EQ(result.stats.feasible, 0);
 }
 
 TEST(Synthesizer, SameSeedAndThreadsGiveTheSameCandidates) {

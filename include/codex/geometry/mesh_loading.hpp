@@ -50,7 +50,7 @@ inline LoadedMesh load_mesh_file(const std::filesystem::path& path,
   // Lines and points are dropped by the importer itself rather than returned as degenerate faces.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
   const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_PreTransformVertices |
+      path.string(), aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_PreTransformVertices |
                          aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   const char* const kNoTriangles =
       ": no triangles (the file holds only points or lines, or nothing)";

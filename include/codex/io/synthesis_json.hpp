@@ -6,7 +6,10 @@
 //    "candidates": [{"T_object_palm": {"position", "quaternion_wxyz"}, "q_motor_order": [...],
 //                    "actuation_finger": NAME|"none", "contacts": [{"finger", "p", "n"}, ...],
 //                    "l_star", "l_bar", "worst_constraint", "solve_time_s", "attempt"}, ...],
-//    "stats": {"attempts", "solver_converged", "feasible", "duplicates", "total_time_s"},
+//    "stats": {"attempts", "solver_converged", "feasible", "duplicates", "failed_exact_check",
+//              "total_time_s"},
+//    "object_model": {"kind", and for a mesh "triangles", "repair": {counts, "closed"},
+//                     "sign": "pseudonormal"|"winding number", "grid_spacing_m"},
 //    "reason": why there are no candidates (empty otherwise)}
 //
 // q_motor_order is in the hand's own joint order (LEAP: motor ids). Needs codex::io.
@@ -34,6 +37,7 @@ struct SynthesisRequest {
   std::vector<std::string> fingers = {"index"};
   bool hold_without_actuation_finger = false;
   SynthesisOptions options;
+  MeshObjectOptions mesh;  // how a mesh object is prepared (threads 0: options.num_threads)
 };
 
 // Checks what does not depend on the object: the hand's name, p_act and d_act together, the
@@ -73,14 +77,37 @@ Json synthesis_candidate_json(const BasicGraspCandidate<typename Hand::Finger>& 
   return j;
 }
 
-// Synthesis with Hand on an object (any SDF); callbacks as FunctionalGraspSynthesizer::run takes.
+inline Json object_model_json(const ObjectModel& m) {
+  Json j = {{"kind", m.kind}};
+  if (m.kind == "mesh") {
+    j["triangles"] = m.triangles;
+    j["repair"] = {{"welded_vertices", m.repair.welded_vertices},
+                   {"degenerate_faces", m.repair.degenerate_faces},
+                   {"duplicate_faces", m.repair.duplicate_faces},
+                   {"flipped_faces", m.repair.flipped_faces},
+                   {"unused_vertices", m.repair.unused_vertices},
+                   {"components", m.repair.components},
+                   {"boundary_edges", m.repair.boundary_edges},
+                   {"non_manifold_edges", m.repair.non_manifold_edges},
+                   {"closed", m.repair.closed}};
+    j["sign"] = to_string(m.sdf.sign_method);
+    if (!m.sdf.why_not_pseudonormal.empty())
+      j["why_not_pseudonormal"] = sanitize_utf8(m.sdf.why_not_pseudonormal);
+    j["grid_spacing_m"] = m.grid_spacing_m;
+  }
+  return j;
+}
+
+// Synthesis with Hand on an object (any SDF); `exact`, when not null, is the field candidates are
+// checked and reported on (the object is then an approximation of it, e.g. a GridSdf); callbacks
+// as FunctionalGraspSynthesizer::run takes.
 template <HandModel Hand, typename Object, typename... Callbacks>
 Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
-                     const SynthesisRequest& request, const std::string& object_text,
-                     Callbacks&&... callbacks) {
+                     const MeshSdf* exact, const SynthesisRequest& request,
+                     const std::string& object_text, Callbacks&&... callbacks) {
   validate_synthesis_request(request);
   const Hand hand;
-  using Synthesizer = FunctionalGraspSynthesizer<Object, Hand>;
+  using Synthesizer = FunctionalGraspSynthesizer<Object, Hand, MeshSdf>;
   std::optional<typename Synthesizer::Actuation> act;
   if (request.p_act) {
     typename Synthesizer::Actuation a;
@@ -96,7 +123,7 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
     a.exclude_from_force_closure = request.hold_without_actuation_finger;
     act = a;
   }
-  Synthesizer synth(hand, object, bounds, act, request.options);
+  Synthesizer synth(hand, object, bounds, act, request.options, exact);
   const auto result = synth.run(std::forward<Callbacks>(callbacks)...);
   Json list = Json::array();
   for (const auto& c : result.candidates) list.push_back(synthesis_candidate_json<Hand>(c));
@@ -108,29 +135,67 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
             {"solver_converged", result.stats.solver_converged},
             {"feasible", result.stats.feasible},
             {"duplicates", result.stats.duplicates},
+            {"failed_exact_check", result.stats.failed_exact_check},
             {"total_time_s", result.stats.total_time_s}}},
           {"reason", sanitize_utf8(result.reason)}};
+}
+
+template <HandModel Hand, typename Object, typename... Callbacks>
+Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
+                     const SynthesisRequest& request, const std::string& object_text,
+                     Callbacks&&... callbacks) {
+  return synthesize_json<Hand>(object, bounds, static_cast<const MeshSdf*>(nullptr), request,
+                               object_text, std::forward<Callbacks>(callbacks)...);
 }
 
 // The same with the hand chosen by request.hand.
 template <typename Object, typename... Callbacks>
 Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& bounds,
-                              const SynthesisRequest& request, const std::string& object_text,
-                              Callbacks&&... callbacks) {
+                              const MeshSdf* exact, const SynthesisRequest& request,
+                              const std::string& object_text, Callbacks&&... callbacks) {
   validate_synthesis_request(request);
   if (request.hand == "allegro")
-    return synthesize_json<AllegroHand>(object, bounds, request, object_text, callbacks...);
-  return synthesize_json<LeapHand>(object, bounds, request, object_text, callbacks...);
+    return synthesize_json<AllegroHand>(object, bounds, exact, request, object_text,
+                                        callbacks...);
+  return synthesize_json<LeapHand>(object, bounds, exact, request, object_text, callbacks...);
+}
+template <typename Object, typename... Callbacks>
+Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& bounds,
+                              const SynthesisRequest& request, const std::string& object_text,
+                              Callbacks&&... callbacks) {
+  return synthesize_json_for_hand(object, bounds, static_cast<const MeshSdf*>(nullptr), request,
+                                  object_text, std::forward<Callbacks>(callbacks)...);
 }
 
-// The object given as text (object_spec.hpp).
+// A prepared mesh (mesh_object.hpp): solved on its grid if it has one, checked on its exact field.
+template <typename... Callbacks>
+Json synthesize_json(const MeshObject& object, const SynthesisRequest& request,
+                     const std::string& object_text, Callbacks&&... callbacks) {
+  Json json = object.visit(
+      [&](const auto& field, const Eigen::AlignedBox3d& bounds, const MeshSdf* exact) {
+        return synthesize_json_for_hand(field, bounds, exact, request, object_text,
+                                        callbacks...);
+      });
+  json["object_model"] = object_model_json(describe(object));
+  return json;
+}
+
+// The object given as text (object_spec.hpp); request.mesh says how a mesh is prepared.
 template <typename... Callbacks>
 Json synthesize_json(const ObjectSpec& spec, const SynthesisRequest& request,
                      Callbacks&&... callbacks) {
   validate_synthesis_request(request);
-  return visit_object(spec, [&](const auto& object, const Eigen::AlignedBox3d& bounds) {
-    return synthesize_json_for_hand(object, bounds, request, spec.text, callbacks...);
-  });
+  MeshObjectOptions mesh_options = request.mesh;
+  if (mesh_options.threads == 0) mesh_options.threads = request.options.num_threads;
+  ObjectModel model;
+  Json json = visit_object(
+      spec,
+      [&](const auto& object, const Eigen::AlignedBox3d& bounds, const MeshSdf* exact) {
+        return synthesize_json_for_hand(object, bounds, exact, request, spec.text, callbacks...);
+      },
+      mesh_options, &model);
+  json["object_model"] = object_model_json(model);
+  return json;
 }
 
 }  // namespace codex::io

@@ -55,6 +55,12 @@ struct SynthesisOptions {
   // fingertips (11 mm capsules) cannot make four separate contacts on them, and the solver's
   // tolerances (0.5 mm contact, 1 mm clearance) would accept meaningless grasps on a speck.
   double min_object_size_m = 0.01;
+  // With an exact field beside the solver's (FunctionalGraspSynthesizer's `exact` argument: the
+  // solver works on a fast approximation such as a GridSdf of a mesh), a solution is kept only if
+  // every constraint evaluated on the exact field is within this of satisfied (metres for the
+  // distances; l_bar and the cosine get the same number), and the candidate's contacts, normals,
+  // constraint values and l* are the exact field's.
+  double exact_check_slack = 2e-4;
 };
 
 // A synthesised grasp of a hand whose fingers are Finger (Hand::Finger); GraspCandidate is LEAP's.
@@ -72,6 +78,7 @@ struct BasicGraspCandidate {
 
 struct SynthesisStats {
   int attempts = 0, solver_converged = 0, feasible = 0, duplicates = 0;
+  int failed_exact_check = 0;  // solutions on the approximate field the exact one refused
   double total_time_s = 0;
 };
 
@@ -146,9 +153,13 @@ struct NloptBridge {
 
 }  // namespace detail
 
-template <typename Object, typename Hand = LeapHand>
+// Exact: the field the candidates are checked and reported on when the solver runs on an
+// approximation (Object, e.g. a GridSdf of a mesh whose MeshSdf is Exact); by default the same
+// type, and without an `exact` argument there is no check.
+template <typename Object, typename Hand = LeapHand, typename Exact = Object>
 class FunctionalGraspSynthesizer {
   static_assert(check_signed_distance_field<Object>());
+  static_assert(check_signed_distance_field<Exact>());
   static_assert(check_hand_model<Hand>());
 
  public:
@@ -165,9 +176,10 @@ class FunctionalGraspSynthesizer {
   // axes).
   FunctionalGraspSynthesizer(const Hand& hand, const Object& object,
                              Eigen::AlignedBox3d object_bounds, std::optional<Actuation> actuation,
-                             SynthesisOptions options)
+                             SynthesisOptions options, const Exact* exact = nullptr)
       : hand_(&hand),
         object_(&object),
+        exact_(exact),
         bounds_(object_bounds),
         actuation_(std::move(actuation)),
         options_(options) {
@@ -228,18 +240,22 @@ class FunctionalGraspSynthesizer {
            static_cast<int>(found.size()) < options_.candidates_wanted) {
       const int batch = std::min(threads, end_attempt - next_attempt);
       std::vector<std::optional<Candidate>> outcomes(static_cast<std::size_t>(batch));
-      std::vector<int> converged(static_cast<std::size_t>(batch), 0);
+      std::vector<int> converged(static_cast<std::size_t>(batch), 0),
+          refused_exact(static_cast<std::size_t>(batch), 0);
       parallel_for_chunks(static_cast<std::size_t>(batch), threads,
                           [&](std::size_t b, std::size_t e, int) {
                             for (std::size_t k = b; k < e; ++k) {
-                              bool ok = false;
-                              outcomes[k] = attempt(next_attempt + static_cast<int>(k), ok);
+                              bool ok = false, refused = false;
+                              outcomes[k] =
+                                  attempt(next_attempt + static_cast<int>(k), ok, &refused);
                               converged[k] = ok;
+                              refused_exact[k] = refused;
                             }
                           });
       for (int k = 0; k < batch; ++k) {
         ++result.stats.attempts;
         result.stats.solver_converged += converged[static_cast<std::size_t>(k)];
+        result.stats.failed_exact_check += refused_exact[static_cast<std::size_t>(k)];
         if (!outcomes[static_cast<std::size_t>(k)]) continue;
         ++result.stats.feasible;
         if (is_duplicate(*outcomes[static_cast<std::size_t>(k)], found)) {
@@ -269,9 +285,12 @@ class FunctionalGraspSynthesizer {
     return result;
   }
 
-  // One attempt; converged says whether SLSQP stopped on its tolerances.
-  std::optional<Candidate> attempt(int index, bool& converged) const {
+  // One attempt; converged says whether SLSQP stopped on its tolerances, failed_exact_check
+  // whether a solution on the solver's field was refused by the exact one.
+  std::optional<Candidate> attempt(int index, bool& converged,
+                                   bool* failed_exact_check = nullptr) const {
     converged = false;
+    if (failed_exact_check) *failed_exact_check = false;
     std::seed_seq seq{options_.seed, static_cast<std::uint64_t>(index)};
     std::mt19937_64 gen(seq);
     const Finger act = actuation_
@@ -321,14 +340,31 @@ class FunctionalGraspSynthesizer {
     Candidate c;
     c.T_object_palm = Problem::palm_pose(x.data());
     c.q = Problem::joints(x.data());
-    problem.update(x.data());
-    c.contacts = problem.contacts();
-    MinWeightMetric metric(options_.problem.friction);
-    const auto sol = metric.evaluate(problem.force_closure_contacts());
-    c.l_star = sol.l_star;
-    c.l_bar = sol.l_bar;
+    // What the candidate reports (contacts, normals, constraint values, l*) comes from the exact
+    // field when there is one (its friction pyramids set up at the solution).
+    const auto describe = [&](auto& on, const ConstraintValues& constraints) {
+      on.update(x.data());
+      c.contacts = on.contacts();
+      MinWeightMetric metric(options_.problem.friction);
+      const auto sol = metric.evaluate(on.force_closure_contacts());
+      c.l_star = sol.l_star;
+      c.l_bar = sol.l_bar;
+      c.constraints = constraints;
+    };
+    if (exact_ != nullptr &&
+        static_cast<const void*>(exact_) != static_cast<const void*>(object_)) {
+      FunctionalGraspProblem<Exact, Hand> check(*hand_, *exact_, options_.problem, actuation_, act);
+      check.set_contact_tangents(x.data());
+      const ConstraintValues exact_values = check.evaluate_constraints(x.data());
+      if (exact_values.worst() > options_.exact_check_slack) {
+        if (failed_exact_check) *failed_exact_check = true;
+        return std::nullopt;
+      }
+      describe(check, exact_values);
+    } else {
+      describe(problem, values);
+    }
     if (actuation_) c.actuation_finger = act;
-    c.constraints = values;
     c.solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     c.attempt = index;
@@ -440,6 +476,7 @@ class FunctionalGraspSynthesizer {
 
   const Hand* hand_;
   const Object* object_;
+  const Exact* exact_ = nullptr;
   Eigen::AlignedBox3d bounds_;
   std::optional<Actuation> actuation_;
   SynthesisOptions options_;
