@@ -1,4 +1,4 @@
-# The MuJoCo adapter, the six tasks and codex-demo. Needs Debian's libmujoco-dev (MuJoCo 2.2.2),
+# The MuJoCo adapter, the example tasks and codex-demo. Needs Debian's libmujoco-dev (MuJoCo 2.2.2),
 # nlohmann-json3-dev, zlib1g-dev and, for PNG renders, EGL (libegl-dev with Mesa's libegl-mesa0 and
 # libgl1-mesa-dri); scripts/install_deps.sh installs them.
 find_package(mujoco QUIET)
@@ -19,6 +19,10 @@ target_link_libraries(codex_mujoco INTERFACE codex::codex codex::io mujoco::mujo
 target_compile_definitions(codex_mujoco INTERFACE
                            CODEX_MUJOCO_TASKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tasks")
 add_library(codex::mujoco ALIAS codex_mujoco)
+# Task files may give object parts as mesh files (examples/mujoco/tasks/meshes), read by assimp.
+if(TARGET codex::assimp)
+  target_link_libraries(codex_mujoco INTERFACE codex::assimp)
+endif()
 
 add_executable(codex-demo codex_demo.cpp)
 target_link_libraries(codex-demo PRIVATE codex::mujoco codex_project_warnings)
@@ -37,6 +41,16 @@ if(CODEX_BUILD_TESTS)
             "-DARGS=--task;spray_plant;--budget;64;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
             "-DEXPECT=report.md" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  # A task whose bottle is a mesh file: loaded, repaired and signed, decomposed into convex pieces
+  # for MuJoCo, and run through the whole pipeline.
+  if(TARGET codex::assimp)
+    add_test(NAME examples.mujoco.demo_mesh_task
+      COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+              "-DARGS=--task;spray_plant_mesh;--budget;64;--trials;3;--envs;8;--candidates;2;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_mesh"
+              "-DEXPECT=report.md" -DEXPECT_RC=0
+              -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+    set_tests_properties(examples.mujoco.demo_mesh_task PROPERTIES LABELS "examples")
+  endif()
   add_test(NAME examples.mujoco.demo_bad_task
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
             "-DARGS=--task;${PROJECT_SOURCE_DIR}/tests/mujoco/data/bad_task.json"

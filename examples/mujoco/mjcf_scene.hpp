@@ -1,8 +1,8 @@
 // The MJCF scene of a task, written by codex from the same facts as its kinematic models: the LEAP
 // right hand (from LeapHand: the URDF joint tree, limits and masses, and the project's capsule
 // collision geometry), on a floating palm that a mocap body drags through a weld constraint; the
-// task's object (a free body with its sprung mechanism); the target scenery; and a table (the plane
-// z = 0).
+// task's object (a free body with its sprung mechanism; a mesh part as the convex pieces of its
+// decomposition); the target scenery; and a table (the plane z = 0).
 //
 // Names the adapter relies on (SceneNames): the palm body "palm_lower" with free joint "palm_free",
 // the mocap body "palm_target", hand joints "leap_j<id>" and actuators "leap_a<id>" for motor id
@@ -18,8 +18,11 @@
 
 #include "task_spec.hpp"
 
+#include <codex/geometry/convex_decomposition.hpp>
+
 #include <functional>
 #include <iomanip>
+#include <map>
 
 namespace codex::mujoco {
 
@@ -65,10 +68,55 @@ inline std::string geom_xml(const ShapePart& p, const Pose& T_body_frame, const 
       type = "capsule";
       size = xml_numbers({p.size.x(), p.size.y()});
       break;
+    case ShapeKind::kMesh:
+      throw Error("geom_xml: a mesh part is written by part_geoms_xml");
   }
   return "<geom class=\"" + cls + "\" type=\"" + type + "\" size=\"" + size + "\" " + xml_pose(T) +
          " rgba=\"" + xml_numbers({p.rgba[0], p.rgba[1], p.rgba[2], p.rgba[3]}) + "\" " + extra +
          "/>\n";
+}
+
+// A mesh part's collision geometry: its convex decomposition (convex_decomposition.hpp), one
+// <mesh> asset of points per piece, which MuJoCo collides (and draws) as their convex hull.
+struct MeshAssets {
+  std::string xml;  // the <mesh> elements
+  std::map<const ShapePart*, std::vector<std::string>> names;
+};
+inline void add_mesh_assets(const std::vector<ShapePart>& parts, const std::string& prefix,
+                            MeshAssets& out) {
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    const ShapePart& p = parts[i];
+    if (p.kind != ShapeKind::kMesh) continue;
+    const MeshPartField field(p.mesh);
+    const auto pieces = convex_decomposition(field, p.mesh->bounds());
+    auto& names = out.names[&p];
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      const std::string name = prefix + std::to_string(i) + "_piece" + std::to_string(k);
+      std::ostringstream v;
+      v << std::setprecision(9);
+      for (std::size_t j = 0; j < pieces[k].points.size(); ++j)
+        v << (j ? " " : "") << pieces[k].points[j].x() << " " << pieces[k].points[j].y() << " "
+          << pieces[k].points[j].z();
+      out.xml += "    <mesh name=\"" + name + "\" vertex=\"" + v.str() + "\"/>\n";
+      names.push_back(name);
+    }
+  }
+}
+
+// A part's geoms: one primitive, or a mesh part's pieces sharing its mass.
+inline std::string part_geoms_xml(const ShapePart& p, const Pose& T_body_frame,
+                                  const std::string& cls, double mass, const MeshAssets& meshes,
+                                  const std::string& pad) {
+  if (p.kind != ShapeKind::kMesh)
+    return pad + geom_xml(p, T_body_frame, cls, "mass=\"" + xml_numbers({mass}) + "\"");
+  const auto& names = meshes.names.at(&p);
+  const Pose T = T_body_frame * p.T_frame_part;
+  std::string out;
+  for (const auto& name : names)
+    out += pad + "<geom class=\"" + cls + "\" type=\"mesh\" mesh=\"" + name + "\" " +
+           xml_pose(T) + " rgba=\"" + xml_numbers({p.rgba[0], p.rgba[1], p.rgba[2], p.rgba[3]}) +
+           "\" mass=\"" + xml_numbers({mass / static_cast<double>(names.size())}) + "\"/>\n";
+  return out;
 }
 
 // Link masses of the LEAP hand (leap_hand.md), by link name.
@@ -93,6 +141,9 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   using detail::xml_numbers;
   using detail::xml_vec;
   const KinematicTree& tree = hand.tree();
+  detail::MeshAssets meshes;
+  detail::add_mesh_assets(task.body_parts, "object_part", meshes);
+  detail::add_mesh_assets(task.mechanism_parts, "mechanism_part", meshes);
   std::ostringstream x;
   x << std::setprecision(9);
   x << "<mujoco model=\"codex_" << task.name << "\">\n"
@@ -116,7 +167,7 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.82 0.78 0.70\" "
        "rgb2=\"0.74 0.70 0.62\" width=\"256\" height=\"256\"/>\n"
     << "    <material name=\"table\" texture=\"grid\" texrepeat=\"8 8\"/>\n"
-    << "  </asset>\n"
+    << meshes.xml << "  </asset>\n"
     << "  <worldbody>\n"
     << "    <light pos=\"0.3 -0.5 1.2\" dir=\"-0.2 0.4 -1\" diffuse=\"0.8 0.8 0.8\"/>\n"
     << "    <light pos=\"-0.5 0.5 1.0\" dir=\"0.4 -0.4 -1\" diffuse=\"0.4 0.4 0.4\" "
@@ -165,9 +216,7 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   x << "    <body name=\"object\">\n      <freejoint name=\"object_free\"/>\n";
   const double part_mass = task.object_mass_kg / static_cast<double>(task.body_parts.size());
   for (const auto& p : task.body_parts)
-    x << "      "
-      << detail::geom_xml(p, Pose::Identity(), "object",
-                          "mass=\"" + xml_numbers({part_mass}) + "\"");
+    x << detail::part_geoms_xml(p, Pose::Identity(), "object", part_mass, meshes, "      ");
   const MechanismSpec& m = task.mechanism;
   x << "      <body name=\"mechanism\" pos=\"" << xml_vec(m.position) << "\">\n"
     << "        <joint name=\"" << m.joint_name << "\" type=\"" << (m.slide ? "slide" : "hinge")
@@ -177,8 +226,7 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   const Pose T_mech_object = make_pose<double>(Matrix3::Identity(), -m.position);
   const double mech_mass = m.mass_kg / static_cast<double>(task.mechanism_parts.size());
   for (const auto& p : task.mechanism_parts)
-    x << "        "
-      << detail::geom_xml(p, T_mech_object, "object", "mass=\"" + xml_numbers({mech_mass}) + "\"");
+    x << detail::part_geoms_xml(p, T_mech_object, "object", mech_mass, meshes, "        ");
   x << "      </body>\n    </body>\n  </worldbody>\n";
 
   x << "  <equality>\n    <weld name=\"palm_follow\" body1=\"palm_target\" body2=\"palm_lower\" "

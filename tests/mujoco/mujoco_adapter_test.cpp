@@ -152,6 +152,26 @@ TEST(MujocoSim, ContactForcesOfARestingObjectBalanceItsWeight) {
   EXPECT_LT(pose_distance(sim.object_pose(), s.task.T_world_object_start).translation, 1e-3);
 }
 
+// A task whose bottle is a mesh file: the scene collides it as the convex pieces of its
+// decomposition (mesh geoms; the lathed bottle is convex, so one piece), and the object rests on
+// the table on them, its weight balanced by the table, where it was put.
+TEST(MujocoTasks, AMeshObjectRestsOnItsConvexPieces) {
+  Scene s(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "spray_plant_mesh.json");
+  ASSERT_EQ(s.task.body_parts.front().kind, ShapeKind::kMesh);
+  int mesh_geoms = 0;
+  const mjModel* m = s.model->get();
+  for (int g = 0; g < m->ngeom; ++g) mesh_geoms += m->geom_type[g] == mjGEOM_MESH;
+  EXPECT_GE(mesh_geoms, 1);
+  EXPECT_EQ(m->nmesh, mesh_geoms);
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 1);
+  sim.advance(0.5);
+  const double weight = (s.task.object_mass_kg + s.task.mechanism.mass_kg) * 9.81;
+  EXPECT_NEAR(sim.contact_force_between(0, sim.model().object_body).z(), weight, 0.02 * weight);
+  EXPECT_LT(pose_distance(sim.object_pose(), s.task.T_world_object_start).translation, 2e-3);
+  EXPECT_EQ(sim.unstable_steps(), 0);
+}
+
 // The success test on scripted states: the object placed at T* with its mechanism pressed passes;
 // at T* unpressed, or pressed at the start pose, does not.
 TEST(MujocoSim, SuccessTestOnScriptedStates) {

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
 #include "../support/three_finger_hand.hpp"
 
 namespace {
@@ -133,5 +137,57 @@ TEST(TaskFile, TheFingerprintFollowsTheContentNotItsLayout) {
   edited["actuation"]["threshold"] = 0.005;
   EXPECT_NE(codex::io::parse_functional_task(edited.dump(), "c.json").fingerprint, a.fingerprint);
 }
+
+#if defined(CODEX_HAS_ASSIMP)
+// A mesh part: the file relative to the task file, scaled, repaired and signed; the object's SDF
+// and bounds include it; its bytes enter the fingerprint; a missing file names the field.
+TEST(TaskFile, AMeshPartIsReadRelativeToTheTaskFile) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("codex_task_mesh_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "meshes");
+  // A 6 x 6 x 10 cm box in millimetres, as CAD exports write it, with the bottom at z = 0.
+  const auto write_box = [&](double hz) {
+    std::ofstream obj(dir / "meshes" / "block.obj");
+    for (int k = 0; k < 8; ++k)
+      obj << "v " << ((k & 1) ? 30 : -30) << " " << ((k & 2) ? 30 : -30) << " "
+          << ((k & 4) ? 2 * hz : 0) << "\n";
+    obj << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  };
+  write_box(50);
+  auto j = minimal_task();
+  j["object"]["parts"][0] = {{"shape", "mesh"}, {"file", "meshes/block.obj"}, {"scale", 0.001},
+                             {"pos", {0, 0, 0}}};
+  const auto task_path = dir / "press_block.json";
+  std::ofstream(task_path) << j.dump(2);
+  const auto task = codex::io::load_functional_task(task_path);
+  ASSERT_EQ(task.body_parts[0].kind, codex::ShapeKind::kMesh);
+  EXPECT_EQ(task.body_parts[0].mesh->triangles(), 12);
+  EXPECT_TRUE(task.body_parts[0].mesh->repair().closed);
+  const auto sdf = codex::object_sdf(task);
+  EXPECT_NEAR(sdf.distance(codex::Vector3(0, 0, 0.05)), -0.03, 1e-9);
+  EXPECT_NEAR(sdf.distance(codex::Vector3(0.05, 0, 0.05)), 0.02, 1e-9);
+  const auto box = codex::bounds_of(codex::part_corners(task.body_parts));
+  EXPECT_NEAR(box.max().z(), 0.1, 1e-12);
+  // Another version of the mesh is another task.
+  write_box(40);
+  EXPECT_NE(codex::io::load_functional_task(task_path).fingerprint, task.fingerprint);
+  j["object"]["parts"][0]["file"] = "meshes/missing.obj";
+  std::ofstream(task_path) << j.dump(2);
+  try {
+    codex::io::load_functional_task(task_path);
+    ADD_FAILURE() << "a missing mesh file was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'object.parts[0].file' cannot be used"),
+              std::string::npos)
+        << e.what();
+  }
+  // Targets are scenery made of primitives.
+  j = minimal_task();
+  j["target"]["parts"] = {{{"shape", "mesh"}, {"file", "meshes/block.obj"}, {"pos", {1, 0, 0}}}};
+  std::ofstream(task_path) << j.dump(2);
+  EXPECT_THROW(codex::io::load_functional_task(task_path), codex::Error);
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 }  // namespace

@@ -3,7 +3,7 @@
 // Hessian of the distance, dn/dp).
 //
 // Exact implementations: Sphere, Box, Cylinder (axis z), Capsule (axis z); Composite, a union of
-// shapes with poses for tools built from primitives. Hessians are analytic for Sphere, Box and
+// shapes with poses for tools built from primitives and meshes (a mesh enters as a SharedField). Hessians are analytic for Sphere, Box and
 // Capsule; Cylinder and Composite use the documented central difference of the analytic gradient
 // (finite_difference_hessian, step 1e-6 m, error O(h^2) away from edges).
 #pragma once
@@ -190,13 +190,42 @@ class Capsule {
   double r_, hl_;
 };
 
+// Any signed-distance field under shared ownership, its type erased: how a Composite holds a
+// mesh (mesh_object.hpp's MeshObject) beside primitives. Copies share the field.
+class SharedField {
+ public:
+  template <typename F>
+  explicit SharedField(std::shared_ptr<const F> field)
+      : field_(field),
+        distance_([](const void* f, const Vector3& p) {
+          return static_cast<const F*>(f)->distance(p);
+        }),
+        gradient_([](const void* f, const Vector3& p) -> Vector3 {
+          return static_cast<const F*>(f)->gradient(p);
+        }),
+        hessian_([](const void* f, const Vector3& p) -> Matrix3 {
+          return static_cast<const F*>(f)->hessian(p);
+        }) {
+    if (!field_) throw Error("SharedField: no field");
+  }
+  double distance(const Vector3& p) const { return distance_(field_.get(), p); }
+  Vector3 gradient(const Vector3& p) const { return gradient_(field_.get(), p); }
+  Matrix3 hessian(const Vector3& p) const { return hessian_(field_.get(), p); }
+
+ private:
+  std::shared_ptr<const void> field_;
+  double (*distance_)(const void*, const Vector3&);
+  Vector3 (*gradient_)(const void*, const Vector3&);
+  Matrix3 (*hessian_)(const void*, const Vector3&);
+};
+
 // A union of shapes placed in the object frame (T_object_shape). The distance is the minimum of the
 // parts': exact outside the union, and inside it the depth in the deepest part (a lower bound on
 // the true depth where parts overlap). Gradient and Hessian come from the part that attains the
 // minimum.
 class Composite {
  public:
-  using Part = std::variant<Sphere, Box, Cylinder, Capsule>;
+  using Part = std::variant<Sphere, Box, Cylinder, Capsule, SharedField>;
 
   Composite& add(Part shape, const Pose& T_object_shape = Pose::Identity()) {
     require_rigid("T_object_shape", T_object_shape);

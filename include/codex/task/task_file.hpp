@@ -9,6 +9,11 @@
 //   object.parts[]                                    {shape, size, pos, rpy_deg?, rgba?}
 //       shape box (size = half extents x, y, z) | cylinder (radius, half height, along z)
 //             sphere (radius) | capsule (radius, half length of the axis, along z)
+//             mesh: {shape: "mesh", file, scale?, up_axis? ("z" or "y"), pos, rpy_deg?, rgba?}
+//             instead of size: a mesh file (any format assimp reads; the path relative to the
+//             task file) whose coordinates times scale (default 1) are the part in its frame; it
+//             is repaired and signed as MeshObject does. Needs codex::assimp. Object parts only:
+//             a target's parts are primitives.
 //   object.mechanism.parts[]                          the moving part's shapes, at rest
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
 //              as actuated, in the mechanism joint's unit), fingers ["index", ...] (the hand's
@@ -30,6 +35,9 @@
 
 #include <codex/io/run_files.hpp>
 #include <codex/task/functional_task.hpp>
+#if defined(CODEX_HAS_ASSIMP)
+#include <codex/geometry/mesh_loading.hpp>
+#endif
 
 #include <nlohmann/json.hpp>
 
@@ -46,7 +54,12 @@ namespace codex::io {
 // Reads typed, checked values out of a task file's JSON; every error names the file and the field.
 class TaskFileReader {
  public:
-  explicit TaskFileReader(std::string source) : source_(std::move(source)) {}
+  // Relative mesh paths are taken from the source's folder.
+  explicit TaskFileReader(std::string source)
+      : source_(std::move(source)), folder_(std::filesystem::path(source_).parent_path()) {}
+  const std::string& source() const { return source_; }
+  // The mesh files the parts read so far, in order (their bytes enter the task's fingerprint).
+  const std::vector<std::filesystem::path>& mesh_files() const { return mesh_files_; }
 
   [[noreturn]] void fail(const std::string& field, const std::string& why) const {
     throw Error("task file '" + source_ + "': field '" + field + "' " + why);
@@ -126,10 +139,15 @@ class TaskFileReader {
     return j.get<std::string>();
   }
 
-  ShapePart part(const nlohmann::json& j, const std::string& field) const {
+  ShapePart part(const nlohmann::json& j, const std::string& field, bool allow_mesh = true) const {
     ShapePart p;
     const std::string shape = text(j, field, "shape");
-    const auto size = numbers(at(j, field, "size"), field + ".size", 1, 3);
+    if (shape == "mesh") {
+      if (!allow_mesh) fail(field + ".shape", "must be a primitive here (a mesh is for objects)");
+      mesh_part(j, field, p);
+    }
+    const auto size = shape == "mesh" ? std::vector<double>{1.0}
+                                      : numbers(at(j, field, "size"), field + ".size", 1, 3);
     const auto need = [&](std::size_t n) {
       if (size.size() != n)
         fail(field + ".size", "must have " + std::to_string(n) + " numbers for a " + shape);
@@ -148,8 +166,9 @@ class TaskFileReader {
       need(1);
       p.kind = ShapeKind::kSphere;
       p.size = Vector3(size[0], 0, 0);
-    } else {
-      fail(field + ".shape", "must be box, cylinder, sphere or capsule (got '" + shape + "')");
+    } else if (shape != "mesh") {
+      fail(field + ".shape",
+           "must be box, cylinder, sphere, capsule or mesh (got '" + shape + "')");
     }
     Vector3 rpy = Vector3::Zero();
     if (has(j, "rpy_deg")) rpy = vector3(j, field, "rpy_deg") * std::numbers::pi / 180.0;
@@ -164,19 +183,51 @@ class TaskFileReader {
     return p;
   }
   std::vector<ShapePart> parts(const nlohmann::json& parent, const std::string& path,
-                               bool allow_empty) const {
+                               bool allow_empty, bool allow_mesh = true) const {
     const std::string field = path + ".parts";
     const auto& j = at(parent, path, "parts");
     if (!j.is_array()) fail(field, "must be an array of parts");
     if (j.empty() && !allow_empty) fail(field, "must hold at least one part");
     std::vector<ShapePart> out;
     for (std::size_t i = 0; i < j.size(); ++i)
-      out.push_back(part(j[i], field + "[" + std::to_string(i) + "]"));
+      out.push_back(part(j[i], field + "[" + std::to_string(i) + "]", allow_mesh));
     return out;
   }
 
  private:
+  void mesh_part(const nlohmann::json& j, const std::string& field, ShapePart& p) const {
+    p.kind = ShapeKind::kMesh;
+    p.size = Vector3::Zero();
+    const std::string file = text(j, field, "file");
+    const std::filesystem::path path =
+        std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : folder_ / file;
+#if defined(CODEX_HAS_ASSIMP)
+    MeshLoadOptions load;
+    load.scale = has(j, "scale") ? positive(j, field, "scale") : 1.0;
+    if (has(j, "up_axis")) {
+      const std::string up = text(j, field, "up_axis");
+      if (up != "z" && up != "y") fail(field + ".up_axis", "must be \"z\" or \"y\"");
+      load.up_axis = up == "y" ? MeshLoadOptions::UpAxis::kY : MeshLoadOptions::UpAxis::kZ;
+    }
+    load.repair = false;  // MeshObject repairs
+    try {
+      p.mesh = std::make_shared<const MeshObject>(load_mesh_file(path, load).mesh, path.string());
+    } catch (const Error& e) {
+      fail(field + ".file", std::string("cannot be used: ") + e.what());
+    }
+    p.mesh_source = path.string();
+    mesh_files_.push_back(path);
+#else
+    (void)path;
+    fail(field + ".shape",
+         "is a mesh, and this program was built without assimp to read it (install "
+         "libassimp-dev and link codex::assimp)");
+#endif
+  }
+
   std::string source_;
+  std::filesystem::path folder_;
+  mutable std::vector<std::filesystem::path> mesh_files_;
 };
 
 
@@ -259,7 +310,7 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
   const auto& target = r.at(root, "", "target");
   t.target_name = r.text(target, "target", "name");
   t.p_tgt_world = r.vector3(target, "target", "p_tgt");
-  t.target_parts = r.parts(target, "target", true);
+  t.target_parts = r.parts(target, "target", true, false);
 
   const auto& start = r.at(root, "", "start");
   const double yaw = r.number(start, "start", "yaw_deg") * std::numbers::pi / 180.0;
@@ -307,6 +358,14 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
     r.fail("start.pos",
            "puts the object's lowest point at z = " + codex::detail::format_value(lowest) +
                " m; it must rest on the table (z = 0)");
+  // A mesh file is part of the task: its bytes enter the fingerprint, so that a run made with
+  // another version of the mesh is told apart.
+  if (!r.mesh_files().empty()) {
+    nlohmann::json with_meshes = {{"task", root}, {"meshes", nlohmann::json::array()}};
+    for (const auto& f : r.mesh_files())
+      with_meshes["meshes"].push_back(task_fingerprint(read_text_file(f, "mesh file")));
+    t.fingerprint = task_fingerprint(with_meshes);
+  }
 }
 
 // A task from JSON text (`source` names it in errors), or from a file.
