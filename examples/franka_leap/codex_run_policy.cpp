@@ -57,8 +57,10 @@ int run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& cand
   // The primitive exactly as codex-demo trained it (the task's press depth and timing).
   const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
   const PrimitiveTask pt = make_primitive_task(task, T_goal);
+  // ... and the candidate squeezed as codex-demo executed it (the policy's residual is on top).
+  const PrimitiveCandidate squeezed = with_squeeze(task, primitive, {candidate}).front();
   const auto result =
-      execute_primitive(robot, primitive, candidate, decode_action(action), pt);
+      execute_primitive(robot, primitive, squeezed, decode_action(action), pt);
   std::cerr << "codex-run-policy: " << result.targets.size() << " targets followed; palm ended at "
             << robot.palm_pose().translation().transpose() << "\n";
   return 0;

@@ -51,6 +51,13 @@ if(CODEX_BUILD_TESTS)
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.mujoco.demo_mesh_task PROPERTIES LABELS "examples")
   endif()
+  # The RL+PIVOT comparison's goal search (issue 18): goal.json says which proposer found the goal
+  # and whether it achieves the task's function.
+  add_test(NAME examples.mujoco.demo_pivot
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;spray_plant;--proposer;pivot;--budget;16;--trials;2;--envs;4;--candidates;1;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_pivot"
+            "-DEXPECT=report.md" -DEXPECT_RC=0
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   add_test(NAME examples.mujoco.demo_bad_task
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
             "-DARGS=--task;${PROJECT_SOURCE_DIR}/tests/mujoco/data/bad_task.json"

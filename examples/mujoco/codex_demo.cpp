@@ -7,9 +7,12 @@
 //
 //   codex-demo --task NAME|FILE.json | --all   [--budget EPISODES] [--trials N] [--seed S]
 //              [--threads T] [--envs N] [--candidates N|FILE] [--out DIR] [--resume] [--no-render]
-//              [--tasks-dir DIR] [--scorer geometric|vlm [--proposer cem|vlm] --vlm-url URL
-//              --vlm-model NAME [--vlm-prompts DIR] [--vlm-timeout S]]
+//              [--tasks-dir DIR] [--proposer cem|pivot|vlm] [--scorer geometric|vlm
+//              --vlm-url URL --vlm-model NAME [--vlm-prompts DIR] [--vlm-timeout S]]
 //
+// --proposer pivot searches the goal pose with PIVOT (the paper's RL+PIVOT baseline) instead of
+// Gaussian CEM, with either scorer; goal.json records whether the goal achieves the task's
+// function (the success criterion of reward.hpp).
 // With --scorer vlm the goal pose comes from VLM-CEM: MuJoCo renders of each candidate pose are
 // scored by any OpenAI-compatible server (CODEX_VLM_URL / CODEX_VLM_MODEL / CODEX_VLM_API_KEY in
 // the environment, or the flags); --proposer vlm lets the VLM propose the poses too.
@@ -50,7 +53,7 @@ constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
     "                  [--resume] [--no-render] [--tasks-dir DIR]\n"
-    "                  [--scorer geometric|vlm] [--proposer cem|vlm] [--vlm-url URL]\n"
+    "                  [--scorer geometric|vlm] [--proposer cem|pivot|vlm] [--vlm-url URL]\n"
     "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
     "\n"
     "Runs the whole CoDex pipeline on a task in MuJoCo: goal-pose search, grasp synthesis, the\n"
@@ -64,6 +67,8 @@ constexpr const char* kUsage =
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
     "                    made for this version of the task file (otherwise they are recomputed)\n"
     "  --no-render       no PNG renders\n"
+    "  --proposer P      goal-pose proposals: cem (VLM-CEM's Gaussian CEM, default), pivot (the\n"
+    "                    RL+PIVOT baseline's), vlm (the VLM proposes; needs --scorer vlm)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
     "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n";
 
@@ -130,16 +135,45 @@ double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+json interval_json(const Interval& i) { return json::array({i.low, i.high}); }
+
 json summary_json(const EvaluationSummary& s) {
   return {{"trials", s.trials},
           {"success", s.success},
           {"correct_movement", s.correct_movement},
           {"correct_actuation", s.correct_actuation},
           {"grasp_stability", s.grasp_stability},
+          {"reached_goal_pose", s.reached_goal_pose},
+          {"movement_only", s.movement_only},
+          {"actuation_only", s.actuation_only},
+          {"intervals",
+           {{"success", interval_json(s.success_ci)},
+            {"correct_movement", interval_json(s.correct_movement_ci)},
+            {"correct_actuation", interval_json(s.correct_actuation_ci)},
+            {"grasp_stability", interval_json(s.grasp_stability_ci)}}},
+          {"slip",
+           {{"median_m", s.slip_median_m},
+            {"p90_m", s.slip_p90_m},
+            {"median_deg", s.slip_median_rad * 180 / std::numbers::pi},
+            {"p90_deg", s.slip_p90_rad * 180 / std::numbers::pi}}},
+          {"approach_shift_median_m", s.approach_shift_median_m},
           {"mean_reward", s.mean_reward},
           {"grasped", s.grasped},
           {"lifted", s.lifted},
           {"dropped", s.dropped}};
+}
+
+// The paper's Q3 comparison: the policy's grasp stability and actuation success minus the average
+// and the oracle-best Analytical candidate's, in percentage points.
+json q3_json(const EvaluationSummary& policy, const EvaluationSummary& average,
+             const EvaluationSummary& oracle) {
+  const auto points = [](double a, double b) { return 100.0 * (a - b); };
+  return {{"stability_vs_average_points", points(policy.grasp_stability, average.grasp_stability)},
+          {"actuation_vs_average_points",
+           points(policy.correct_actuation, average.correct_actuation)},
+          {"stability_vs_oracle_points", points(policy.grasp_stability, oracle.grasp_stability)},
+          {"actuation_vs_oracle_points",
+           points(policy.correct_actuation, oracle.correct_actuation)}};
 }
 void write_json(const std::filesystem::path& path, const json& j) {
   write_file_atomically(path, j.dump(2) + "\n");
@@ -236,6 +270,9 @@ Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
           client, text, vlm::read_prompt(o.vlm_prompts / "propose_poses.txt"),
           0.5 * (task.T_world_object_start.translation() + task.p_tgt_world));
       result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
+    } else if (o.proposer == "pivot") {
+      auto proposer = make_pivot_goal_proposer(anchor, gs);
+      result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
     } else {
       Se3GaussianProposer proposer = make_goal_proposer(anchor, gs);
       result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
@@ -290,14 +327,21 @@ Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
     const auto t0 = Clock::now();
     GoalSearchSettings gs;
     gs.seed = o.seed;
+    gs.proposer = o.proposer == "pivot" ? GoalProposer::kPivot : GoalProposer::kCem;
     ProgressBar bar("goal pose search   ", gs.rounds);
     const auto goal = search_goal_pose(task, gs, [&](int round, int) { bar.show(round, ""); });
     T_goal = goal.T_world_object_goal;
     const double dt = seconds_since(t0);
     bar.finish("score " + format(goal.terms.score) + " (anchor " + format(goal.anchor_terms.score) +
                "), " + std::to_string(goal.evaluations) + " poses, " + format(dt) + " s");
+    const FunctionalCheck function = check_function(functional_success(task), T_goal);
     write_json(goal_file, {{"T_world_object_goal", pose_json(T_goal)},
                            {"task", task_record},
+                           {"scorer", "geometric"},
+                           {"proposer", o.proposer},
+                           {"function_valid", function.achieved},
+                           {"function_aim_deg", function.aim_rad * 180 / std::numbers::pi},
+                           {"function_distance_m", function.distance_m},
                            {"score", goal.terms.score},
                            {"aim_rad", goal.terms.aim_rad},
                            {"standoff_m", goal.terms.standoff_m},
@@ -564,6 +608,7 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   report["policy"]["chosen_candidate"] = choice.chosen;
   report["policy"]["validation_starts"] = kValidationStarts;
   report["policy_every_candidate"] = summary_json(out.policy_every_candidate);
+  report["q3"] = q3_json(out.policy, out.analytic_average, out.analytic_oracle);
   report["training"] = {{"episodes", out.training_episodes},
                         {"seconds", out.training_s},
                         {"episodes_per_second", out.episodes_per_s},
@@ -628,12 +673,24 @@ void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t 
   if (report.contains("goal") && report.at("goal").contains("warnings"))
     for (const auto& w : report.at("goal").at("warnings"))
       md << "**Warning:** " << w.get<std::string>() << "\n\n";
-  md << "| | trials | success | correct movement | correct actuation | grasp stability |\n"
-     << "|---|---|---|---|---|---|\n";
+  md << "Each rate with its Wilson 95 % interval. Correct movement: the task's function is "
+        "achieved (d_fnc aimed at the target within tolerance, in range) when the mechanism "
+        "passes its threshold; reached T*: the object ended within tolerance of the searched "
+        "goal pose; grasp stability: no in-hand slip beyond 1 cm or 10 degrees after closing.\n\n"
+     << "| | trials | success | correct movement | correct actuation | grasp stability | "
+        "reached T* | movement only | actuation only | slip median / p90 |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
+  const auto ci = [](double v, const Interval& i) {
+    return percent(v) + " [" + std::to_string(std::lround(100 * i.low)) + ", " +
+           std::to_string(std::lround(100 * i.high)) + "]";
+  };
   const auto row = [&](const std::string& what, const EvaluationSummary& s) {
-    md << "| " << what << " | " << s.trials << " | " << percent(s.success) << " | "
-       << percent(s.correct_movement) << " | " << percent(s.correct_actuation) << " | "
-       << percent(s.grasp_stability) << " |\n";
+    md << "| " << what << " | " << s.trials << " | " << ci(s.success, s.success_ci) << " | "
+       << ci(s.correct_movement, s.correct_movement_ci) << " | "
+       << ci(s.correct_actuation, s.correct_actuation_ci) << " | "
+       << ci(s.grasp_stability, s.grasp_stability_ci) << " | " << percent(s.reached_goal_pose)
+       << " | " << percent(s.movement_only) << " | " << percent(s.actuation_only) << " | "
+       << format(1000 * s.slip_median_m) << " / " << format(1000 * s.slip_p90_m) << " mm |\n";
   };
   row("Analytical (average over " + std::to_string(n_candidates) + " candidates)",
       out.analytic_average);
@@ -642,6 +699,18 @@ void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t 
           ")",
       out.policy);
   row("CoDex policy (PPO), every candidate in turn", out.policy_every_candidate);
+  const auto pts = [](double a, double b) {
+    const long v = std::lround(100 * (a - b));
+    return (v >= 0 ? "+" : "") + std::to_string(v);
+  };
+  md << "\nQ3 (the paper: policy +36 stability and +60 actuation over the average candidate, +12 "
+        "stability over the oracle): here "
+     << pts(out.policy.grasp_stability, out.analytic_average.grasp_stability)
+     << " stability and " << pts(out.policy.correct_actuation, out.analytic_average.correct_actuation)
+     << " actuation points over the average candidate, "
+     << pts(out.policy.grasp_stability, out.analytic_oracle.grasp_stability) << " stability and "
+     << pts(out.policy.correct_actuation, out.analytic_oracle.correct_actuation)
+     << " actuation points over the oracle.\n";
   md << "\nTraining: " << out.training_episodes << " episodes in " << format(out.training_s)
      << " s (" << format(out.episodes_per_s) << " episodes/s, " << o.envs << " environments, "
      << threads << " threads). Seed " << o.seed << ". The policy's grasp is the candidate whose "
@@ -704,15 +773,18 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
         return T;
       },
       [&](const std::filesystem::path& f) { return compute_goal(r, f); });
-  const auto candidates = reuse_or_compute(
+  const GraspMoveActuatePrimitive primitive = make_primitive(r.hand, r.task);
+  // The candidates as the Analytical baseline executes them: squeezed past the synthesised
+  // contacts (DexGraspNet's scheme, squeeze.hpp); the policy's residual acts on top.
+  const SqueezeOptions squeeze;
+  const auto candidates = with_squeeze(r.task, primitive, reuse_or_compute(
       r, "candidates.json", "candidates",
       [&](const std::filesystem::path& f) {
         auto c = io::read_candidates_file(f, r.hand).candidates;
         std::cerr << "  grasp candidates: " << c.size() << " reused from " << f.string() << "\n";
         return c;
       },
-      [&](const std::filesystem::path& f) { return compute_candidates(r, T_goal, f); });
-  const GraspMoveActuatePrimitive primitive = make_primitive(r.hand, r.task);
+      [&](const std::filesystem::path& f) { return compute_candidates(r, T_goal, f); }), squeeze);
   const auto starts = trial_start_poses(r.task, o.trials, o.seed + 7919);
   TaskReport out;
   out.name = r.task.name;
@@ -807,7 +879,8 @@ int main(int argc, char** argv) {
   }
   if (o.all == !o.task.empty()) usage("give exactly one of --task and --all");
   if (o.scorer != "geometric" && o.scorer != "vlm") usage("--scorer must be geometric or vlm");
-  if (o.proposer != "cem" && o.proposer != "vlm") usage("--proposer must be cem or vlm");
+  if (o.proposer != "cem" && o.proposer != "vlm" && o.proposer != "pivot")
+    usage("--proposer must be cem, pivot or vlm");
   if (o.proposer == "vlm" && o.scorer != "vlm") usage("--proposer vlm needs --scorer vlm");
   std::signal(SIGINT, on_sigint);
   try {

@@ -75,10 +75,13 @@ class PythonPrimitiveEnv {
                                        hand_)
                   .candidates;
     }
-    candidates_ = cands;
     model_ = mujoco::MujocoModel::from_string(mujoco::scene_mjcf(hand_, task_),
                                               task_.mechanism.joint_name);
     primitive_ = std::make_unique<GraspMoveActuatePrimitive>(make_primitive(hand_, task_));
+    // Squeezed past the synthesised contacts, as codex-demo executes them (the Analytical
+    // baseline is the zero action; the policy's residual is on top).
+    cands = with_squeeze(task_, *primitive_, std::move(cands));
+    candidates_ = cands;
     const PrimitiveEnvConfig ec = make_env_config(task_, T_goal_, threads);
     std::vector<MujocoSim> sims;
     for (int i = 0; i < num_envs; ++i) sims.emplace_back(model_, mujoco::make_sim_options(task_));

@@ -72,4 +72,29 @@ TEST(PivotProposer, ChooserIndicesOutOfRangeAreIgnored) {
   EXPECT_THROW(codex::choose_top_scores<Vec>(0), codex::Error);
 }
 
+TEST(PivotProposer, IsotropicBlocksRefitOneVariancePerBlock) {
+  using Space = codex::EuclideanSpace;
+  codex::PivotOptions o;
+  o.isotropic_blocks = {2, 2};
+  o.std_floor = 0.0;
+  codex::PivotProposer<Space> p(Vec::Zero(4), Eigen::MatrixXd::Identity(4, 4),
+                                codex::choose_top_scores<Vec>(2), o);
+  codex::History<Vec> h;
+  // Two picks at +-(1, 0, 0, 2): maximum-likelihood variances (1, 0, 0, 4); blocks (0.5, 2).
+  h.push_back({Vec{{1.0, 0.0, 0.0, 2.0}}, codex::Score::of(1.0), 1, 0});
+  h.push_back({Vec{{-1.0, 0.0, 0.0, -2.0}}, codex::Score::of(1.0), 1, 1});
+  codex::Rng gen(3);
+  p.propose(h, 1, gen);
+  const Eigen::MatrixXd& c = p.distribution().covariance();
+  EXPECT_NEAR(c(0, 0), 0.5, 1e-12);
+  EXPECT_NEAR(c(1, 1), 0.5, 1e-12);
+  EXPECT_NEAR(c(2, 2), 2.0, 1e-12);
+  EXPECT_NEAR(c(3, 3), 2.0, 1e-12);
+  EXPECT_NEAR(c(0, 3), 0.0, 1e-15);
+  o.isotropic_blocks = {2, 1};
+  EXPECT_THROW(codex::PivotProposer<Space>(Vec::Zero(4), Eigen::MatrixXd::Identity(4, 4),
+                                           codex::choose_top_scores<Vec>(2), o),
+               codex::Error);
+}
+
 }  // namespace

@@ -16,8 +16,47 @@ codex::EpisodeResult episode(bool success, bool dropped, double reward) {
   e.reward.success = e.reward.correct_movement = e.reward.correct_actuation = success;
   e.reward.grasped = true;
   e.reward.dropped = dropped;
+  e.reward.stable = !dropped;
   e.reward.reward = reward;
   return e;
+}
+
+TEST(Evaluation, WilsonIntervalsMatchTheirClosedForm) {
+  // 0 of 10: [0, z^2 / (n + z^2)]; 5 of 10: symmetric about 1/2 (both from the formula by hand).
+  const auto zero = codex::wilson_interval(0, 10);
+  EXPECT_DOUBLE_EQ(zero.low, 0.0);
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  EXPECT_NEAR(zero.high, z2 / (10 + z2), 1e-12);
+  const auto half = codex::wilson_interval(5, 10);
+  EXPECT_NEAR(half.low + half.high, 1.0, 1e-12);
+  EXPECT_NEAR(half.low, 0.2365931, 1e-6);
+  const auto all = codex::wilson_interval(50, 50);
+  EXPECT_DOUBLE_EQ(all.high, 1.0);
+  EXPECT_NEAR(all.low, 50 / (50 + z2), 1e-12);
+  // More trials, narrower; no trials, no information.
+  EXPECT_LT(codex::wilson_interval(50, 100).high - codex::wilson_interval(50, 100).low,
+            half.high - half.low);
+  EXPECT_DOUBLE_EQ(codex::wilson_interval(0, 0).high, 1.0);
+  EXPECT_DOUBLE_EQ(codex::quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(codex::quantile({1, 2}, 0.9), 1.9);
+  EXPECT_DOUBLE_EQ(codex::quantile({}, 0.5), 0.0);
+}
+
+TEST(Evaluation, SummariesSeparateFunctionGoalPoseAndPartialSuccesses) {
+  std::vector<codex::EpisodeResult> e(4);
+  e[0].reward.correct_movement = true;  // movement only
+  e[0].reward.reached_goal_pose = true;
+  e[1].reward.correct_actuation = true;  // actuation only
+  e[2].reward.correct_movement = e[2].reward.correct_actuation = true;
+  e[3].reward.reached_goal_pose = true;  // reached T*, function not achieved
+  for (int i = 0; i < 4; ++i) e[static_cast<std::size_t>(i)].reward.slip_m = 0.001 * (i + 1);
+  const auto s = codex::summarise(e);
+  EXPECT_DOUBLE_EQ(s.correct_movement, 0.5);
+  EXPECT_DOUBLE_EQ(s.reached_goal_pose, 0.5);
+  EXPECT_DOUBLE_EQ(s.movement_only, 0.25);
+  EXPECT_DOUBLE_EQ(s.actuation_only, 0.25);
+  EXPECT_DOUBLE_EQ(s.slip_median_m, 0.0025);
+  EXPECT_NEAR(s.correct_movement_ci.low, codex::wilson_interval(2, 4).low, 1e-15);
 }
 
 TEST(Evaluation, SummariesAreTheFractionsOfTheirEpisodes) {

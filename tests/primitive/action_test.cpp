@@ -41,6 +41,12 @@ TEST(PrimitiveAction, DecodeEncodeRoundTripsAndSquashingStaysInRange) {
   }
   const auto zero = codex::decode_action(Eigen::VectorXd::Zero(38));
   EXPECT_EQ(zero.p_pregrasp, Eigen::VectorXd::Constant(16, 0.5));
+  // The zero action is the baseline's pre-shape, whatever it is set to; encode inverts it.
+  codex::PrimitiveActionScales shifted;
+  shifted.pregrasp_at_zero = 0.2;
+  const auto at_zero = codex::decode_action(Eigen::VectorXd::Zero(38), shifted);
+  EXPECT_NEAR((at_zero.p_pregrasp - Eigen::VectorXd::Constant(16, 0.2)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(codex::encode_action(at_zero, shifted).norm(), 0.0, 1e-9);
   EXPECT_TRUE(zero.delta_T_hand.isApprox(codex::Pose::Identity()));
 }
 

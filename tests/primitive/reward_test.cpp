@@ -68,4 +68,88 @@ TEST(Reward, EachTermMovesTheRightWay) {
   EXPECT_LT(off_goal.reward, base.reward);
 }
 
+// The spray axis along the object's +x, the target 20 cm ahead of the goal pose.
+codex::FunctionalSuccess spray_at_goal(const codex::EpisodeMeasurements& m) {
+  codex::FunctionalSuccess f;
+  f.enabled = true;
+  f.p_fnc_object = Vector3(0.02, 0, 0.1);
+  f.d_fnc_object = Vector3::UnitX();
+  f.p_tgt_world = m.T_world_object_goal * Vector3(0.22, 0, 0.1);
+  f.aim_tolerance_rad = 0.2;
+  f.min_distance_m = 0.1;
+  f.max_distance_m = 0.3;
+  return f;
+}
+
+TEST(Reward, CorrectMovementIsTheFunctionAtTheMomentOfActuationNotTheGoalPose) {
+  auto m = perfect();
+  codex::RewardParams p;
+  p.function = spray_at_goal(m);
+  // Actuated at the goal: aimed, 20 cm away.
+  m.passed_threshold = true;
+  m.T_world_object_at_actuation = m.T_world_object_goal;
+  auto r = codex::primitive_reward(m, p);
+  EXPECT_TRUE(r.function.aimed && r.function.in_range && r.correct_movement && r.success);
+  EXPECT_NEAR(r.function.distance_m, 0.2, 1e-12);
+  EXPECT_NEAR(r.function.aim_rad, 0.0, 1e-9);
+  // Actuated while still turned 30 degrees away: the spray missed, though the object then ended
+  // at T* (reached_goal_pose stays true, and is only the secondary column).
+  m.T_world_object_at_actuation.linear() =
+      Eigen::AngleAxisd(30 * M_PI / 180, Vector3::UnitZ()).toRotationMatrix();
+  r = codex::primitive_reward(m, p);
+  EXPECT_FALSE(r.function.aimed);
+  // p_fnc turned with the object: the target lies atan(0.01 / (0.22 - 0.02 cos 30)) the other way.
+  EXPECT_NEAR(r.function.aim_rad,
+              30 * M_PI / 180 + std::atan(0.01 / (0.22 - 0.02 * std::cos(30 * M_PI / 180))),
+              1e-12);
+  EXPECT_FALSE(r.correct_movement);
+  EXPECT_TRUE(r.reached_goal_pose);
+  EXPECT_FALSE(r.success);
+  // Never actuated: judged at the end pose; a goal pose that is not aimed fails however exactly
+  // it is reached.
+  m.passed_threshold = false;
+  m.mechanism_displacement = 0;
+  r = codex::primitive_reward(m, p);
+  EXPECT_TRUE(r.correct_movement && !r.correct_actuation);
+  p.function.p_tgt_world = m.T_world_object_goal * Vector3(0.02, 0.2, 0.1);  // 90 degrees off
+  r = codex::primitive_reward(m, p);
+  EXPECT_FALSE(r.correct_movement);
+  EXPECT_TRUE(r.reached_goal_pose);
+  // Too far, and not upright where the task asks.
+  p.function = spray_at_goal(m);
+  p.function.max_distance_m = 0.15;
+  EXPECT_FALSE(codex::primitive_reward(m, p).function.in_range);
+  p.function = spray_at_goal(m);
+  p.function.max_tilt_rad = 0.1;
+  m.T_world_object_end.linear() =
+      Eigen::AngleAxisd(0.2, Vector3::UnitX()).toRotationMatrix();  // rolled about the aim axis
+  r = codex::primitive_reward(m, p);
+  EXPECT_TRUE(r.function.aimed);
+  EXPECT_FALSE(r.function.upright);
+  EXPECT_FALSE(r.correct_movement);
+  // Without a functional criterion, correct movement is reaching T*.
+  EXPECT_TRUE(codex::primitive_reward(perfect()).correct_movement);
+}
+
+TEST(Reward, GraspStabilityAllowsOneCentimetreAndTenDegreesOfSlip) {
+  const auto slipped = [](const Vector3& t, double angle) {
+    auto m = perfect();
+    m.T_palm_object_end =
+        codex::make_pose<double>(codex::Matrix3(Eigen::AngleAxisd(angle, Vector3::UnitY())), t);
+    return codex::primitive_reward(m);
+  };
+  EXPECT_TRUE(slipped(Vector3(0.009, 0, 0), 0).stable);
+  EXPECT_FALSE(slipped(Vector3(0.011, 0, 0), 0).stable);
+  EXPECT_TRUE(slipped(Vector3::Zero(), 9 * M_PI / 180).stable);
+  EXPECT_FALSE(slipped(Vector3::Zero(), 11 * M_PI / 180).stable);
+  const auto r = slipped(Vector3(0, 0.006, 0.008), 0.1);
+  EXPECT_NEAR(r.slip_m, 0.01, 1e-12);
+  EXPECT_NEAR(r.slip_rad, 0.1, 1e-12);
+  // Slipping 2 cm is unstable but not yet a drop (3 cm of shift): the reward still pays.
+  const auto r2 = slipped(Vector3(0.02, 0, 0), 0);
+  EXPECT_FALSE(r2.stable);
+  EXPECT_FALSE(r2.dropped);
+  EXPECT_GT(r2.reward, 0.0);
+}
+
 }  // namespace

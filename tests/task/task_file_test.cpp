@@ -50,7 +50,7 @@ TEST(TaskFile, FieldsLandInTheLibrarysStructs) {
   EXPECT_DOUBLE_EQ(t.reward.goal_angle_tolerance_rad, 30 * M_PI / 180);
   EXPECT_DOUBLE_EQ(t.reward.w_force, 2.0);
   EXPECT_DOUBLE_EQ(t.geometry.press_depth_m, 0.008);
-  EXPECT_DOUBLE_EQ(t.timing.press_start_fraction, 0.0);
+  EXPECT_DOUBLE_EQ(t.timing.press_start_fraction, 0.5);  // the default: the second half
   EXPECT_DOUBLE_EQ(t.goal_search.standoff_max_m, 0.3);
   EXPECT_DOUBLE_EQ(t.goal_search.min_height_m, 0.05);
   EXPECT_EQ(t.function.d_fnc_object, codex::Vector3::UnitX());

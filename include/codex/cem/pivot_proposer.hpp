@@ -1,13 +1,15 @@
 // PIVOT-style proposer (Nasiriany et al., ICML 2024), the paper's baseline for goal-pose search:
 // each round a chooser (in PIVOT a VLM looking at the drawn candidates; here any callable) picks
 // the best few of the latest round, and a Gaussian is fitted to the picks — one pick gives mean =
-// pick with the std floor; no valid pick resets to the initial distribution.
+// pick with the std floor; no valid pick resets to the initial distribution. With
+// PivotOptions::isotropic_blocks the refit is isotropic per block, as PIVOT's.
 #pragma once
 
 #include <codex/cem/search.hpp>
 #include <codex/cem/spaces.hpp>
 
 #include <functional>
+#include <vector>
 
 namespace codex {
 
@@ -32,6 +34,11 @@ PivotChooser<Point> choose_top_scores(int count) {
 
 struct PivotOptions {
   double std_floor = 1e-3;  // PIVOT's min_scale, per tangent coordinate
+  // PIVOT refits an isotropic Gaussian to the picks: one variance per block of tangent
+  // coordinates (the mean of the block's fitted variances, no correlations). The blocks' sizes
+  // must sum to the space's dimension: {3, 3} on SE(3) (metres, radians). Empty: the full fitted
+  // covariance.
+  std::vector<int> isotropic_blocks;
 };
 
 template <SearchSpace Space>
@@ -49,6 +56,20 @@ class PivotProposer {
     if (!(options_.std_floor >= 0.0))
       detail::throw_bad_argument("PivotOptions::std_floor",
                                  detail::format_value(options_.std_floor), "must be >= 0");
+    if (!options_.isotropic_blocks.empty()) {
+      long total = 0;
+      for (int size : options_.isotropic_blocks) {
+        if (size < 1)
+          detail::throw_bad_argument("PivotOptions::isotropic_blocks", std::to_string(size),
+                                     "every block needs at least one coordinate");
+        total += size;
+      }
+      if (total != initial_.covariance().rows())
+        detail::throw_bad_argument("PivotOptions::isotropic_blocks",
+                                   std::to_string(total) + " coordinates",
+                                   "must cover the space's " +
+                                       std::to_string(initial_.covariance().rows()));
+    }
   }
 
   std::vector<Point> propose(const History<Point>& history, int count, Rng& gen) {
@@ -82,6 +103,16 @@ class PivotProposer {
     }
     TangentGaussian<Space> fitted = TangentGaussian<Space>::fit(picks);
     Eigen::MatrixXd cov = fitted.covariance();
+    if (!options_.isotropic_blocks.empty()) {
+      Eigen::MatrixXd iso = Eigen::MatrixXd::Zero(cov.rows(), cov.cols());
+      Eigen::Index at = 0;
+      for (int size : options_.isotropic_blocks) {
+        const double v = cov.diagonal().segment(at, size).mean();
+        iso.diagonal().segment(at, size).setConstant(v);
+        at += size;
+      }
+      cov = iso;
+    }
     const double floor2 = options_.std_floor * options_.std_floor;
     for (Eigen::Index i = 0; i < cov.rows(); ++i) cov(i, i) = std::max(cov(i, i), floor2);
     current_.set(fitted.mean(), cov);

@@ -63,18 +63,25 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       if (t.stage == PrimitiveStage::kClose && !closing) {
         closing = true;
         object_at_close_start = backend.object_pose();
+        m.approach_shift_m = (object_at_close_start.translation() -
+                              m.T_world_object_start.translation()).norm();
       }
     });
     const Pose object_after_grasp = backend.object_pose(), palm_after_grasp = backend.palm_pose();
     m.grasp_shift_during_close_m =
         (object_after_grasp.translation() - object_at_close_start.translation()).norm();
     m.T_palm_object_after_grasp = inverse(palm_after_grasp) * object_after_grasp;
-    const Eigen::VectorXd q_grasp = hand.tree().clamp_to_limits(candidate.q + params.delta_j_grasp);
+    const Eigen::VectorXd q_grasp = primitive.grasp_target(candidate, params);
     const auto carry =
         primitive.carry(object_after_grasp, palm_after_grasp, q_grasp, task.T_world_object_goal,
                         candidate.actuation_finger, task.d_act_object, clock);
     follow(carry, clock, [&](const PrimitiveTarget&) {
       const Pose o = backend.object_pose();
+      if (!m.passed_threshold &&
+          backend.mechanism_displacement() >= reward_params.actuation_threshold) {
+        m.passed_threshold = true;
+        m.T_world_object_at_actuation = o;
+      }
       m.max_height_gain_m = std::max(
           m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
       // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw
@@ -83,6 +90,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       m.max_tilt_rad = std::max(m.max_tilt_rad, std::atan2(up0.cross(up).norm(), up0.dot(up)));
     });
     m.T_world_object_end = backend.object_pose();
+    if (!m.passed_threshold) m.T_world_object_at_actuation = m.T_world_object_end;
     m.T_palm_object_end = inverse(backend.palm_pose()) * m.T_world_object_end;
     m.p_act_world = m.T_world_object_end * task.p_act_object;
     m.d_act_world = m.T_world_object_end.linear() * task.d_act_object;

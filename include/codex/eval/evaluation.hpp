@@ -14,7 +14,9 @@
 #include <codex/parallel.hpp>
 #include <codex/task/functional_task.hpp>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <concepts>
 #include <functional>
 #include <mutex>
@@ -48,37 +50,80 @@ struct BasicTrial {
 };
 using Trial = BasicTrial<LeapHand>;
 
+// The Wilson score interval for k successes in n trials (z = 1.96: 95 %); [0, 1] for n = 0.
+struct Interval {
+  double low = 0, high = 1;
+};
+inline Interval wilson_interval(double successes, double n, double z = 1.959963984540054) {
+  if (!(n > 0)) return {};
+  const double p = successes / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z / (1 + z2 / n) * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+// The value at fraction q in [0, 1] of the sorted values (linear between neighbours); 0 if empty.
+inline double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double at = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+// Rates over the trials (fractions in [0, 1]); see reward.hpp for each criterion.
 struct EvaluationSummary {
   int trials = 0;
   double success = 0, correct_movement = 0, correct_actuation = 0, grasp_stability = 0;
+  double reached_goal_pose = 0;  // within tolerance of T* at the end (secondary)
+  // Movement only / actuation only: the paper's partial successes.
+  double movement_only = 0, actuation_only = 0;
   double mean_reward = 0;
   double grasped = 0, lifted = 0, dropped = 0;  // the stages behind the figures above
+  // The in-hand slip from the end of closing to the end: median and 90th percentile.
+  double slip_median_m = 0, slip_p90_m = 0, slip_median_rad = 0, slip_p90_rad = 0;
+  double approach_shift_median_m = 0;  // how far the object was pushed before the close
+  // Wilson 95 % intervals of the four rates.
+  Interval success_ci, correct_movement_ci, correct_actuation_ci, grasp_stability_ci;
 };
 
 inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   EvaluationSummary s;
   s.trials = static_cast<int>(episodes.size());
   if (episodes.empty()) return s;
+  std::vector<double> slip_m, slip_rad, approach;
   for (const auto& e : episodes) {
     const RewardBreakdown& r = e.reward;
     s.success += r.success;
     s.correct_movement += r.correct_movement;
     s.correct_actuation += r.correct_actuation;
-    s.grasp_stability += r.grasped && !r.dropped;  // held from closing to the end
+    s.grasp_stability += r.stable;
+    s.reached_goal_pose += r.reached_goal_pose;
+    s.movement_only += r.correct_movement && !r.correct_actuation;
+    s.actuation_only += r.correct_actuation && !r.correct_movement;
     s.mean_reward += r.reward;
     s.grasped += r.grasped;
     s.lifted += r.lifted;
     s.dropped += r.dropped;
+    slip_m.push_back(r.slip_m);
+    slip_rad.push_back(r.slip_rad);
+    approach.push_back(e.measurements.approach_shift_m);
   }
   const double n = static_cast<double>(episodes.size());
-  s.success /= n;
-  s.correct_movement /= n;
-  s.correct_actuation /= n;
-  s.grasp_stability /= n;
-  s.mean_reward /= n;
-  s.grasped /= n;
-  s.lifted /= n;
-  s.dropped /= n;
+  s.success_ci = wilson_interval(s.success, n);
+  s.correct_movement_ci = wilson_interval(s.correct_movement, n);
+  s.correct_actuation_ci = wilson_interval(s.correct_actuation, n);
+  s.grasp_stability_ci = wilson_interval(s.grasp_stability, n);
+  for (double* v : {&s.success, &s.correct_movement, &s.correct_actuation, &s.grasp_stability,
+                    &s.reached_goal_pose, &s.movement_only, &s.actuation_only, &s.mean_reward,
+                    &s.grasped, &s.lifted, &s.dropped})
+    *v /= n;
+  s.slip_median_m = quantile(slip_m, 0.5);
+  s.slip_p90_m = quantile(slip_m, 0.9);
+  s.slip_median_rad = quantile(slip_rad, 0.5);
+  s.slip_p90_rad = quantile(slip_rad, 0.9);
+  s.approach_shift_median_m = quantile(approach, 0.5);
   return s;
 }
 

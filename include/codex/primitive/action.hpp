@@ -39,6 +39,12 @@ struct PrimitiveActionScales {
   double joint_offset_rad = 0.3;
   double translation_m = 0.02;
   double rotation_rad = 0.2;
+  // The pre-grasp closure the zero action gives (the Analytical baseline's pre-shape), in (0, 1):
+  // p = (tanh(a + atanh(2 pregrasp_at_zero - 1)) + 1) / 2.
+  // 0.5 keeps the pre-shape half-way between open and q_cand: on spray_plant the Analytical
+  // baseline held the bottle equally at 0.25, 0.5 and 0.75, and not at 0.05 (fully open fingers
+  // reach past the object on the approach).
+  double pregrasp_at_zero = 0.5;
 };
 
 template <typename Hand>
@@ -61,10 +67,15 @@ BasicPrimitiveParameters<Hand> decode_action(const Eigen::Ref<const Eigen::Vecto
                                "must have " + std::to_string(L::kSize) + " (the primitive's " +
                                    "layout for the " + std::string(Hand::kName) + " hand)");
   detail::require_finite("action", a);
+  if (!(s.pregrasp_at_zero > 0.0 && s.pregrasp_at_zero < 1.0))
+    detail::throw_bad_argument("PrimitiveActionScales::pregrasp_at_zero",
+                               detail::format_value(s.pregrasp_at_zero), "must be in (0, 1)");
   BasicPrimitiveParameters<Hand> p;
   p.delta_j_grasp =
       s.joint_offset_rad * a.template segment<L::kJoints>(L::kJointOffsets).array().tanh();
-  p.p_pregrasp = 0.5 * (a.template segment<L::kJoints>(L::kPregrasp).array().tanh() + 1.0);
+  const double p_shift = std::atanh(2.0 * s.pregrasp_at_zero - 1.0);
+  p.p_pregrasp =
+      0.5 * ((a.template segment<L::kJoints>(L::kPregrasp).array() + p_shift).tanh() + 1.0);
   p.delta_translation = s.translation_m * a.template segment<3>(L::kHandTranslation).array().tanh();
   p.delta_rotation = s.rotation_rad * a.template segment<3>(L::kHandRotation).array().tanh();
   p.delta_T_hand = make_pose<double>(so3_exp(p.delta_rotation), p.delta_translation);
@@ -81,7 +92,8 @@ Eigen::VectorXd encode_action(const BasicPrimitiveParameters<Hand>& p,
   Eigen::VectorXd a(L::kSize);
   a.template segment<L::kJoints>(L::kJointOffsets) =
       atanh_clipped(p.delta_j_grasp.array() / s.joint_offset_rad);
-  a.template segment<L::kJoints>(L::kPregrasp) = atanh_clipped(2.0 * p.p_pregrasp.array() - 1.0);
+  a.template segment<L::kJoints>(L::kPregrasp) =
+      atanh_clipped(2.0 * p.p_pregrasp.array() - 1.0) - std::atanh(2.0 * s.pregrasp_at_zero - 1.0);
   a.template segment<3>(L::kHandTranslation) =
       atanh_clipped(p.delta_translation.array() / s.translation_m);
   a.template segment<3>(L::kHandRotation) = atanh_clipped(p.delta_rotation.array() / s.rotation_rad);

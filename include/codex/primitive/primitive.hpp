@@ -51,9 +51,12 @@ struct PrimitiveTiming {
   double period_s = 0.05;  // spacing of the targets
   InterpolationProfile profile = InterpolationProfile::kMinimumJerk;
   // When, as a fraction of stage 4, the press begins: 0 presses all the way through the move; 0.5
-  // carries the object for the first half and presses in the second (the press then has its own
-  // profile over the remaining time). In [0, 1).
-  double press_start_fraction = 0.0;
+  // (the default) carries the object for the first half and presses in the second (the press then
+  // has its own profile over the remaining time). In [0, 1). The function acts when the mechanism
+  // passes its threshold, so a press that starts with the move sprays before the tool is aimed: on
+  // spray_plant the best Analytical candidate achieved the function in 0 % of trials with 0 and
+  // 90 % with 0.5 (issue 18).
+  double press_start_fraction = 0.5;
 };
 
 struct PrimitiveGeometry {
@@ -71,6 +74,9 @@ struct BasicPrimitiveCandidate {
   Pose T_object_palm = Pose::Identity();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(Hand::kNumJoints);
   std::optional<typename Hand::Finger> actuation_finger;
+  // Where stage 3 closes the fingers to before the policy's residual: past q so that they squeeze
+  // (squeeze.hpp's with_squeeze sets it from the object); empty means q itself.
+  Eigen::VectorXd q_squeeze;
 };
 using PrimitiveCandidate = BasicPrimitiveCandidate<LeapHand>;
 
@@ -135,6 +141,17 @@ class BasicGraspMoveActuatePrimitive {
     return (c - T_world_palm.translation()).normalized();
   }
 
+  // Stage 3's joint targets: the candidate's squeeze (or q_cand without one) plus the residual,
+  // within the joint limits.
+  Eigen::VectorXd grasp_target(const Candidate& candidate, const Parameters& params) const {
+    const Eigen::VectorXd& base = candidate.q_squeeze.size() > 0 ? candidate.q_squeeze : candidate.q;
+    if (base.size() != kNumJoints)
+      detail::throw_bad_argument("PrimitiveCandidate::q_squeeze",
+                                 std::to_string(base.size()) + " values",
+                                 "must have " + std::to_string(kNumJoints) + " or none");
+    return hand_->tree().clamp_to_limits(base + params.delta_j_grasp);
+  }
+
   // Stages 1-3 from the palm's current pose.
   std::vector<PrimitiveTarget> plan(const Candidate& candidate, const Parameters& params, const Pose& T_world_object,
                                     const Pose& T_world_palm_now,
@@ -142,8 +159,7 @@ class BasicGraspMoveActuatePrimitive {
     require_rigid("T_world_object", T_world_object);
     require_rigid("T_world_palm_now", T_world_palm_now);
     const Pose grasp = T_world_object * candidate.T_object_palm * params.delta_T_hand;
-    const Eigen::VectorXd q_grasp =
-        hand_->tree().clamp_to_limits(candidate.q + params.delta_j_grasp);
+    const Eigen::VectorXd q_grasp = grasp_target(candidate, params);
     const Eigen::VectorXd q_pre =
         geometry_.q_open + params.p_pregrasp.cwiseProduct(candidate.q - geometry_.q_open);
     Pose pre = grasp;

@@ -8,14 +8,27 @@
 //   lifting    the object's rise towards lift_height while it stays upright (tilt below max_tilt)
 //   alignment  the acting fingertip's distance to p_act and its pad normal's alignment with d_act
 //   force      the force along d_act relative to the required actuation force
-// Stage bonuses: grasped (object shift during closing below the drop threshold), lifted, at goal,
-// actuated. Success = correct movement (object within position/orientation tolerance of T*) AND
-// correct actuation (mechanism displacement beyond its threshold) AND no drop; each is reported.
+// Stage bonuses: grasped (object shift during closing below the drop threshold), lifted, at goal
+// (within tolerance of the searched pose T*), actuated.
+//
+// Success criteria (what evaluation reports; issue 18):
+//   correct movement   the task's function is achieved, judged from the task and not from T*: at
+//                      the moment the mechanism first passes its threshold (or at the end, if it
+//                      never does) d_fnc points at p_tgt within aim_tolerance_rad, |p_tgt - p_fnc|
+//                      lies in [min_distance_m, max_distance_m], and, where the task asks, the
+//                      object is upright within max_tilt_rad (RewardParams::function). Unless
+//                      function.enabled, it falls back to "reached T*".
+//   reached goal pose  the object ended within goal_position/angle tolerance of T* (secondary)
+//   correct actuation  the mechanism's displacement passed its threshold
+//   grasp stability    the object did not slip in the hand by more than slip_translation_m or
+//                      slip_angle_rad from the end of closing to the end of the episode
+//   success            correct movement AND correct actuation AND no drop
 #pragma once
 
 #include <codex/geometry/se3.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace codex {
 
@@ -34,7 +47,46 @@ struct EpisodeMeasurements {
   Vector3 p_act_world = Vector3::Zero(), d_act_world = Vector3::UnitX();
   double force_along_d_act_n = 0;     // the acting fingertip's contact force along d_act (N)
   double mechanism_displacement = 0;  // the internal mechanism's displacement (m or rad)
+  // Where the object was when the mechanism first passed the actuation threshold during stage 4
+  // (the end pose if it never did), and whether it did.
+  Pose T_world_object_at_actuation = Pose::Identity();
+  bool passed_threshold = false;
+  // How far the object was pushed before the fingers closed (start to end of stage 2, m).
+  double approach_shift_m = 0;
 };
+
+// The task's function, as a success criterion independent of the searched goal pose.
+struct FunctionalSuccess {
+  bool enabled = false;  // judge correct movement by it (functional_success(task) sets it)
+  Vector3 p_fnc_object = Vector3::Zero(), d_fnc_object = Vector3::UnitX();
+  Vector3 p_tgt_world = Vector3::Zero();
+  double aim_tolerance_rad = 0.35;
+  double min_distance_m = 0.0, max_distance_m = std::numeric_limits<double>::infinity();
+  // Largest tilt of the object's up axis from the world's z allowed (infinity: not asked).
+  double max_tilt_rad = std::numeric_limits<double>::infinity();
+};
+
+struct FunctionalCheck {
+  double aim_rad = 0, distance_m = 0, tilt_rad = 0;
+  bool aimed = false, in_range = false, upright = false, achieved = false;
+};
+
+// The criterion for the object at T_world_object.
+inline FunctionalCheck check_function(const FunctionalSuccess& f, const Pose& T_world_object) {
+  FunctionalCheck c;
+  const Vector3 p = T_world_object * f.p_fnc_object;
+  const Vector3 d = (T_world_object.linear() * f.d_fnc_object).normalized();
+  const Vector3 to_target = f.p_tgt_world - p;
+  c.distance_m = to_target.norm();
+  c.aim_rad = c.distance_m > 0 ? std::atan2(d.cross(to_target).norm(), d.dot(to_target)) : 0.0;
+  const Vector3 up = T_world_object.linear().col(2);
+  c.tilt_rad = std::atan2(Vector3::UnitZ().cross(up).norm(), up.z());
+  c.aimed = c.aim_rad <= f.aim_tolerance_rad;
+  c.in_range = c.distance_m >= f.min_distance_m && c.distance_m <= f.max_distance_m;
+  c.upright = c.tilt_rad <= f.max_tilt_rad;
+  c.achieved = c.aimed && c.in_range && c.upright;
+  return c;
+}
 
 struct RewardParams {
   double w_stability = 1.0, w_lifting = 1.0, w_alignment = 1.0, w_force = 1.0;
@@ -47,12 +99,21 @@ struct RewardParams {
          success_bonus = 2.0;
   double goal_position_tolerance_m = 0.03, goal_angle_tolerance_rad = 0.35;
   double actuation_threshold = 0.005;  // mechanism displacement that counts as actuated
+  // Grasp stability: the in-hand slip allowed from the end of closing to the end (the paper:
+  // "whether the object slips from the hand").
+  double slip_translation_m = 0.01, slip_angle_rad = 10.0 * 3.14159265358979323846 / 180.0;
+  // Correct movement by the task's function when function.enabled; otherwise by reaching T*.
+  FunctionalSuccess function;
 };
 
 struct RewardBreakdown {
   double stability = 0, lifting = 0, alignment = 0, force = 0;
   bool grasped = false, lifted = false, at_goal = false, actuated = false;
   bool dropped = false, correct_movement = false, correct_actuation = false, success = false;
+  bool reached_goal_pose = false;  // within tolerance of T* at the end (secondary to movement)
+  bool stable = false;             // grasped, and slipped no more than the allowance
+  double slip_m = 0, slip_rad = 0;  // in-hand slip from the end of closing to the end
+  FunctionalCheck function;         // at actuation (or the end), when RewardParams::function is set
   double reward = 0;
 };
 
@@ -63,8 +124,10 @@ inline double in_hand_shift(const Pose& a, const Pose& b, double rotation_length
 
 inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const RewardParams& p = {}) {
   RewardBreakdown r;
-  const double shift =
-      in_hand_shift(m.T_palm_object_after_grasp, m.T_palm_object_end, p.rotation_length_m);
+  const PoseDistance slip = pose_distance(m.T_palm_object_after_grasp, m.T_palm_object_end);
+  r.slip_m = slip.translation;
+  r.slip_rad = slip.angle;
+  const double shift = slip.translation + p.rotation_length_m * slip.angle;
   r.dropped = shift > p.drop_shift_m || m.grasp_shift_during_close_m > p.drop_shift_m;
   r.stability = std::exp(-shift / p.stability_scale_m);
   const bool upright = m.max_tilt_rad <= p.max_tilt_rad;
@@ -84,9 +147,17 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
   r.at_goal = to_goal.translation <= p.goal_position_tolerance_m &&
               to_goal.angle <= p.goal_angle_tolerance_rad;
   r.actuated = m.mechanism_displacement >= p.actuation_threshold;
+  if (p.function.enabled) {
+    r.function = check_function(p.function, m.passed_threshold ? m.T_world_object_at_actuation
+                                                                : m.T_world_object_end);
+    r.correct_movement = r.function.achieved;
+  } else {
+    r.correct_movement = r.at_goal;
+  }
   reward += p.bonus_grasped * r.grasped + p.bonus_lifted * r.lifted + p.bonus_at_goal * r.at_goal +
             p.bonus_actuated * r.actuated;
-  r.correct_movement = r.at_goal;
+  r.reached_goal_pose = r.at_goal;
+  r.stable = r.grasped && r.slip_m <= p.slip_translation_m && r.slip_rad <= p.slip_angle_rad;
   r.correct_actuation = r.actuated;
   r.success = r.correct_movement && r.correct_actuation && !r.dropped;
   if (r.success) reward += p.success_bonus;

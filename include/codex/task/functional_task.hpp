@@ -18,6 +18,7 @@
 #include <codex/synthesis/functional_grasp_problem.hpp>
 #include <codex/task/object_shape.hpp>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,8 @@ struct BasicFunctionalTask {
   // press and the force-closure option.
   BasicActuationSpec<Finger> actuation{Vector3::Zero(), -Vector3::UnitX(), {Finger{}}, false};
   FunctionalFrame function;  // p_fnc, d_fnc: where and which way the function acts
+  // The function needs the object upright within this (radians; infinity: not asked).
+  double function_max_tilt_rad = std::numeric_limits<double>::infinity();
 
   std::string target_name = "target";
   Vector3 p_tgt_world = Vector3::Zero();
@@ -105,12 +108,33 @@ double goal_tilt_rad(const BasicFunctionalTask<Hand>& task, const Pose& T_goal) 
   return std::atan2(up0.cross(up).norm(), up0.dot(up));
 }
 
+// The task's function as a success criterion, independent of any searched goal pose: d_fnc aimed
+// at p_tgt within the task's angle tolerance, |p_tgt - p_fnc| within the goal search's standoff
+// range widened by the task's position tolerance (the same execution allowance "reached T*"
+// gets), upright where the task asks.
+template <HandModel Hand>
+FunctionalSuccess functional_success(const BasicFunctionalTask<Hand>& task) {
+  FunctionalSuccess f;
+  f.enabled = true;
+  f.p_fnc_object = task.function.p_fnc_object;
+  f.d_fnc_object = task.function.d_fnc_object;
+  f.p_tgt_world = task.p_tgt_world;
+  f.aim_tolerance_rad = task.reward.goal_angle_tolerance_rad;
+  f.min_distance_m =
+      std::max(0.0, task.goal_search.standoff_min_m - task.reward.goal_position_tolerance_m);
+  f.max_distance_m = task.goal_search.standoff_max_m + task.reward.goal_position_tolerance_m;
+  f.max_tilt_rad = task.function_max_tilt_rad;
+  return f;
+}
+
 // The task's reward for the goal T_goal: its own parameters, with the tilt allowance grown by the
-// tilt the goal itself needs, so that only tilting beyond the goal's counts against lifting.
+// tilt the goal itself needs, so that only tilting beyond the goal's counts against lifting, and
+// correct movement judged by the task's function (functional_success).
 template <HandModel Hand>
 RewardParams make_reward_params(const BasicFunctionalTask<Hand>& task, const Pose& T_goal) {
   RewardParams r = task.reward;
   r.max_tilt_rad += goal_tilt_rad(task, T_goal);
+  r.function = functional_success(task);
   return r;
 }
 

@@ -6,6 +6,7 @@
 #include <codex/cem/anchor.hpp>
 #include <codex/cem/cem_proposer.hpp>
 #include <codex/cem/geometric_scorer.hpp>
+#include <codex/cem/pivot_proposer.hpp>
 #include <codex/cem/search.hpp>
 #include <codex/task/functional_task.hpp>
 
@@ -13,7 +14,13 @@
 
 namespace codex {
 
+// Which proposer the search uses: Gaussian CEM (the paper's VLM-CEM) or PIVOT (the paper's
+// RL+PIVOT baseline, SE(3) variant: each round is drawn from one isotropic Gaussian, the scorer's
+// best picks of that round alone are refitted, no picks restart from the initial distribution).
+enum class GoalProposer { kCem, kPivot };
+
 struct GoalSearchSettings {
+  GoalProposer proposer = GoalProposer::kCem;
   int rounds = 8, proposals_per_round = 48;
   double elite_fraction = 0.1;
   std::uint64_t seed = 1;
@@ -66,6 +73,21 @@ inline Se3GaussianProposer make_goal_proposer(const Pose& anchor, const GoalSear
   return Se3GaussianProposer(anchor, stds.cwiseAbs2().asDiagonal(), cem);
 }
 
+// PIVOT on SE(3) from the same initial distribution as CEM's (isotropic: 4 cm per axis, 0.25 rad
+// per axis), choosing as many poses per round as CEM keeps elites, for the same number of rounds
+// and scorer calls, refitting isotropically (one variance for translation, one for rotation).
+inline PivotProposer<Se3Space> make_pivot_goal_proposer(const Pose& anchor,
+                                                        const GoalSearchSettings& s) {
+  Eigen::VectorXd stds(6);
+  stds << 0.04, 0.04, 0.04, 0.25, 0.25, 0.25;
+  const int picks = std::max(
+      1, static_cast<int>(std::lround(s.elite_fraction * s.proposals_per_round)));
+  PivotOptions options;
+  options.isotropic_blocks = {3, 3};
+  return PivotProposer<Se3Space>(anchor, stds.cwiseAbs2().asDiagonal(),
+                                 choose_top_scores<Pose>(picks), options);
+}
+
 // Algorithm 1 with any proposer and scorer; progress(round, rounds) after each round.
 template <typename P, typename S, typename Progress>
 SearchResult<Pose> search_goal_pose_with(const Pose& anchor, P& proposer, S& scorer,
@@ -81,15 +103,21 @@ SearchResult<Pose> search_goal_pose_with(const Pose& anchor, P& proposer, S& sco
                               });
 }
 
-// The default: Gaussian CEM with the geometric scorer.
+// The geometric scorer with the settings' proposer (Gaussian CEM by default).
 template <HandModel Hand, typename Progress = std::function<void(int, int)>>
 GoalSearchOutcome search_goal_pose(
     const BasicFunctionalTask<Hand>& task, const GoalSearchSettings& s,
     Progress&& progress = [](int, int) {}) {
   GeometricTaskScorer scorer = make_geometric_scorer(task);
   const Pose anchor = goal_anchor(task, s);
-  Se3GaussianProposer proposer = make_goal_proposer(anchor, s);
-  const auto result = search_goal_pose_with(anchor, proposer, scorer, s, progress);
+  SearchResult<Pose> result;
+  if (s.proposer == GoalProposer::kPivot) {
+    auto proposer = make_pivot_goal_proposer(anchor, s);
+    result = search_goal_pose_with(anchor, proposer, scorer, s, progress);
+  } else {
+    Se3GaussianProposer proposer = make_goal_proposer(anchor, s);
+    result = search_goal_pose_with(anchor, proposer, scorer, s, progress);
+  }
   GoalSearchOutcome out;
   out.T_world_object_goal = result.best.candidate;
   out.terms = scorer.terms(out.T_world_object_goal);

@@ -19,13 +19,16 @@
 //              as actuated, in the mechanism joint's unit), fingers ["index", ...] (the hand's
 //              finger names; default the first finger); optional press_depth_m (the acting
 //              fingertip's travel along d_act, default 0.012) and press_start_fraction (when in the
-//              move the press begins, in [0, 1), default 0: all through the move) and
+//              move the press begins, in [0, 1), default 0.5: the second half of the move) and
 //              exclude_from_force_closure (true: grasps must hold without the acting finger, for
 //              buttons pressed along the axis the object is held by; default false)
 //   function:  p_fnc, d_fnc                           where and which way the function acts
 //   target:    name, p_tgt (world), parts[] (world frame, static scenery)
 //   start:     pos (object origin, world), yaw_deg, position_noise_m, yaw_noise_deg
-//   success:   goal_position_tolerance_m, goal_angle_tolerance_deg
+//   success:   goal_position_tolerance_m, goal_angle_tolerance_deg (the allowances of the success
+//              criteria: the aim's angle, and the standoff range widened by the position
+//              tolerance; also the "reached T*" check); optional max_tilt_deg (the object must be
+//              upright within it when its function acts; default: not asked)
 //   goal_search (optional): standoff_min_m, standoff_max_m, min_height_m
 //   reward (optional): w_stability, w_lifting, w_alignment, w_force (the shaped terms' weights),
 //              alignment_scale_m (how far from p_act the alignment term still pays),
@@ -325,6 +328,9 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
   t.reward.goal_position_tolerance_m = r.positive(success, "success", "goal_position_tolerance_m");
   t.reward.goal_angle_tolerance_rad =
       r.positive(success, "success", "goal_angle_tolerance_deg") * std::numbers::pi / 180.0;
+  if (r.has(success, "max_tilt_deg"))
+    t.function_max_tilt_rad =
+        r.positive(success, "success", "max_tilt_deg") * std::numbers::pi / 180.0;
 
   if (r.has(root, "goal_search")) {
     const auto& g = root["goal_search"];

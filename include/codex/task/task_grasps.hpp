@@ -3,6 +3,7 @@
 // goal pose T*.
 #pragma once
 
+#include <codex/primitive/squeeze.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 #include <codex/task/functional_task.hpp>
 
@@ -83,7 +84,18 @@ BasicGraspOutcome<Hand> synthesize_grasps(
 template <HandModel Hand = LeapHand>
 BasicPrimitiveCandidate<Hand> to_primitive_candidate(
     const BasicGraspCandidate<typename Hand::Finger>& g) {
-  return {g.T_object_palm, g.q, g.actuation_finger};
+  return {g.T_object_palm, g.q, g.actuation_finger, {}};
+}
+
+// The candidates as the Analytical baseline executes them (and the policy starts from): each with
+// its squeeze on the task's object (squeeze.hpp).
+template <HandModel Hand>
+std::vector<BasicPrimitiveCandidate<Hand>> with_squeeze(
+    const BasicFunctionalTask<Hand>& task, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
+    std::vector<BasicPrimitiveCandidate<Hand>> candidates, const SqueezeOptions& options = {}) {
+  const Composite sdf = object_sdf(task);
+  for (auto& c : candidates) c = with_squeeze(primitive, sdf, std::move(c), options);
+  return candidates;
 }
 
 }  // namespace codex
