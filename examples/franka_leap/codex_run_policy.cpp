@@ -19,6 +19,7 @@
 #include <codex/io/arguments.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/task/task_file.hpp>
+#include <codex/task/task_grasps.hpp>
 
 #include <iostream>
 #include <memory>
