@@ -172,12 +172,17 @@ TEST(MujocoTasks, AMeshObjectRestsOnItsConvexPieces) {
   EXPECT_EQ(sim.unstable_steps(), 0);
 }
 
-// The success test on scripted states: the object placed at T* with its mechanism pressed passes;
-// at T* unpressed, or pressed at the start pose, does not.
+// The success test on scripted states: the object placed where the task's function acts (the
+// anchor: p_fnc aimed at p_tgt, mid-range) with its mechanism pressed passes; unpressed, or
+// pressed while turned away from the target, does not, however close it is to the searched T*.
 TEST(MujocoSim, SuccessTestOnScriptedStates) {
   Scene s(spray_file());
-  const Pose goal = make_pose<double>(Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix(),
-                                      Vector3(0.02, 0.1, 0.12));
+  const Pose aimed = goal_anchor(s.task, GoalSearchSettings{});
+  ASSERT_TRUE(check_function(functional_success(s.task), aimed).achieved);
+  Pose turned = aimed;
+  turned.linear() = Eigen::AngleAxisd(1.0, Vector3::UnitZ()).toRotationMatrix() * aimed.linear();
+  ASSERT_FALSE(check_function(functional_success(s.task), turned).achieved);
+  const Pose goal = aimed;  // the searched T*, for the secondary column
   const RewardParams rp = make_reward_params(s.task, goal);
   const auto judge = [&](const Pose& where, double mechanism) {
     MujocoSim sim(s.model, make_sim_options(s.task));
@@ -186,16 +191,20 @@ TEST(MujocoSim, SuccessTestOnScriptedStates) {
     mj_forward(sim.m(), sim.data());
     EpisodeMeasurements m;
     m.T_world_object_goal = goal;
-    m.T_world_object_end = sim.object_pose();
+    m.T_world_object_end = m.T_world_object_at_actuation = sim.object_pose();
     m.mechanism_displacement = sim.mechanism_displacement();
+    m.passed_threshold = m.mechanism_displacement >= rp.actuation_threshold;
     return primitive_reward(m, rp);
   };
   const double pressed = 1.5 * s.task.reward.actuation_threshold;
-  EXPECT_TRUE(judge(goal, pressed).success);
-  EXPECT_FALSE(judge(goal, 0.0).success);
-  EXPECT_TRUE(judge(goal, 0.0).correct_movement);
-  EXPECT_FALSE(judge(s.task.T_world_object_start, pressed).success);
-  EXPECT_TRUE(judge(s.task.T_world_object_start, pressed).correct_actuation);
+  EXPECT_TRUE(judge(aimed, pressed).success);
+  EXPECT_FALSE(judge(aimed, 0.0).success);
+  EXPECT_TRUE(judge(aimed, 0.0).correct_movement);
+  const auto away = judge(turned, pressed);
+  EXPECT_FALSE(away.success);
+  EXPECT_FALSE(away.correct_movement);
+  EXPECT_TRUE(away.correct_actuation);
+  EXPECT_FALSE(away.reached_goal_pose);
 }
 
 TEST(MujocoModel, ErrorsThrowInsteadOfExiting) {
@@ -392,9 +401,9 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   const Vector3 tip0 = hand.fingertip_position(st, LeapFinger::kIndex);
   hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
   EXPECT_NEAR((hand.fingertip_position(st, LeapFinger::kIndex) - tip0).x(), 0.02, 1e-3);
-  // A task file without them keeps the primitive's defaults.
+  // A task file without them keeps the primitive's defaults (the press in the move's second half).
   const TaskSpec plain = load_task(spray_file());
-  EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 0.0);
+  EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 0.5);
 }
 
 // pump_soap asks for grasps that hold without the acting finger: each candidate's l_bar is the
