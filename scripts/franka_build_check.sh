@@ -38,7 +38,7 @@ grep -q "libfranka 0.9.2 found" "$root/codex-configure.log" || {
 }
 cmake --build "$root/codex" --parallel "$jobs" --target codex-run-policy
 program="$root/codex/examples/franka_leap/codex-run-policy"
-ldd "$program" | grep -q "libfranka" || {
+ldd "$program" | grep "libfranka" > /dev/null || {  # not grep -q: under pipefail its early exit can SIGPIPE ldd
   echo "codex: $program is not linked against libfranka" >&2
   exit 1
 }
