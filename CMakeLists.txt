@@ -60,6 +60,24 @@ else()
   message(STATUS "codex: assimp not found, codex/geometry/mesh_loading.hpp unusable (install libassimp-dev)")
 endif()
 
+# Optional: H.264 MP4 videos through FFmpeg's libraries (codex/io/mp4_video.hpp; Debian:
+# libavcodec-dev, libavformat-dev, libswscale-dev, libavutil-dev), found with pkg-config. The
+# target codex::video links them; it is not exported (an installed codex's users link FFmpeg
+# themselves: the header needs nothing else).
+find_package(PkgConfig QUIET)
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(CODEX_FFMPEG QUIET IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+endif()
+if(CODEX_FFMPEG_FOUND)
+  add_library(codex_video INTERFACE)
+  add_library(codex::video ALIAS codex_video)
+  target_link_libraries(codex_video INTERFACE codex PkgConfig::CODEX_FFMPEG)
+  target_compile_definitions(codex_video INTERFACE CODEX_HAS_VIDEO=1)
+  message(STATUS "codex: FFmpeg found, MP4 videos enabled (codex::video)")
+else()
+  message(STATUS "codex: FFmpeg not found, codex/io/mp4_video.hpp unusable (install libavcodec-dev libavformat-dev libswscale-dev)")
+endif()
+
 # Optional: the run-file readers and writers (codex/io/run_files.hpp) through nlohmann/json. The
 # target codex::io adds the library, so only users who read or write run files need it.
 find_package(nlohmann_json 3 QUIET)

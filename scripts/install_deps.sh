@@ -7,8 +7,9 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libfcl-dev libccd-dev libnlopt-dev libnlopt-cxx-dev libqhull-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libmujoco-dev nlohmann-json3-dev zlib1g-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
+  libmujoco-dev nlohmann-json3-dev libegl-dev libegl-mesa0 libgl1-mesa-dri
   libcurl4-openssl-dev
+  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev libpng-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
 )
 

@@ -210,4 +210,36 @@ TEST(Executor, HardwareIsCheckedClippedAndStoppedOnErrors) {
   EXPECT_TRUE(hw.stopped);
 }
 
+TEST(Executor, AnObserverSeesEveryTargetBeforeTheBackendAdvancesAndChangesNothing) {
+  Fixture f;
+  codex::testing::KinematicSim plain(f.hand, f.candidate.q, f.candidate.actuation_finger,
+                                     f.config.task.d_act_object);
+  codex::testing::KinematicSim observed = plain;
+  plain.reset(f.config.T_world_object_start, 1);
+  observed.reset(f.config.T_world_object_start, 1);
+  const auto a = codex::execute_primitive(plain, f.primitive, f.candidate, {}, f.config.task);
+  std::vector<codex::PrimitiveTarget> seen;
+  std::vector<double> time_when_seen;
+  const auto b = codex::execute_primitive(observed, f.primitive, f.candidate, {}, f.config.task, {},
+                                          [&](const codex::PrimitiveTarget& t) {
+                                            seen.push_back(t);
+                                            time_when_seen.push_back(observed.time());
+                                          });
+  ASSERT_EQ(seen.size(), b.targets.size());
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].time_s, b.targets[k].time_s);
+    EXPECT_EQ(seen[k].stage, b.targets[k].stage);
+    // Called before the backend advances to the target: the backend is still at the previous one.
+    EXPECT_DOUBLE_EQ(time_when_seen[k], k ? b.targets[k - 1].time_s : 0.0);
+  }
+  // Every stage is seen, in order.
+  EXPECT_EQ(seen.front().stage, codex::PrimitiveStage::kPreContact);
+  EXPECT_EQ(seen.back().stage, codex::PrimitiveStage::kMoveAndActuate);
+  for (std::size_t k = 1; k < seen.size(); ++k)
+    EXPECT_LE(static_cast<int>(seen[k - 1].stage), static_cast<int>(seen[k].stage));
+  // Observing changes nothing.
+  EXPECT_EQ(a.reward.reward, b.reward.reward);
+  EXPECT_TRUE(a.measurements.T_world_object_end.isApprox(b.measurements.T_world_object_end, 0));
+}
+
 }  // namespace

@@ -7,6 +7,8 @@
 #include <codex/primitive/primitive.hpp>
 #include <codex/primitive/reward.hpp>
 
+#include <concepts>
+
 namespace codex {
 
 // The task side of an episode: where the object should go and where/how it is actuated (object
@@ -25,11 +27,16 @@ struct EpisodeResult {
 
 // The hand comes from the primitive (BasicGraspMoveActuatePrimitive<Hand>); the backend must drive
 // that hand (PrimitiveBackend<B, Hand>, checked with a message naming what is missing).
-template <typename B, HandModel Hand>
+// on_target(t), when given, is called with every target right after it is commanded and before
+// the backend advances to it: it tells an observer (a video recorder, a logger) which stage the
+// motion that follows belongs to. It must not command the backend.
+template <typename B, HandModel Hand, typename OnTarget>
+  requires std::invocable<OnTarget&, const PrimitiveTarget&>
 EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
                                 const BasicPrimitiveCandidate<Hand>& candidate,
                                 const BasicPrimitiveParameters<Hand>& params,
-                                const PrimitiveTask& task, const RewardParams& reward_params = {}) {
+                                const PrimitiveTask& task, const RewardParams& reward_params,
+                                OnTarget&& on_target) {
   static_assert(check_primitive_backend<B, Hand>());
   const Hand& hand = primitive.hand();
   if constexpr (Hardware<B, Hand>) {
@@ -45,6 +52,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       if constexpr (Hardware<B, Hand>)
         q = q.cwiseMax(backend.joint_lower_limits()).cwiseMin(backend.joint_upper_limits());
       backend.command(t.T_world_palm, q);
+      on_target(t);
       backend.advance(t.time_s - clock);
       clock = t.time_s;
       result.targets.push_back(t);
@@ -117,6 +125,15 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     run();
   }
   return result;
+}
+
+template <typename B, HandModel Hand>
+EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
+                                const BasicPrimitiveCandidate<Hand>& candidate,
+                                const BasicPrimitiveParameters<Hand>& params,
+                                const PrimitiveTask& task, const RewardParams& reward_params = {}) {
+  return execute_primitive(backend, primitive, candidate, params, task, reward_params,
+                           [](const PrimitiveTarget&) {});
 }
 
 }  // namespace codex
