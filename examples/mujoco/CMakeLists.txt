@@ -1,27 +1,31 @@
 # The MuJoCo adapter, the example tasks and codex-demo. Needs Debian's libmujoco-dev (MuJoCo 2.2.2),
-# nlohmann-json3-dev, zlib1g-dev and, for PNG renders, EGL (libegl-dev with Mesa's libegl-mesa0 and
-# libgl1-mesa-dri); scripts/install_deps.sh installs them.
+# nlohmann-json3-dev, libpng-dev and, for renders, EGL (libegl-dev with Mesa's libegl-mesa0 and
+# libgl1-mesa-dri); trial videos need FFmpeg (codex::video). scripts/install_deps.sh installs them.
 find_package(mujoco QUIET)
 find_package(nlohmann_json 3 QUIET)
-find_package(ZLIB QUIET)
+find_package(PNG QUIET)
 find_library(CODEX_EGL_LIBRARY EGL)
 find_path(CODEX_EGL_INCLUDE_DIR EGL/egl.h)
-if(NOT mujoco_FOUND OR NOT nlohmann_json_FOUND OR NOT ZLIB_FOUND OR NOT CODEX_EGL_LIBRARY
+if(NOT mujoco_FOUND OR NOT nlohmann_json_FOUND OR NOT PNG_FOUND OR NOT CODEX_EGL_LIBRARY
    OR NOT CODEX_EGL_INCLUDE_DIR)
-  message(STATUS "codex: MuJoCo example skipped (needs libmujoco-dev, nlohmann-json3-dev, zlib1g-dev, libegl-dev)")
+  message(STATUS "codex: MuJoCo example skipped (needs libmujoco-dev, nlohmann-json3-dev, libpng-dev, libegl-dev)")
   return()
 endif()
 
 add_library(codex_mujoco INTERFACE)
 target_include_directories(codex_mujoco INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CODEX_EGL_INCLUDE_DIR})
 target_link_libraries(codex_mujoco INTERFACE codex::codex codex::io mujoco::mujoco nlohmann_json::nlohmann_json
-                      ZLIB::ZLIB ${CODEX_EGL_LIBRARY})
+                      PNG::PNG ${CODEX_EGL_LIBRARY})
 target_compile_definitions(codex_mujoco INTERFACE
                            CODEX_MUJOCO_TASKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tasks")
 add_library(codex::mujoco ALIAS codex_mujoco)
 # Task files may give object parts as mesh files (examples/mujoco/tasks/meshes), read by assimp.
 if(TARGET codex::assimp)
   target_link_libraries(codex_mujoco INTERFACE codex::assimp)
+endif()
+# Evaluation trials filmed as MP4 (codex-demo --video N) when FFmpeg is found.
+if(TARGET codex::video)
+  target_link_libraries(codex_mujoco INTERFACE codex::video)
 endif()
 
 add_executable(codex-demo codex_demo.cpp)
@@ -58,6 +62,16 @@ if(CODEX_BUILD_TESTS)
             "-DARGS=--task;spray_plant;--proposer;pivot;--budget;16;--trials;2;--envs;4;--candidates;1;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_pivot"
             "-DEXPECT=report.md" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  # The smoke run's HTML report: every referenced file exists (renders, curves, videos), and the
+  # curve has one row per update.
+  if(TARGET codex::video)
+    add_test(NAME examples.mujoco.demo_report_html
+      COMMAND ${CMAKE_COMMAND} -DRUN_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_smoke/spray_plant
+              -P ${PROJECT_SOURCE_DIR}/tests/mujoco/check_report_html.cmake)
+    # Before the resume test, which rewrites the folder without rendering.
+    set_tests_properties(examples.mujoco.demo_report_html PROPERTIES LABELS "examples"
+                         FIXTURES_REQUIRED codex_demo_output FIXTURES_SETUP codex_demo_html_checked)
+  endif()
   add_test(NAME examples.mujoco.demo_bad_task
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
             "-DARGS=--task;${PROJECT_SOURCE_DIR}/tests/mujoco/data/bad_task.json"
@@ -93,5 +107,6 @@ if(CODEX_BUILD_TESTS)
   set_tests_properties(examples.mujoco.demo_smoke examples.mujoco.demo_bad_task
                        examples.mujoco.demo_resume PROPERTIES LABELS "examples")
   set_tests_properties(examples.mujoco.demo_smoke PROPERTIES FIXTURES_SETUP codex_demo_output)
-  set_tests_properties(examples.mujoco.demo_resume PROPERTIES FIXTURES_REQUIRED codex_demo_output)
+  set_tests_properties(examples.mujoco.demo_resume PROPERTIES
+                       FIXTURES_REQUIRED "codex_demo_output;codex_demo_html_checked")
 endif()

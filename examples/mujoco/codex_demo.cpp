@@ -23,14 +23,20 @@
 // candidates found before), so an interrupted or crashed run loses at most one update.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
+#include "training_plot.hpp"
+#ifdef CODEX_HAS_VIDEO
+#include "trial_video.hpp"
+#endif
 #ifdef CODEX_DEMO_HAS_VLM
 #include "mujoco_imager.hpp"
 #endif
 
 #include <codex/io/arguments.hpp>
+#include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/io/utf8.hpp>
 #include <codex/rl/ppo.hpp>
+#include <codex/rl/training_log.hpp>
 
 #include <unistd.h>
 
@@ -52,7 +58,7 @@ extern "C" void on_sigint(int) { g_interrupted = true; }
 constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
-    "                  [--resume] [--no-render] [--tasks-dir DIR]\n"
+    "                  [--resume] [--no-render] [--video N] [--tasks-dir DIR]\n"
     "                  [--scorer geometric|vlm] [--proposer cem|pivot|vlm] [--vlm-url URL]\n"
     "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
     "\n"
@@ -66,7 +72,9 @@ constexpr const char* kUsage =
     "  --out DIR         output folder (codex-demo-out)\n"
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
     "                    made for this version of the task file (otherwise they are recomputed)\n"
-    "  --no-render       no PNG renders\n"
+    "  --no-render       no rendering at all: no PNG renders, training plot or videos\n"
+    "  --video N         film up to N successful and N failed test trials (MP4) of the policy and\n"
+    "                    of the best Analytical candidate (default 1; 0: none)\n"
     "  --proposer P      goal-pose proposals: cem (VLM-CEM's Gaussian CEM, default), pivot (the\n"
     "                    RL+PIVOT baseline's), vlm (the VLM proposes; needs --scorer vlm)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
@@ -82,6 +90,7 @@ struct Options {
   bool all = false, resume = false, render = true;
   long budget = 6000;  // training episodes (primitive executions), all environments together
   int trials = 50, envs = 16, candidates = 5, threads = 0;
+  int video = 1;  // successful and failed trials filmed per kind (policy, best Analytical)
   std::uint64_t seed = 1;
   std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
   std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
@@ -187,6 +196,8 @@ struct TaskReport {
   EvaluationSummary policy;                  // the policy with its chosen grasp
   EvaluationSummary policy_every_candidate;  // the policy with each candidate in turn
   std::size_t chosen_candidate = 0;
+  std::size_t oracle_candidate = 0;         // the best Analytical candidate
+  std::vector<RewardBreakdown> oracle_trials, policy_trials;  // per test start, for the videos
   double training_s = 0, episodes_per_s = 0;
   long training_episodes = 0, training_updates = 0;
   bool interrupted = false;
@@ -205,6 +216,7 @@ struct TaskRun {
   json task_record;
   bool resume = false;  // false when a run file was made for another version of the task
   json report;
+  TrainingLog training_log;  // training.csv
 };
 
 // The one "reuse the file if present, else compute and write it" rule of --resume: the run file
@@ -448,7 +460,10 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
                                  T_goal, trials, r.threads, [&](int n) { bar.show(n, ""); });
   out.analytic_average = summarise(episodes);
   const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
-  out.analytic_oracle = per_candidate[best_candidate(per_candidate)];
+  out.oracle_candidate = best_candidate(per_candidate);
+  out.analytic_oracle = per_candidate[out.oracle_candidate];
+  for (std::size_t i = 0; i < starts.size(); ++i)
+    out.oracle_trials.push_back(episodes[out.oracle_candidate * starts.size() + i].reward);
   json per = json::array();
   for (const auto& s : per_candidate) per.push_back(summary_json(s));
   bar.finish("success " + percent(out.analytic_average.success) + " average, " +
@@ -500,15 +515,48 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   }
   const long batch = long(pc.num_steps) * o.envs;
   const long planned = std::max(1L, o.budget / batch);
+  // The learning curve, one row per update (training.csv); a resumed run continues its file from
+  // the checkpoint's update.
+  const auto curve_file = dir / "training.csv";
+  TrainingLog& curve = r.training_log;
+  curve = TrainingLog{};
+  if (resume && std::filesystem::exists(checkpoint) && std::filesystem::exists(curve_file)) {
+    curve = TrainingLog::read_csv(curve_file);
+    curve.truncate_after(ppo.updates_done());
+  }
+  // Validation success for the curve: the deterministic policy on the validation starts (the
+  // grasp choice's, never the test starts), candidates in turn, about ten times per run. Its time
+  // is not counted as training time.
+  const auto validation_starts = trial_start_poses(task, kValidationStarts, o.seed + 104729);
+  double validation_s = 0;
+  const auto validate = [&] {
+    const auto t = Clock::now();
+    std::vector<Trial> trials;
+    for (std::size_t i = 0; i < validation_starts.size(); ++i) {
+      const std::size_t c = i % candidates.size();
+      trials.push_back({validation_starts[i], c,
+                        ppo.act_deterministic(primitive_observation(candidates[c])).col(0)});
+    }
+    const double success = summarise(evaluate(simulator_factory(model, task), task, primitive,
+                                              candidates, T_goal, trials, threads))
+                               .success;
+    validation_s += seconds_since(t);
+    return success;
+  };
   {
     // The library's training loop with the callback protocol: stop on Ctrl-C (after the update in
-    // flight), checkpoint and record after every update, show progress.
+    // flight), log the curve, checkpoint and record after every update, show progress.
     ProgressBar bar("PPO training       ", planned);
     double recent = 0;
     const auto t0 = Clock::now();
     const double trained_before = trained_s;
+    const auto training_seconds = [&] {
+      return trained_before + seconds_since(t0) - validation_s;
+    };
     const auto write_record = [&](const Ppo<float, Env>& p) {
       write_json(train_state, {{"training_seconds", trained_s},
+                               {"validation_seconds", validation_s},
+                               {"training_log", curve_file.filename().string()},
                                {"task", task_record},
                                {"episodes", p.global_step()},
                                {"updates", p.updates_done()},
@@ -517,14 +565,18 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     ppo.train(planned * batch, StopWhen(g_interrupted),
               [&](const PpoUpdateStats& stats) {
                 recent = stats.mean_finished_return();
-                trained_s = trained_before + seconds_since(t0);
+                trained_s = training_seconds();
               },
+              LogTrainingCurve(curve, curve_file, training_seconds, validate,
+                               std::max(1L, planned / 10)),
               CheckpointEvery(checkpoint, 1, write_record), OnProgress([&](StepProgress p) {
                 bar.show(p.done, "mean return " + format(recent) + ", " +
                                      std::to_string(ppo.global_step()) + " episodes");
               }));
     bar.finish("mean return " + format(recent) + ", " + format(trained_s) + " s");
   }
+  // A run resumed after its last update from a folder without the curve still gets the file.
+  if (!std::filesystem::exists(curve_file)) curve.write_csv(curve_file);
   out.training_s = trained_s;
   out.training_episodes = ppo.global_step();
   out.episodes_per_s = trained_s > 0 ? out.training_episodes / trained_s : 0;
@@ -596,6 +648,7 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
     const auto episodes = evaluate(simulator_factory(model, task), task, primitive, candidates,
                                    T_goal, trials, threads, [&](int n) { bar.show(n, ""); });
     out.policy = summarise(episodes);
+    for (const auto& e : episodes) out.policy_trials.push_back(e.reward);
     const auto every = evaluate(
         simulator_factory(model, task), task, primitive, candidates, T_goal, trials_every, threads,
         [&](int n) { bar.show(static_cast<long>(trials.size()) + n, ""); });
@@ -617,114 +670,283 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   return trials;
 }
 
-// 6: renders of the goal, the chosen grasp and the first test trial's end (a machine without EGL
-// still gets the report).
+// 6: renders of the goal, the chosen grasp and the first test trial's end, the training curves,
+// and videos of test trials (a machine without EGL still gets the report). All rendering happens
+// here, after training and evaluation: filming never slows either.
 json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
                   const std::vector<PrimitiveCandidate>& candidates, const Pose& T_goal,
-                  const std::vector<Trial>& trials, std::size_t chosen) {
+                  const std::vector<Trial>& trials, const std::vector<Pose>& starts,
+                  const std::vector<Eigen::VectorXd>& actions, const TaskReport& out) {
   const Options& o = r.o;
   const TaskSpec& task = r.task;
   const auto& dir = r.dir;
   const auto& model = r.model;
   json renders = json::object();
-  if (o.render) {
-    try {
-      OffscreenRenderer renderer(model->get());
-      MujocoSim sim(model, make_sim_options(task));
-      const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
-                          Vector3(0, 0, 0.08);
-      const CameraView view{mid, 0.75, 135, -22};
-      sim.place(T_goal, make_sim_options(task).T_world_palm_home,
-                Eigen::VectorXd::Zero(LeapHand::kNumJoints));
-      write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
-      const PrimitiveCandidate& shown = candidates[chosen];
-      sim.place(task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
-                shown.q);
-      write_file_atomically(
-          dir / "grasp.png",
-          renderer.render_png(
-              sim.data(),
-              {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
-      sim.reset(trials[0].T_world_object_start, 1000);
-      execute_primitive(sim, primitive, candidates[trials[0].candidate],
-                        decode_action(trials[0].action), make_primitive_task(task, T_goal),
-                        make_reward_params(task, T_goal));
-      write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
-      renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};
-    } catch (const Error& e) {
-      std::cerr << "codex-demo: no renders: " << e.what() << "\n";
-      renders = {{"error", e.what()}};
+  if (!o.render) return renders;
+  try {
+    OffscreenRenderer renderer(model->get());
+    MujocoSim sim(model, make_sim_options(task));
+    const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
+                        Vector3(0, 0, 0.08);
+    const CameraView view{mid, 0.75, 135, -22};
+    sim.place(T_goal, make_sim_options(task).T_world_palm_home,
+              Eigen::VectorXd::Zero(LeapHand::kNumJoints));
+    write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
+    const PrimitiveCandidate& shown = candidates[out.chosen_candidate];
+    sim.place(task.T_world_object_start, task.T_world_object_start * shown.T_object_palm,
+              shown.q);
+    write_file_atomically(
+        dir / "grasp.png",
+        renderer.render_png(
+            sim.data(),
+            {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
+    sim.reset(trials[0].T_world_object_start, 1000);
+    execute_primitive(sim, primitive, candidates[trials[0].candidate],
+                      decode_action(trials[0].action), make_primitive_task(task, T_goal),
+                      make_reward_params(task, T_goal));
+    write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
+    renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};
+    if (!r.training_log.empty()) {
+      write_file_atomically(dir / "training.png", training_curves_png(renderer, r.training_log));
+      renders["training_curves"] = "training.png";
     }
+#ifdef CODEX_HAS_VIDEO
+    // Up to --video successes and failures of each kind, the first in test order. A trial is
+    // filmed by running it again from the same start and reset seed as in evaluation, which is
+    // deterministic; the video's verdict is checked against the evaluation's.
+    json videos = json::array();
+    if (o.video > 0) {
+      std::filesystem::create_directories(dir / "videos");
+      struct Kind {
+        const char* name;
+        std::string label;
+        const std::vector<RewardBreakdown>* results;
+        std::size_t candidate;
+        const Eigen::VectorXd* action;
+        std::size_t seed_offset;  // the trial's index in its evaluate() call, starts * candidate
+      };
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize);
+      const std::vector<Kind> kinds = {
+          {"policy", "CoDex policy, candidate " + std::to_string(out.chosen_candidate),
+           &out.policy_trials, out.chosen_candidate, &actions[out.chosen_candidate], 0},
+          {"analytical_best",
+           "Analytical, best candidate (" + std::to_string(out.oracle_candidate) + ")",
+           &out.oracle_trials, out.oracle_candidate, &zero, out.oracle_candidate * starts.size()}};
+      ProgressBar bar("trial videos       ", 4L * o.video);
+      long filmed = 0;
+      for (const Kind& k : kinds) {
+        for (const bool want_success : {true, false}) {
+          int n = 0;
+          for (std::size_t i = 0; i < k.results->size() && n < o.video; ++i) {
+            if ((*k.results)[i].success != want_success) continue;
+            ++n;
+            char name[96];
+            std::snprintf(name, sizeof(name), "%s_%s_trial%02zu", k.name,
+                          want_success ? "success" : "failure", i);
+            const std::string file = std::string("videos/") + name + ".mp4";
+            sim.reset(starts[i], 1000 + k.seed_offset + i);
+            const auto f = film_trial(renderer, sim, view, dir / file,
+                                      k.label + ", test trial " + std::to_string(i), primitive,
+                                      candidates[k.candidate], decode_action(*k.action),
+                                      make_primitive_task(task, T_goal),
+                                      make_reward_params(task, T_goal));
+            const std::string poster = std::string("videos/") + name + ".png";
+            write_file_atomically(
+                dir / poster, encode_png(f.last_frame, renderer.width(), renderer.height()));
+            const bool same = f.episode.reward.success == want_success;
+            if (!same)
+              std::cerr << "codex-demo: warning: " << file
+                        << " ended differently from its evaluation trial\n";
+            videos.push_back({{"file", file},
+                              {"poster", poster},
+                              {"kind", k.name},
+                              {"label", k.label},
+                              {"trial", i},
+                              {"candidate", k.candidate},
+                              {"success", f.episode.reward.success},
+                              {"verdict", trial_verdict(f.episode.reward)},
+                              {"matches_evaluation", same},
+                              {"frames", f.frames},
+                              {"fps", 30}});
+            bar.show(++filmed, "");
+          }
+        }
+      }
+      bar.finish(std::to_string(filmed) + " videos in " + (dir / "videos").string());
+    }
+    renders["videos"] = videos;
+#else
+    if (o.video > 0)
+      std::cerr << "codex-demo: no videos: this build has no FFmpeg (install libavcodec-dev "
+                   "libavformat-dev libswscale-dev and rebuild)\n";
+#endif
+  } catch (const Error& e) {
+    std::cerr << "codex-demo: no renders: " << e.what() << "\n";
+    renders["error"] = e.what();
   }
   return renders;
+}
+
+// The comparison table's rows and cells, and the Q3 and training sentences, shared by the
+// Markdown and the HTML report.
+const std::vector<std::string> kQ1Header = {
+    "", "trials", "success", "correct movement", "correct actuation", "grasp stability",
+    "reached T*", "movement only", "actuation only", "slip median / p90"};
+
+std::vector<std::pair<std::string, const EvaluationSummary*>> q1_rows(const TaskReport& out,
+                                                                      std::size_t n_candidates) {
+  return {{"Analytical (average over " + std::to_string(n_candidates) + " candidates)",
+           &out.analytic_average},
+          {"Analytical (best candidate, oracle)", &out.analytic_oracle},
+          {"CoDex policy (PPO), its chosen grasp (candidate " +
+               std::to_string(out.chosen_candidate) + ")",
+           &out.policy},
+          {"CoDex policy (PPO), every candidate in turn", &out.policy_every_candidate}};
+}
+
+std::vector<std::string> q1_cells(const std::string& what, const EvaluationSummary& s) {
+  const auto ci = [](double v, const Interval& i) {
+    return percent(v) + " [" + std::to_string(std::lround(100 * i.low)) + ", " +
+           std::to_string(std::lround(100 * i.high)) + "]";
+  };
+  return {what,
+          std::to_string(s.trials),
+          ci(s.success, s.success_ci),
+          ci(s.correct_movement, s.correct_movement_ci),
+          ci(s.correct_actuation, s.correct_actuation_ci),
+          ci(s.grasp_stability, s.grasp_stability_ci),
+          percent(s.reached_goal_pose),
+          percent(s.movement_only),
+          percent(s.actuation_only),
+          format(1000 * s.slip_median_m) + " / " + format(1000 * s.slip_p90_m) + " mm"};
+}
+
+const char* kCriteria =
+    "Each rate with its Wilson 95 % interval. Correct movement: the task's function is achieved "
+    "(d_fnc aimed at the target within tolerance, in range) when the mechanism passes its "
+    "threshold; reached T*: the object ended within tolerance of the searched goal pose; grasp "
+    "stability: no in-hand slip beyond 1 cm or 10 degrees after closing.";
+
+std::string q3_sentence(const json& q3) {
+  const auto pts = [&](const char* key) {
+    const long v = std::lround(q3.at(key).get<double>());
+    return (v >= 0 ? "+" : "") + std::to_string(v);
+  };
+  return "Q3 (the paper: policy +36 stability and +60 actuation over the average candidate, +12 "
+         "stability over the oracle): here " +
+         pts("stability_vs_average_points") + " stability and " +
+         pts("actuation_vs_average_points") + " actuation points over the average candidate, " +
+         pts("stability_vs_oracle_points") + " stability and " +
+         pts("actuation_vs_oracle_points") + " actuation points over the oracle.";
+}
+
+std::string training_sentence(const TaskRun& r, const TaskReport& out) {
+  return "Training: " + std::to_string(out.training_episodes) + " episodes in " +
+         format(out.training_s) + " s (" + format(out.episodes_per_s) + " episodes/s, " +
+         std::to_string(r.o.envs) + " environments, " + std::to_string(r.threads) +
+         " threads). Seed " + std::to_string(r.o.seed) +
+         ". The policy's grasp is the candidate whose action did best on " +
+         std::to_string(kValidationStarts) +
+         " validation starts, drawn apart from the test starts.";
 }
 
 // The task's Markdown report.
 void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t n_candidates,
                            const json& renders) {
-  const Options& o = r.o;
   const TaskSpec& task = r.task;
   const auto& dir = r.dir;
   const json& report = r.report;
-  const int threads = r.threads;
   std::ostringstream md;
   md << "# codex-demo: " << task.name << "\n\n" << task.description << "\n\n";
   // Warnings of the goal-pose search (e.g. a fallback to the anchor) head the report.
   if (report.contains("goal") && report.at("goal").contains("warnings"))
     for (const auto& w : report.at("goal").at("warnings"))
       md << "**Warning:** " << w.get<std::string>() << "\n\n";
-  md << "Each rate with its Wilson 95 % interval. Correct movement: the task's function is "
-        "achieved (d_fnc aimed at the target within tolerance, in range) when the mechanism "
-        "passes its threshold; reached T*: the object ended within tolerance of the searched "
-        "goal pose; grasp stability: no in-hand slip beyond 1 cm or 10 degrees after closing.\n\n"
-     << "| | trials | success | correct movement | correct actuation | grasp stability | "
-        "reached T* | movement only | actuation only | slip median / p90 |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|\n";
-  const auto ci = [](double v, const Interval& i) {
-    return percent(v) + " [" + std::to_string(std::lround(100 * i.low)) + ", " +
-           std::to_string(std::lround(100 * i.high)) + "]";
+  md << kCriteria << "\n\n";
+  const auto md_row = [&](const std::vector<std::string>& cells) {
+    md << "|";
+    for (const auto& c : cells) md << " " << c << " |";
+    md << "\n";
   };
-  const auto row = [&](const std::string& what, const EvaluationSummary& s) {
-    md << "| " << what << " | " << s.trials << " | " << ci(s.success, s.success_ci) << " | "
-       << ci(s.correct_movement, s.correct_movement_ci) << " | "
-       << ci(s.correct_actuation, s.correct_actuation_ci) << " | "
-       << ci(s.grasp_stability, s.grasp_stability_ci) << " | " << percent(s.reached_goal_pose)
-       << " | " << percent(s.movement_only) << " | " << percent(s.actuation_only) << " | "
-       << format(1000 * s.slip_median_m) << " / " << format(1000 * s.slip_p90_m) << " mm |\n";
-  };
-  row("Analytical (average over " + std::to_string(n_candidates) + " candidates)",
-      out.analytic_average);
-  row("Analytical (best candidate, oracle)", out.analytic_oracle);
-  row("CoDex policy (PPO), its chosen grasp (candidate " + std::to_string(out.chosen_candidate) +
-          ")",
-      out.policy);
-  row("CoDex policy (PPO), every candidate in turn", out.policy_every_candidate);
-  const auto pts = [](double a, double b) {
-    const long v = std::lround(100 * (a - b));
-    return (v >= 0 ? "+" : "") + std::to_string(v);
-  };
-  md << "\nQ3 (the paper: policy +36 stability and +60 actuation over the average candidate, +12 "
-        "stability over the oracle): here "
-     << pts(out.policy.grasp_stability, out.analytic_average.grasp_stability)
-     << " stability and " << pts(out.policy.correct_actuation, out.analytic_average.correct_actuation)
-     << " actuation points over the average candidate, "
-     << pts(out.policy.grasp_stability, out.analytic_oracle.grasp_stability) << " stability and "
-     << pts(out.policy.correct_actuation, out.analytic_oracle.correct_actuation)
-     << " actuation points over the oracle.\n";
-  md << "\nTraining: " << out.training_episodes << " episodes in " << format(out.training_s)
-     << " s (" << format(out.episodes_per_s) << " episodes/s, " << o.envs << " environments, "
-     << threads << " threads). Seed " << o.seed << ". The policy's grasp is the candidate whose "
-     << "action did best on " << kValidationStarts
-     << " validation starts, drawn apart from the test starts.\n\n";
+  md_row(kQ1Header);
+  md << "|";
+  for (std::size_t k = 0; k < kQ1Header.size(); ++k) md << "---|";
+  md << "\n";
+  for (const auto& [what, s] : q1_rows(out, n_candidates)) md_row(q1_cells(what, *s));
+  md << "\n" << q3_sentence(report.at("q3")) << "\n";
+  md << "\n" << training_sentence(r, out) << "\n\n";
   if (renders.contains("goal"))
     md << "Goal pose: ![goal](goal.png)  Chosen grasp: ![grasp](grasp.png)  Final state: "
           "![final](final.png)\n";
+  if (renders.contains("training_curves"))
+    md << "\nTraining curves (training.csv): ![training curves](training.png)\n";
+  if (renders.contains("videos") && !renders.at("videos").empty()) {
+    md << "\nVideos of test trials:\n";
+    for (const auto& v : renders.at("videos"))
+      md << "- [" << v.at("file").get<std::string>() << "](" << v.at("file").get<std::string>()
+         << "): " << v.at("label").get<std::string>() << ", test trial " << v.at("trial").get<long>()
+         << ", " << v.at("verdict").get<std::string>() << "\n";
+  }
+  md << "\nThe same report with the renders and videos side by side: report.html\n";
   write_file_atomically(dir / "report.md", md.str());
   std::cerr << "codex-demo: report in " << (dir / "report.md").string() << "\n";
 }
 
+// The task's HTML report: the same tables, with the renders, curves and videos beside them.
+void write_html_report(const TaskRun& r, const TaskReport& out, std::size_t n_candidates,
+                       const json& renders) {
+  const json& report = r.report;
+  io::HtmlReport page("codex-demo: " + r.task.name);
+  page.paragraph(r.task.description);
+  if (report.contains("goal") && report.at("goal").contains("warnings"))
+    for (const auto& w : report.at("goal").at("warnings")) page.warning(w.get<std::string>());
+  page.heading("Evaluation");
+  page.paragraph(kCriteria);
+  std::vector<std::vector<io::HtmlReport::Cell>> rows;
+  for (const auto& [what, s] : q1_rows(out, n_candidates)) {
+    std::vector<io::HtmlReport::Cell> cells;
+    for (auto& c : q1_cells(what, *s)) cells.emplace_back(std::move(c));
+    rows.push_back(std::move(cells));
+  }
+  page.table(kQ1Header, rows);
+  page.paragraph(q3_sentence(report.at("q3")));
+  page.paragraph(training_sentence(r, out));
+  if (renders.contains("goal")) {
+    page.heading("Renders");
+    page.begin_gallery();
+    page.image("goal.png", "goal pose T*");
+    page.image("grasp.png", "the chosen grasp (candidate " +
+                                std::to_string(out.chosen_candidate) + ")");
+    page.image("final.png", "the end of the first test trial");
+    page.end_gallery();
+  }
+  if (renders.contains("videos") && !renders.at("videos").empty()) {
+    page.heading("Test trials");
+    page.paragraph("Chapters and captions name the stage (1 pre-contact, 2 approach, 3 close, 4 "
+                   "move + actuate); the last second holds the final state with the verdict.");
+    page.begin_gallery();
+    for (const auto& v : renders.at("videos"))
+      page.video(v.at("file").get<std::string>(),
+                 v.at("label").get<std::string>() + ", test trial " +
+                     std::to_string(v.at("trial").get<long>()) + ": " +
+                     v.at("verdict").get<std::string>(),
+                 v.at("poster").get<std::string>());
+    page.end_gallery();
+  }
+  page.heading("Training");
+  if (renders.contains("training_curves")) page.image("training.png", "training curves");
+  page.link("training.csv", "training.csv (one row per PPO update)");
+  page.heading("Files");
+  page.link("report.md", "report.md");
+  page.link("report.json", "report.json (every figure above, machine-readable)");
+  page.link("goal.json", "goal.json");
+  page.link("candidates.json", "candidates.json");
+  page.link("policy.json", "policy.json (for codex-run-policy)");
+  page.write(r.dir / "report.html");
+}
+
 TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file) {
-  TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}};
+  TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}};
   const TaskSpec& task = r.task;
   r.dir = o.out / task.name;
   const auto& dir = r.dir;
@@ -792,10 +1014,12 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   const auto actions = train_policy(r, primitive, candidates, T_goal, out);
   if (!actions) return out;
   const auto trials = evaluate_policy(r, primitive, candidates, *actions, T_goal, starts, out);
-  const json renders = render_views(r, primitive, candidates, T_goal, trials, out.chosen_candidate);
+  const json renders =
+      render_views(r, primitive, candidates, T_goal, trials, starts, *actions, out);
   r.report["renders"] = renders;
   write_json(r.dir / "report.json", r.report);
   write_markdown_report(r, out, candidates.size(), renders);
+  write_html_report(r, out, candidates.size(), renders);
   return out;
 }
 
@@ -858,6 +1082,8 @@ int main(int argc, char** argv) {
       o.resume = true;
     else if (a == "--no-render")
       o.render = false;
+    else if (a == "--video")
+      o.video = static_cast<int>(integer(0, 50));
     else if (a == "--scorer")
       o.scorer = value();
     else if (a == "--proposer")
@@ -924,6 +1150,23 @@ int main(int argc, char** argv) {
       std::filesystem::create_directories(o.out);
       write_file_atomically(o.out / "summary.md", md.str());
       write_json(o.out / "summary.json", rows);
+      // The same table as HTML, each task linking its own report.
+      io::HtmlReport page("codex-demo: every task");
+      std::vector<std::vector<io::HtmlReport::Cell>> cells;
+      for (const auto& r : reports)
+        cells.push_back({io::HtmlReport::Cell(r.name, r.name + "/report.html"),
+                         percent(r.analytic_average.success), percent(r.analytic_oracle.success),
+                         percent(r.policy.success), percent(r.policy.correct_movement),
+                         percent(r.policy.correct_actuation), percent(r.policy.grasp_stability),
+                         percent(r.policy_every_candidate.success),
+                         std::to_string(r.training_episodes), format(r.training_s)});
+      page.table({"task", "Analytical avg success", "Analytical best", "CoDex policy success",
+                  "movement", "actuation", "grasp stability", "policy, every candidate",
+                  "training episodes", "training s"},
+                 cells);
+      page.link("summary.md", "summary.md");
+      page.link("summary.json", "summary.json");
+      page.write(o.out / "summary.html");
       std::cout << md.str();
       std::cerr << "codex-demo: summary in " << (o.out / "summary.md").string() << "\n";
     } else {

@@ -17,6 +17,7 @@
 
 #include <mujoco/mujoco.h>
 
+#include <functional>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -252,6 +253,7 @@ class MujocoSim {
       const int bad_before = d->warning[mjWARN_BADQACC].number;
       mj_step(m(), d);
       if (d->warning[mjWARN_BADQACC].number != bad_before) ++unstable_steps_;
+      if (step_observer_) step_observer_(time_ + s * model_->timestep());
     }
     palm_from_ = palm_to_;
     q_from_ = q_to_;
@@ -297,6 +299,12 @@ class MujocoSim {
   }
 
   double time() const { return time_; }
+
+  // Called after every physics step with the simulated time (a video recorder renders from it);
+  // it may read data() but must not change the simulation. Empty: none.
+  void set_step_observer(std::function<void(double)> observer) {
+    step_observer_ = std::move(observer);
+  }
   int unstable_steps() const { return unstable_steps_; }
 
  private:
@@ -349,6 +357,7 @@ class MujocoSim {
   Eigen::VectorXd q_from_ = Eigen::VectorXd::Zero(16), q_to_ = Eigen::VectorXd::Zero(16);
   int unstable_steps_ = 0;
   double time_ = 0;
+  std::function<void(double)> step_observer_;
 };
 
 static_assert(check_simulator<MujocoSim>());

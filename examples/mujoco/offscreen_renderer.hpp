@@ -88,8 +88,10 @@ class OffscreenRenderer {
   int height() const { return height_; }
 
   // RGB pixels of the current state of `data`, top row first. `data` is only read (mjv_updateScene
-  // takes a non-const pointer but does not change the simulation state).
-  std::vector<unsigned char> render(const mjData* data, const CameraView& view) {
+  // takes a non-const pointer but does not change the simulation state). A non-empty `caption` is
+  // drawn in the top-left corner with MuJoCo's own font (a video's stage label).
+  std::vector<unsigned char> render(const mjData* data, const CameraView& view,
+                                    const std::string& caption = "") {
     mjvCamera camera;
     mjv_defaultCamera(&camera);
     camera.type = mjCAMERA_FREE;
@@ -101,6 +103,34 @@ class OffscreenRenderer {
                     &scene_);
     const mjrRect viewport{0, 0, width_, height_};
     mjr_render(viewport, &scene_, &context_mj_);
+    if (!caption.empty())
+      mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, caption.c_str(), nullptr, &context_mj_);
+    return read_pixels();
+  }
+
+  // 2-D plots drawn by MuJoCo's figure renderer (mjr_figure: axes, ticks, title, legend), laid out
+  // row by row in a grid of `columns` over the whole image.
+  std::vector<unsigned char> render_figures(const std::vector<mjvFigure*>& figures, int columns) {
+    if (figures.empty() || columns < 1)
+      throw Error("render_figures: needs at least one figure and one column");
+    const int rows = (static_cast<int>(figures.size()) + columns - 1) / columns;
+    const int w = width_ / columns, h = height_ / rows;
+    mjr_rectangle(mjrRect{0, 0, width_, height_}, 1, 1, 1, 1);
+    for (std::size_t k = 0; k < figures.size(); ++k) {
+      const int col = static_cast<int>(k) % columns, row = static_cast<int>(k) / columns;
+      // OpenGL's origin is the bottom-left corner: the first row is the top one.
+      mjr_figure(mjrRect{col * w, height_ - (row + 1) * h, w, h}, figures[k], &context_mj_);
+    }
+    return read_pixels();
+  }
+
+  std::string render_png(const mjData* data, const CameraView& view) {
+    return encode_png(render(data, view), width_, height_);
+  }
+
+ private:
+  std::vector<unsigned char> read_pixels() {
+    const mjrRect viewport{0, 0, width_, height_};
     std::vector<unsigned char> bottom_first(static_cast<std::size_t>(width_) * height_ * 3);
     mjr_readPixels(bottom_first.data(), nullptr, viewport, &context_mj_);
     std::vector<unsigned char> top_first(bottom_first.size());
@@ -111,11 +141,6 @@ class OffscreenRenderer {
     return top_first;
   }
 
-  std::string render_png(const mjData* data, const CameraView& view) {
-    return encode_png(render(data, view), width_, height_);
-  }
-
- private:
   [[noreturn]] static void fail(const std::string& what) {
     throw Error("offscreen rendering: " + what + " (EGL error 0x" + hex(eglGetError()) + ")");
   }

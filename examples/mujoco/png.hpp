@@ -1,21 +1,26 @@
-// A minimal PNG encoder (8-bit RGB, no interlace, zlib from Debian's zlib1g-dev). Files are written
-// with codex::write_file_atomically.
+// PNG files through libpng's simplified API (Debian: libpng-dev): 8-bit RGB images, top row first.
+// encode_png gives the bytes (write them with codex::write_file_atomically); decode_png reads any
+// PNG libpng reads, converted to 8-bit RGB.
 #pragma once
 
 #include <codex/atomic_file.hpp>
 #include <codex/error.hpp>
 
-#include <zlib.h>
+#include <png.h>
 
 #include <cstdint>
-#include <filesystem>
-#include <fstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace codex::mujoco {
 
 using codex::write_file_atomically;
+
+struct RgbImage {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;  // width * height * 3, top row first
+};
 
 // PNG bytes of an RGB image given top row first (width * height * 3 bytes).
 inline std::string encode_png(const std::vector<unsigned char>& rgb, int width, int height) {
@@ -23,39 +28,37 @@ inline std::string encode_png(const std::vector<unsigned char>& rgb, int width, 
       rgb.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 3)
     throw Error("encode_png: image of " + std::to_string(rgb.size()) + " bytes is not " +
                 std::to_string(width) + " x " + std::to_string(height) + " RGB");
-  std::vector<unsigned char> raw;  // each row: filter type 0, then the pixels
-  raw.reserve(static_cast<std::size_t>(height) * (1 + 3 * static_cast<std::size_t>(width)));
-  for (int y = 0; y < height; ++y) {
-    raw.push_back(0);
-    const auto* row =
-        rgb.data() + static_cast<std::size_t>(y) * 3 * static_cast<std::size_t>(width);
-    raw.insert(raw.end(), row, row + 3 * width);
-  }
-  uLongf packed_size = compressBound(static_cast<uLong>(raw.size()));
-  std::vector<unsigned char> packed(packed_size);
-  if (compress2(packed.data(), &packed_size, raw.data(), static_cast<uLong>(raw.size()), 6) != Z_OK)
-    throw Error("encode_png: zlib compression failed");
-  packed.resize(packed_size);
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(width);
+  image.height = static_cast<png_uint_32>(height);
+  image.format = PNG_FORMAT_RGB;
+  png_alloc_size_t size = 0;
+  // First the size, then the bytes (libpng's documented two-call use).
+  if (!png_image_write_to_memory(&image, nullptr, &size, 0, rgb.data(), 0, nullptr))
+    throw Error(std::string("encode_png: libpng: ") + image.message);
+  std::string out(size, '\0');
+  if (!png_image_write_to_memory(&image, out.data(), &size, 0, rgb.data(), 0, nullptr))
+    throw Error(std::string("encode_png: libpng: ") + image.message);
+  out.resize(size);
+  return out;
+}
 
-  std::string out("\x89PNG\r\n\x1a\n", 8);
-  const auto be32 = [](std::string& s, std::uint32_t v) {
-    for (int k = 3; k >= 0; --k) s.push_back(static_cast<char>((v >> (8 * k)) & 0xFF));
-  };
-  const auto chunk = [&](const char* type, const unsigned char* data, std::size_t n) {
-    be32(out, static_cast<std::uint32_t>(n));
-    std::string body(type, 4);
-    body.append(reinterpret_cast<const char*>(data), n);
-    out += body;
-    be32(out, static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(body.data()),
-                                               static_cast<uInt>(body.size()))));
-  };
-  std::string header;
-  be32(header, static_cast<std::uint32_t>(width));
-  be32(header, static_cast<std::uint32_t>(height));
-  header += std::string("\x08\x02\x00\x00\x00", 5);  // 8-bit, RGB, deflate, filter 0, no interlace
-  chunk("IHDR", reinterpret_cast<const unsigned char*>(header.data()), header.size());
-  chunk("IDAT", packed.data(), packed.size());
-  chunk("IEND", nullptr, 0);
+inline RgbImage decode_png(std::string_view bytes) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()))
+    throw Error(std::string("decode_png: libpng: ") + image.message);
+  image.format = PNG_FORMAT_RGB;
+  RgbImage out;
+  out.width = static_cast<int>(image.width);
+  out.height = static_cast<int>(image.height);
+  out.rgb.resize(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, out.rgb.data(), 0, nullptr)) {
+    const std::string message = image.message;
+    png_image_free(&image);
+    throw Error("decode_png: libpng: " + message);
+  }
   return out;
 }
 

@@ -1,9 +1,12 @@
 // The MuJoCo adapter against the Simulator concept's properties, and every shipped task file.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
+#include "training_plot.hpp"
+#ifdef CODEX_HAS_VIDEO
+#include "trial_video.hpp"
+#endif
 
 #include <gtest/gtest.h>
-#include <zlib.h>
 
 #include "../support/simulator_conformance.hpp"
 
@@ -28,6 +31,16 @@ struct Scene {
     model = MujocoModel::from_string(scene_mjcf(hand, task), task.mechanism.joint_name);
   }
 };
+
+// An offscreen renderer, or null with the reason (a machine without EGL skips the render tests).
+std::unique_ptr<OffscreenRenderer> make_renderer(const Scene& s, std::string& why) {
+  try {
+    return std::make_unique<OffscreenRenderer>(s.model->get());
+  } catch (const Error& e) {
+    why = e.what();
+    return nullptr;
+  }
+}
 
 std::filesystem::path spray_file() {
   return std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "spray_plant.json";
@@ -290,43 +303,26 @@ TEST(TaskFile, FingerprintFollowsTheContent) {
   EXPECT_NE(parse_task(j.dump(), "c.json").fingerprint, a.fingerprint);
 }
 
-TEST(Png, EncodesAnImageZlibCanReadBack) {
+TEST(Png, EncodesAnImageLibpngReadsBackExactly) {
   const int w = 5, h = 3;
   std::vector<unsigned char> rgb(w * h * 3);
   for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<unsigned char>(i * 7);
   const std::string png = encode_png(rgb, w, h);
   ASSERT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
-  EXPECT_EQ(png.substr(12, 4), "IHDR");
-  EXPECT_EQ(static_cast<unsigned char>(png[19]), w);
-  EXPECT_EQ(static_cast<unsigned char>(png[23]), h);
-  // IDAT follows IHDR (8 + 25 bytes); inflate it and compare the rows.
-  const std::size_t idat = 33;
-  ASSERT_EQ(png.substr(idat + 4, 4), "IDAT");
-  const std::uint32_t n = (static_cast<unsigned char>(png[idat]) << 24) |
-                          (static_cast<unsigned char>(png[idat + 1]) << 16) |
-                          (static_cast<unsigned char>(png[idat + 2]) << 8) |
-                          static_cast<unsigned char>(png[idat + 3]);
-  std::vector<unsigned char> raw(h * (1 + 3 * w));
-  uLongf raw_size = raw.size();
-  ASSERT_EQ(
-      uncompress(raw.data(), &raw_size, reinterpret_cast<const Bytef*>(png.data() + idat + 8), n),
-      Z_OK);
-  ASSERT_EQ(raw_size, raw.size());
-  for (int y = 0; y < h; ++y) {
-    EXPECT_EQ(raw[y * (1 + 3 * w)], 0);  // filter type none
-    for (int k = 0; k < 3 * w; ++k) EXPECT_EQ(raw[y * (1 + 3 * w) + 1 + k], rgb[y * 3 * w + k]);
-  }
+  const RgbImage back = decode_png(png);
+  EXPECT_EQ(back.width, w);
+  EXPECT_EQ(back.height, h);
+  EXPECT_EQ(back.rgb, rgb);  // lossless, top row first
   EXPECT_THROW(encode_png(rgb, w + 1, h), Error);
+  EXPECT_THROW(decode_png("not a png"), Error);
+  EXPECT_THROW(decode_png(png.substr(0, png.size() / 2)), Error);
 }
 
 TEST(OffscreenRenderer, RendersTheSceneHeadless) {
   Scene s(spray_file());
-  std::unique_ptr<OffscreenRenderer> renderer;
-  try {
-    renderer = std::make_unique<OffscreenRenderer>(s.model->get());
-  } catch (const Error& e) {
-    GTEST_SKIP() << "no EGL on this machine: " << e.what();
-  }
+  std::string no_egl;
+  const auto renderer = make_renderer(s, no_egl);
+  if (!renderer) GTEST_SKIP() << "no EGL on this machine: " << no_egl;
   MujocoSim sim(s.model, make_sim_options(s.task));
   sim.reset(s.task.T_world_object_start, 0);
   const auto image = renderer->render(sim.data(), {});
@@ -371,6 +367,114 @@ TEST(Pipeline, EvaluationDoesNotDependOnTheThreadCount) {
     EXPECT_EQ(a[i].measurements.T_world_object_end.matrix(),
               b[i].measurements.T_world_object_end.matrix());
 }
+
+// A trial run with a step observer (how videos are filmed) ends exactly as the same trial without.
+TEST(MujocoSim, AStepObserverSeesEveryPhysicsStepAndChangesNothing) {
+  Scene s(spray_file());
+  const GraspMoveActuatePrimitive primitive(s.hand);
+  PrimitiveCandidate c;
+  c.T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(-0.1, 0, 0.1));
+  c.q = Eigen::VectorXd::Constant(16, 0.3);
+  const Pose start = trial_start_poses(s.task, 1, 9)[0];
+  const auto run = [&](bool observe, long& calls, double& last_t) {
+    MujocoSim sim(s.model, make_sim_options(s.task));
+    sim.reset(start, 1000);
+    if (observe)
+      sim.set_step_observer([&](double t) {
+        EXPECT_GT(t, last_t);
+        last_t = t;
+        ++calls;
+      });
+    const auto r = execute_primitive(sim, primitive, c, {}, make_primitive_task(s.task, start),
+                                     make_reward_params(s.task, start));
+    EXPECT_NEAR(last_t, observe ? sim.time() : 0.0, 1e-9);
+    return r;
+  };
+  long calls_a = 0, calls_b = 0;
+  double last_a = 0, last_b = 0;
+  const auto a = run(false, calls_a, last_a), b = run(true, calls_b, last_b);
+  EXPECT_EQ(a.measurements.T_world_object_end.matrix(), b.measurements.T_world_object_end.matrix());
+  EXPECT_EQ(a.reward.reward, b.reward.reward);
+  EXPECT_EQ(calls_b, std::lround(last_b / s.model->timestep()));
+}
+
+TEST(TrainingPlot, DrawsTheCurvesOfATrainingLog) {
+  Scene s(spray_file());
+  std::string no_egl;
+  const auto renderer = make_renderer(s, no_egl);
+  if (!renderer) GTEST_SKIP() << "no EGL on this machine: " << no_egl;
+  TrainingLog log;
+  EXPECT_THROW(training_curves_png(*renderer, log), Error);
+  for (long u = 1; u <= 30; ++u) {
+    TrainingLogRow r;
+    r.update = u;
+    r.episodes = 64 * u;
+    r.mean_return = std::sqrt(double(u));
+    r.entropy = 10 - 0.1 * u;
+    r.approx_kl = 0.01;
+    if (u % 5 == 0) r.validation_success = u / 30.0;
+    log.add(r);
+  }
+  const RgbImage png = decode_png(training_curves_png(*renderer, log));
+  EXPECT_EQ(png.width, renderer->width());
+  EXPECT_EQ(png.height, renderer->height());
+  // Lines in each panel's own colour: blue (return), green (success), orange, red.
+  const auto count = [&](auto&& is) {
+    long n = 0;
+    for (std::size_t i = 0; i < png.rgb.size(); i += 3)
+      if (is(png.rgb[i], png.rgb[i + 1], png.rgb[i + 2])) ++n;
+    return n;
+  };
+  EXPECT_GT(count([](int r, int g, int b) { return b > 150 && r < 80 && g < 140; }), 100);
+  EXPECT_GT(count([](int r, int g, int b) { return g > 120 && r < 80 && b < 100; }), 100);
+  EXPECT_GT(count([](int r, int g, int b) { return r > 200 && g > 80 && g < 150 && b < 60; }), 100);
+}
+
+#ifdef CODEX_HAS_VIDEO
+// A filmed trial decodes to the frames it wrote, at the renderer's size, with one chapter per
+// stage and the result, and ends as the same trial unfilmed.
+TEST(TrialVideo, AFilmedTrialDecodesToItsFramesAndChaptersAndMatchesTheTrial) {
+  Scene s(spray_file());
+  std::string no_egl;
+  const auto renderer = make_renderer(s, no_egl);
+  if (!renderer) GTEST_SKIP() << "no EGL on this machine: " << no_egl;
+  const GraspMoveActuatePrimitive primitive(s.hand);
+  PrimitiveCandidate c;
+  c.T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(-0.1, 0, 0.1));
+  c.q = Eigen::VectorXd::Constant(16, 0.3);
+  const Pose start = trial_start_poses(s.task, 1, 9)[0];
+  MujocoSim plain(s.model, make_sim_options(s.task)), filmed(s.model, make_sim_options(s.task));
+  plain.reset(start, 1000);
+  filmed.reset(start, 1000);
+  const auto task = make_primitive_task(s.task, start);
+  const auto reward = make_reward_params(s.task, start);
+  const auto a = execute_primitive(plain, primitive, c, {}, task, reward);
+  const auto dir = std::filesystem::temp_directory_path() / "codex_trial_video_test";
+  std::filesystem::create_directories(dir);
+  const auto f = film_trial(*renderer, filmed, CameraView{}, dir / "trial.mp4", "test", primitive,
+                            c, {}, task, reward, 15);
+  EXPECT_EQ(a.measurements.T_world_object_end.matrix(),
+            f.episode.measurements.T_world_object_end.matrix());
+  const Mp4Info info = read_mp4_info(dir / "trial.mp4");
+  EXPECT_EQ(info.frames, f.frames);
+  EXPECT_EQ(info.width, renderer->width());
+  EXPECT_EQ(info.height, renderer->height());
+  EXPECT_NEAR(info.fps, 15, 1e-9);
+  // One frame at the start, one per 1/15 s of the primitive, 15 holding the verdict.
+  const double duration = a.targets.back().time_s;
+  EXPECT_NEAR(double(f.frames), 1 + duration * 15 + 15, 2);
+  ASSERT_EQ(info.chapters.size(), 5u);
+  EXPECT_EQ(info.chapters[0].title, "1 pre-contact");
+  EXPECT_EQ(info.chapters[3].title, "4 move + actuate");
+  EXPECT_EQ(info.chapters[4].title, "result");
+  for (std::size_t k = 1; k < info.chapters.size(); ++k)
+    EXPECT_GT(info.chapters[k].start_s, info.chapters[k - 1].start_s);
+  const auto timing = primitive.timing();
+  EXPECT_NEAR(info.chapters[1].start_s, timing.pre_contact_s, 2.0 / 15);
+  EXPECT_NEAR(info.chapters[4].start_s, duration, 2.0 / 15);
+  std::filesystem::remove_all(dir);
+}
+#endif
 
 TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   std::ifstream in(spray_file());
