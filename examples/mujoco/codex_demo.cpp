@@ -547,7 +547,7 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     // The library's training loop with the callback protocol: stop on Ctrl-C (after the update in
     // flight), log the curve, checkpoint and record after every update, show progress.
     ProgressBar bar("PPO training       ", planned);
-    double recent = 0;
+    double recent = curve.empty() ? 0 : curve.rows().back().mean_return;
     const auto t0 = Clock::now();
     const double trained_before = trained_s;
     const auto training_seconds = [&] {

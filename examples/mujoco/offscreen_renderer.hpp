@@ -104,7 +104,7 @@ class OffscreenRenderer {
     const mjrRect viewport{0, 0, width_, height_};
     mjr_render(viewport, &scene_, &context_mj_);
     if (!caption.empty())
-      mjr_overlay(mjFONT_BIG, mjGRID_TOPLEFT, viewport, caption.c_str(), nullptr, &context_mj_);
+      mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, caption.c_str(), nullptr, &context_mj_);
     return read_pixels();
   }
 
