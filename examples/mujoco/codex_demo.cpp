@@ -203,6 +203,7 @@ struct TaskReport {
   bool interrupted = false;
 };
 
+constexpr int kVideoFps = 30;
 constexpr int kValidationStarts = 10;  // the policy's grasp choice: validation starts per candidate
 
 // What every stage of one task's run shares.
@@ -689,6 +690,8 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
     const Vector3 mid = 0.5 * (task.T_world_object_start.translation() + T_goal.translation()) +
                         Vector3(0, 0, 0.08);
     const CameraView view{mid, 0.75, 135, -22};
+    const PrimitiveTask primitive_task = make_primitive_task(task, T_goal);
+    const RewardParams reward = make_reward_params(task, T_goal);
     sim.place(T_goal, make_sim_options(task).T_world_palm_home,
               Eigen::VectorXd::Zero(LeapHand::kNumJoints));
     write_file_atomically(dir / "goal.png", renderer.render_png(sim.data(), view));
@@ -700,10 +703,9 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
         renderer.render_png(
             sim.data(),
             {task.T_world_object_start.translation() + Vector3(0, 0, 0.1), 0.5, 135, -22}));
-    sim.reset(trials[0].T_world_object_start, 1000);
+    sim.reset(trials[0].T_world_object_start, trial_reset_seed(0));
     execute_primitive(sim, primitive, candidates[trials[0].candidate],
-                      decode_action(trials[0].action), make_primitive_task(task, T_goal),
-                      make_reward_params(task, T_goal));
+                      decode_action(trials[0].action), primitive_task, reward);
     write_file_atomically(dir / "final.png", renderer.render_png(sim.data(), view));
     renders = {{"goal", "goal.png"}, {"grasp", "grasp.png"}, {"final", "final.png"}};
     if (!r.training_log.empty()) {
@@ -723,7 +725,7 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
         const std::vector<RewardBreakdown>* results;
         std::size_t candidate;
         const Eigen::VectorXd* action;
-        std::size_t seed_offset;  // the trial's index in its evaluate() call, starts * candidate
+        std::size_t first_index;  // of the kind's trials in their evaluate() call
       };
       const Eigen::VectorXd zero = Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize);
       const std::vector<Kind> kinds = {
@@ -744,12 +746,11 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
             std::snprintf(name, sizeof(name), "%s_%s_trial%02zu", k.name,
                           want_success ? "success" : "failure", i);
             const std::string file = std::string("videos/") + name + ".mp4";
-            sim.reset(starts[i], 1000 + k.seed_offset + i);
+            sim.reset(starts[i], trial_reset_seed(k.first_index + i));
             const auto f = film_trial(renderer, sim, view, dir / file,
                                       k.label + ", test trial " + std::to_string(i), primitive,
                                       candidates[k.candidate], decode_action(*k.action),
-                                      make_primitive_task(task, T_goal),
-                                      make_reward_params(task, T_goal));
+                                      primitive_task, reward, kVideoFps);
             const std::string poster = std::string("videos/") + name + ".png";
             write_file_atomically(
                 dir / poster, encode_png(f.last_frame, renderer.width(), renderer.height()));
@@ -767,7 +768,7 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
                               {"verdict", trial_verdict(f.episode.reward)},
                               {"matches_evaluation", same},
                               {"frames", f.frames},
-                              {"fps", 30}});
+                              {"fps", kVideoFps}});
             bar.show(++filmed, "");
           }
         }

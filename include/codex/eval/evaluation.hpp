@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cmath>
 #include <concepts>
+#include <cstdint>
 #include <functional>
 #include <mutex>
 #include <random>
@@ -127,12 +128,16 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   return s;
 }
 
+// The reset seed evaluate() gives trial i of its list: replaying trial i (to film it, say) means
+// resetting with the same start and this seed.
+inline std::uint64_t trial_reset_seed(std::size_t i) { return 1000 + static_cast<std::uint64_t>(i); }
+
 // A simulator factory: callable with no arguments, returning a simulator by value.
 template <typename F>
 concept SimulatorFactory = std::invocable<F&> && !std::is_void_v<std::invoke_result_t<F&>>;
 
 // Runs every trial on num_threads threads, one simulator each (trial i resets its simulator with
-// seed 1000 + i); results in trial order, independent of the thread count. on_done(n) is called
+// seed trial_reset_seed(i)); results in trial order, independent of the thread count. on_done(n) is called
 // (serialised) after each trial with the number done so far.
 template <SimulatorFactory MakeSimulator, HandModel Hand>
 std::vector<EpisodeResult> evaluate(MakeSimulator&& make_simulator,
@@ -155,7 +160,7 @@ std::vector<EpisodeResult> evaluate(MakeSimulator&& make_simulator,
     Sim sim = make_simulator();
     for (std::size_t i = b; i < e; ++i) {
       const auto& t = trials[i];
-      sim.reset(t.T_world_object_start, 1000 + i);
+      sim.reset(t.T_world_object_start, trial_reset_seed(i));
       out[i] = execute_primitive(sim, primitive, candidates[t.candidate],
                                  decode_action<Hand>(t.action), task, reward);
       const int n = ++done;

@@ -53,6 +53,13 @@ class TrainingLog {
       "validation_success",        "entropy",       "approx_kl",    "clip_fraction",
       "policy_loss", "value_loss", "explained_variance", "learning_rate", "early_stopped"};
 
+  // The CSV's first line: the column names, comma-separated.
+  static std::string header() {
+    std::string h;
+    for (std::size_t c = 0; c < kColumns.size(); ++c) h += std::string(c ? "," : "") + kColumns[c];
+    return h;
+  }
+
   const std::vector<TrainingLogRow>& rows() const { return rows_; }
   bool empty() const { return rows_.empty(); }
 
@@ -71,8 +78,7 @@ class TrainingLog {
   std::string csv() const {
     std::ostringstream out;
     out.precision(9);
-    for (std::size_t c = 0; c < kColumns.size(); ++c) out << (c ? "," : "") << kColumns[c];
-    out << "\n";
+    out << header() << "\n";
     for (const auto& r : rows_) {
       out << r.update << "," << r.episodes << "," << r.seconds << "," << r.mean_return << ","
           << r.episodes_ended << ",";
@@ -108,11 +114,8 @@ class TrainingLog {
         start = comma + 1;
       }
       if (line_no == 1) {
-        std::string expected;
-        for (std::size_t c = 0; c < kColumns.size(); ++c)
-          expected += std::string(c ? "," : "") + kColumns[c];
-        if (line != expected)
-          throw Error("training log '" + path.string() + "': the header is not '" + expected +
+        if (line != header())
+          throw Error("training log '" + path.string() + "': the header is not '" + header() +
                       "'");
         continue;
       }
