@@ -92,6 +92,34 @@ else()
   message(STATUS "codex: nlohmann_json not found, codex/io/run_files.hpp unusable (install nlohmann-json3-dev)")
 endif()
 
+# Optional: data-parallel training over processes and machines through MPI
+# (codex/distributed/mpi_communicator.hpp; Debian: libopenmpi-dev openmpi-bin). The target codex::mpi
+# adds MPI; without it everything runs in one process. CODEX_WITH_MPI=OFF ignores an installed MPI.
+option(CODEX_WITH_MPI "Use MPI when it is found (codex::mpi, the 2-rank tests, codex-demo under mpirun)" ON)
+if(CODEX_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+endif()
+if(MPI_CXX_FOUND)
+  add_library(codex_mpi INTERFACE)
+  add_library(codex::mpi ALIAS codex_mpi)
+  target_link_libraries(codex_mpi INTERFACE codex MPI::MPI_CXX)
+  target_compile_definitions(codex_mpi INTERFACE CODEX_HAS_MPI=1)
+  set_target_properties(codex_mpi PROPERTIES EXPORT_NAME mpi)
+  list(APPEND codex_export_targets codex_mpi)
+  # How codex's tests start 2 ranks: Open MPI also wants --oversubscribe on a machine that reports
+  # fewer than 2 slots.
+  set(CODEX_MPIRUN_2 ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 ${MPIEXEC_PREFLAGS})
+  execute_process(COMMAND ${MPIEXEC_EXECUTABLE} --version OUTPUT_VARIABLE codex_mpiexec_version
+                  ERROR_QUIET)
+  if(codex_mpiexec_version MATCHES "Open MPI|OpenRTE")
+    list(APPEND CODEX_MPIRUN_2 --oversubscribe)
+  endif()
+  string(REGEX MATCH "[^\n]*" codex_mpiexec_version "${codex_mpiexec_version}")
+  message(STATUS "codex: MPI found (${codex_mpiexec_version}), multi-process training enabled (codex::mpi)")
+else()
+  message(STATUS "codex: MPI not found or CODEX_WITH_MPI=OFF, codex/distributed/mpi_communicator.hpp unusable (install libopenmpi-dev openmpi-bin)")
+endif()
+
 # Warning flags for codex's own tests, examples and benchmarks (never forced on users).
 add_library(codex_project_warnings INTERFACE)
 target_compile_options(codex_project_warnings INTERFACE -Wall -Wextra -Wpedantic

@@ -11,6 +11,7 @@ packages=(
   libcurl4-openssl-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev libpng-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -2,7 +2,8 @@
 # The unit tests under AddressSanitizer and UndefinedBehaviorSanitizer, in build-sanitize/: the
 # library's (run-file readers and their fuzz test among them), then the hardware adapter's (the
 # Dynamixel driver, its fuzzed packet parser and the simulated bus) and the VLM client's. Any
-# finding aborts the test that made it, so the run fails.
+# finding aborts the test that made it, so the run fails. MPI is left out (CODEX_WITH_MPI=OFF): its
+# two-rank tests run in the regular build, and the collective code's one-process path is tested here.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
@@ -10,6 +11,7 @@ jobs=$(nproc)
 configure() {
   cmake -S . -B build-sanitize -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DCODEX_BUILD_EXAMPLES="$1" -DCODEX_BUILD_BENCHMARKS=OFF -DCODEX_CHECK_HEADERS=OFF -DCODEX_BUILD_PYTHON=OFF \
+  -DCODEX_WITH_MPI=OFF \
   -DCMAKE_CXX_FLAGS="-O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 }

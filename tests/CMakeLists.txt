@@ -69,6 +69,24 @@ codex_add_test(rl gae)
 codex_add_test(rl gaussian_policy)
 codex_add_test(rl ppo)
 codex_add_test(rl training_log)
+
+codex_add_test(distributed communicator)
+# Data-parallel PPO over MPI, under `mpirun -np 2` (label "mpi", not "unit": the sanitizer run leaves
+# it out). Root may run it (Open MPI refuses root unless told), and Open MPI may place 2 ranks on a
+# machine that reports fewer slots.
+if(TARGET codex::mpi)
+  add_executable(distributed_mpi_ppo_test distributed/mpi_ppo_test.cpp)
+  target_link_libraries(distributed_mpi_ppo_test PRIVATE codex::mpi codex_project_warnings GTest::gtest)
+  add_test(NAME distributed.mpi_2_ranks.collectives
+    COMMAND ${CODEX_MPIRUN_2} $<TARGET_FILE:distributed_mpi_ppo_test> ${MPIEXEC_POSTFLAGS}
+            --gtest_filter=-*Learn*)
+  add_test(NAME distributed.mpi_2_ranks.pendulum_learns
+    COMMAND ${CODEX_MPIRUN_2} $<TARGET_FILE:distributed_mpi_ppo_test> ${MPIEXEC_POSTFLAGS}
+            --gtest_filter=*Learn*)
+  set_tests_properties(distributed.mpi_2_ranks.collectives distributed.mpi_2_ranks.pendulum_learns
+    PROPERTIES LABELS "mpi;distributed" PROCESSORS 2 TIMEOUT 600
+               ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+endif()
 codex_add_test(io html_report)
 codex_add_test(core callbacks)
 
@@ -145,6 +163,8 @@ set(codex_headers_needing_io codex/io/run_files.hpp codex/io/synthesis_json.hpp 
 set(codex_headers_needing_qhull codex/grasp/ferrari_canny.hpp)
 set(codex_headers_needing_assimp codex/geometry/mesh_loading.hpp)
 set(codex_headers_needing_video codex/io/mp4_video.hpp)
+set(codex_headers_needing_mpi codex/distributed/mpi_communicator.hpp)
+set(codex_header_units_mpi "")
 set(codex_header_units_video "")
 set(codex_header_units_assimp "")
 set(codex_header_units_plain "")
@@ -162,6 +182,8 @@ foreach(header ${codex_public_headers})
     list(APPEND codex_header_units_assimp ${source})
   elseif(header IN_LIST codex_headers_needing_video)
     list(APPEND codex_header_units_video ${source})
+  elseif(header IN_LIST codex_headers_needing_mpi)
+    list(APPEND codex_header_units_mpi ${source})
   else()
     list(APPEND codex_header_units_plain ${source})
   endif()
@@ -179,6 +201,10 @@ endif()
 if(TARGET codex::video)
   add_library(codex_header_units_video OBJECT ${codex_header_units_video})
   target_link_libraries(codex_header_units_video PRIVATE codex::video codex_project_warnings)
+endif()
+if(TARGET codex::mpi)
+  add_library(codex_header_units_mpi OBJECT ${codex_header_units_mpi})
+  target_link_libraries(codex_header_units_mpi PRIVATE codex::mpi codex_project_warnings)
 endif()
 if(TARGET codex::qhull)
   add_library(codex_header_units_qhull OBJECT ${codex_header_units_qhull})

@@ -2,6 +2,7 @@
 // observation normalisation, and return-based reward scaling (gym's NormalizeReward).
 #pragma once
 
+#include <codex/distributed/communicator.hpp>
 #include <codex/error.hpp>
 
 #include <Eigen/Core>
@@ -29,6 +30,30 @@ class RunningMeanStd {
     const Eigen::VectorXd batch_mean = b.rowwise().mean();
     const Eigen::VectorXd batch_var = (b.colwise() - batch_mean).rowwise().squaredNorm() / n;
     merge(batch_mean, batch_var, n);
+  }
+
+  // Merges the union of every rank's batch (collective: every rank calls it with its own batch, all
+  // end with the same statistics, equal to one update with all the ranks' columns, to rounding).
+  // One rank: exactly update(batch).
+  template <typename Derived>
+  void update(const Eigen::MatrixBase<Derived>& batch, Communicator& comm) {
+    if (!comm.distributed()) return update(batch);
+    if (batch.rows() != mean_.size())
+      detail::throw_bad_argument("batch", std::to_string(batch.rows()) + " rows",
+                                 "must have " + std::to_string(mean_.size()) + " rows");
+    const Eigen::MatrixXd b = batch.template cast<double>();
+    const Eigen::Index d = mean_.size();
+    // Pass 1: the count and the sum; pass 2: squared deviations from the union's mean.
+    Eigen::VectorXd buffer(d + 1);
+    buffer(0) = double(b.cols());
+    buffer.tail(d) = b.rowwise().sum();
+    comm.sum(buffer);
+    const double n = buffer(0);
+    if (n == 0) return;
+    const Eigen::VectorXd batch_mean = buffer.tail(d) / n;
+    Eigen::VectorXd squares = (b.colwise() - batch_mean).rowwise().squaredNorm();
+    comm.sum(squares);
+    merge(batch_mean, squares / n, n);
   }
 
   // Merges statistics of another sample set: mean, population variance and count.
@@ -79,11 +104,15 @@ class RewardScaler {
       : returns_(Eigen::VectorXd::Zero(num_envs)), rms_(1), gamma_(gamma) {}
 
   // rewards and dones are per environment for one step; returns the scaled rewards.
+  // With a communicator, the return statistics are those of every rank's environments (collective).
   Eigen::VectorXd scale(const Eigen::VectorXd& rewards,
                         const Eigen::Array<bool, Eigen::Dynamic, 1>& dones, double clip = 10.0,
-                        double eps = 1e-8) {
+                        double eps = 1e-8, Communicator* comm = nullptr) {
     returns_ = returns_ * gamma_ + rewards;
-    rms_.update(returns_.transpose());
+    if (comm != nullptr)
+      rms_.update(returns_.transpose(), *comm);
+    else
+      rms_.update(returns_.transpose());
     const double inv = 1.0 / std::sqrt(rms_.var()(0) + eps);
     for (Eigen::Index i = 0; i < returns_.size(); ++i)
       if (dones(i)) returns_(i) = 0.0;

@@ -7,10 +7,22 @@
 // running observation normalisation and return-based reward scaling (both clipped at +-10),
 // unclipped actions stored (environments clip). Checkpoints hold everything needed to continue a
 // run bit for bit.
+//
+// Data-parallel over processes (given a Communicator, codex/distributed/communicator.hpp, e.g. MPI):
+// every rank runs its own environments (the same number on every rank) and its own rollouts;
+// before every Adam step the minibatch gradients are averaged over the ranks (OpenAI Baselines'
+// MpiAdam), advantages are normalised over the union of the ranks' minibatches, the KL early stop
+// acts on the ranks' mean KL, and the observation and return statistics are those of every rank's
+// samples; so the ranks' parameters stay identical and one update is the single-process update of
+// the union batch. Rank 0's parameters are broadcast at the start; each rank's generator and
+// environment reset are seeded from (seed, rank) (rank_seed); global_step counts every rank's
+// steps; a stop requested on any rank stops all; a checkpoint (collective) holds every rank's
+// environments and generators and is written by rank 0.
 #pragma once
 
 #include <codex/atomic_file.hpp>
 #include <codex/callbacks.hpp>
+#include <codex/distributed/communicator.hpp>
 #include <codex/rl/adam.hpp>
 #include <codex/rl/gae.hpp>
 #include <codex/rl/gaussian_policy.hpp>
@@ -51,6 +63,23 @@ struct PpoConfig {
     PpoConfig c;
     c.normalize_observations = true;
     c.scale_rewards = true;
+    return c;
+  }
+  // rl-baselines3-zoo's Pendulum-v1 settings (hyperparams/ppo.yml) for 4 environments: 1024 steps
+  // each, minibatches of 64, 10 epochs, gamma 0.9, lambda 0.95, lr 1e-3 annealed, no value
+  // clipping (SB3's default), return-based reward scaling; no observation normalisation (it slowed
+  // learning here) and a plain diagonal Gaussian instead of zoo's gSDE. With K ranks, give each
+  // 4 / K environments and the union batch is this one.
+  static PpoConfig rl_zoo_pendulum() {
+    PpoConfig c = cleanrl();
+    c.num_steps = 1024;
+    c.num_minibatches = 64;
+    c.update_epochs = 10;
+    c.gamma = 0.9;
+    c.gae_lambda = 0.95;
+    c.learning_rate = 1e-3;
+    c.loss.clip_value_loss = false;
+    c.normalize_observations = false;
     return c;
   }
   // ManiSkill3 examples/baselines/ppo/ppo.py (512 envs x 50 steps in its own runs).
@@ -105,7 +134,9 @@ struct PpoUpdateStats {
   int minibatches = 0;
   bool early_stopped = false;
   std::vector<double>
-      finished_episode_returns;  // raw (unscaled) returns of episodes ended this rollout
+      finished_episode_returns;  // raw (unscaled) returns of episodes ended this rollout (all ranks)
+  int ranks = 1;                       // processes training together
+  CommunicationStats communication;   // this rank's collective calls in the rollout and update
   long planned_updates = 0;      // of the run this update belongs to
 
   // For callbacks (codex/callbacks.hpp): updates done of planned.
@@ -124,7 +155,12 @@ class Ppo {
   using Matrix = MatrixX<Scalar>;
   using Vector = VectorX<Scalar>;
 
-  Ppo(Env& env, PpoConfig config) : env_(&env), config_(std::move(config)) {
+  // ranks: the processes training together (nullptr: this process alone); not owned, must outlive
+  // this.
+  // Collective when comm has several ranks: every rank constructs its Ppo with the same
+  // configuration and the same number of environments.
+  Ppo(Env& env, PpoConfig config, Communicator* ranks = nullptr)
+      : env_(&env), config_(std::move(config)), comm_(ranks) {
     config_.validate();
     ActorCriticShape shape{env.observation_size(), env.action_size(), config_.actor_hidden,
                            config_.critic_hidden, config_.activation};
@@ -136,6 +172,7 @@ class Ppo {
     reward_scaler_ = RewardScaler(env.num_envs(), config_.gamma);
     episode_returns_ = Eigen::VectorXd::Zero(env.num_envs());
     episode_lengths_ = Eigen::VectorXi::Zero(env.num_envs());
+    if (comm()->distributed()) join_ranks();
   }
 
   ActorCritic<Scalar>& agent() { return agent_; }
@@ -144,6 +181,9 @@ class Ppo {
   long global_step() const { return global_step_; }
   long updates_done() const { return update_; }
   const RunningMeanStd& observation_statistics() const { return obs_rms_; }
+  Communicator& communicator() const { return *comm(); }
+  // Environment steps of one update, all ranks.
+  long batch_size() const { return long(config_.num_steps) * env_->num_envs() * comm()->size(); }
 
   // Observations as the policy sees them (normalised with the current statistics if enabled).
   Matrix policy_input(const Eigen::MatrixXd& raw) const {
@@ -159,37 +199,62 @@ class Ppo {
   // Collects one rollout and runs one update. Callback semantics of train() apply.
   PpoUpdateStats iterate(long planned_updates) {
     if (!started_) start();
+    const CommunicationStats before = comm()->statistics();
     ++update_;
     collect();
-    return optimize(planned_updates);
+    PpoUpdateStats stats = optimize(planned_updates);
+    stats.communication = comm()->statistics() - before;
+    return stats;
   }
 
-  // Trains until total_env_steps environment steps (all environments) have been taken, counting the
-  // steps of a resumed run. Callbacks follow codex/callbacks.hpp: each is called after every update
+  // Trains until total_env_steps environment steps (all environments of all ranks) have been taken,
+  // counting the steps of a resumed run. Callbacks follow codex/callbacks.hpp: each is called after every update
   // with (*this, const PpoUpdateStats&) or with the stats alone; one returning true stops after
   // that update (StopWhen, CheckpointEvery, OnProgress, or a plain lambda).
   template <typename... Callbacks>
   void train(long total_env_steps, Callbacks&&... callbacks) {
-    const long batch = long(config_.num_steps) * env_->num_envs();
-    const long planned = total_env_steps / batch;
+    const long planned = total_env_steps / batch_size();
     detail::callbacks_begin(*this, callbacks...);
     while (update_ < planned) {
       const PpoUpdateStats stats = iterate(planned);
-      if (detail::callbacks_step(*this, stats, callbacks...)) break;
+      bool stop = detail::callbacks_step(*this, stats, callbacks...);
+      if (comm()->distributed()) stop = comm()->any(stop);  // the ranks stop together
+      if (stop) break;
     }
     detail::callbacks_end(*this, callbacks...);
   }
 
   // Checkpoint: the agent, Adam state, normalisers, counters, generators and (if the environment
   // can save itself) the environment, in a versioned, checksummed binary file written atomically.
+  // With several ranks both are collective: every rank's environments and generators go into rank
+  // 0's file; on load rank 0 reads it and every rank restores its own part (same number of ranks).
   void save_checkpoint(const std::filesystem::path& path) const;
   void load_checkpoint(const std::filesystem::path& path);
 
  private:
+  // Checks that every rank trains the same problem, then starts all from rank 0's parameters and
+  // gives the other ranks their own generator stream.
+  void join_ranks() {
+    std::ostringstream shape;
+    shape << env_->observation_size() << ' ' << env_->action_size() << ' ' << env_->num_envs()
+          << ' ' << agent_.num_params() << ' ' << config_.num_steps << ' '
+          << config_.num_minibatches << ' ' << config_.update_epochs << ' ' << sizeof(Scalar);
+    const std::vector<std::string> shapes = comm()->all_gather(shape.str());
+    for (std::size_t r = 1; r < shapes.size(); ++r)
+      if (shapes[r] != shapes[0])
+        throw Error("Ppo: rank " + std::to_string(r) + " trains a different problem from rank 0 (" +
+                    "observation, action, environments, parameters, steps, minibatches, epochs, " +
+                    "scalar bytes: " + shapes[r] + " vs " + shapes[0] +
+                    "); every rank must run the same number of environments with the same " +
+                    "configuration");
+    comm()->broadcast(agent_.params().data(), sizeof(Scalar) * std::size_t(agent_.num_params()));
+    if (comm()->rank() > 0) gen_.seed(rank_seed(config_.seed, comm()->rank()));
+  }
+
   void start() {
-    raw_obs_ = env_->reset(config_.seed);
+    raw_obs_ = env_->reset(rank_seed(config_.seed, comm()->rank()));
     check_finite(raw_obs_, "observation", -1);
-    if (config_.normalize_observations) obs_rms_.update(raw_obs_);
+    if (config_.normalize_observations) obs_rms_.update(raw_obs_, *comm());
     started_ = true;
   }
 
@@ -225,7 +290,7 @@ class Ppo {
 
       VectorStep step = env_->step(actions.template cast<double>());
       ++global_step_counter_;
-      global_step_ += N;
+      global_step_ += long(N) * comm()->size();
       check_finite(step.observations, "observation", global_step_counter_);
       for (Eigen::Index e = 0; e < N; ++e)
         if (!std::isfinite(step.rewards(e)))
@@ -242,7 +307,8 @@ class Ppo {
           episode_lengths_(e) = 0;
         }
       const Eigen::VectorXd r = config_.scale_rewards
-                                    ? reward_scaler_.scale(step.rewards, done, config_.reward_clip)
+                                    ? reward_scaler_.scale(step.rewards, done, config_.reward_clip,
+                                                           1e-8, comm())
                                     : step.rewards;
       rewards_.row(t) = r.transpose().cast<Scalar>();
       terminated_.row(t) = step.terminated.transpose();
@@ -261,8 +327,9 @@ class Ppo {
         for (std::size_t k = 0; k < cut.size(); ++k) next_values_(t, cut[k]) = v(Eigen::Index(k));
       }
       raw_obs_ = std::move(step.observations);
-      if (config_.normalize_observations) obs_rms_.update(raw_obs_);
+      if (config_.normalize_observations) obs_rms_.update(raw_obs_, *comm());
     }
+    if (comm()->distributed()) finished_returns_ = comm()->all_gather(finished_returns_);
     // V(obs_{t+1}) for steps that did not end their episode.
     const Vector last_values = agent_.value(policy_input(raw_obs_));
     for (int t = 0; t < T; ++t)
@@ -273,6 +340,7 @@ class Ppo {
 
   PpoUpdateStats optimize(long planned_updates) {
     PpoUpdateStats stats;
+    stats.ranks = comm()->size();
     stats.update = update_;
     stats.planned_updates = planned_updates;
     stats.global_step = global_step_;
@@ -309,7 +377,9 @@ class Ppo {
       for (Eigen::Index start = 0; start + mb_size <= total; start += mb_size) {
         gather_minibatch(order, start, mb_size, obs_buf_, act_buf_, logp_flat, adv_flat, ret_flat,
                          val_flat, mb);
-        const PpoLossTerms terms = agent_.loss_and_gradient(mb, config_.loss, grads, workspace_);
+        const PpoLossTerms terms = comm()->distributed()
+                                       ? distributed_loss_and_gradient(mb, grads)
+                                       : agent_.loss_and_gradient(mb, config_.loss, grads, workspace_);
         clip_gradient_norm(grads, config_.max_grad_norm);
         adam_.step(agent_.params(), grads);
         stats.last_minibatch = terms;
@@ -330,15 +400,74 @@ class Ppo {
     stats.mean_approx_kl = sum_kl / m;
     stats.mean_clip_fraction = sum_clip / m;
     stats.entropy = static_cast<double>(agent_.entropy());
-    const double var_y = static_cast<double>((ret_flat.array() - ret_flat.mean()).square().mean());
-    const double var_res = static_cast<double>(
-        ((ret_flat - val_flat).array() - (ret_flat - val_flat).mean()).square().mean());
-    stats.explained_variance = var_y == 0 ? std::nan("") : 1.0 - var_res / var_y;
+    if (comm()->distributed()) {
+      // Over the union of the ranks' batches: means first, then squared deviations.
+      const Eigen::ArrayXd y = ret_flat.template cast<double>().array(),
+                           res = (ret_flat - val_flat).template cast<double>().array();
+      Eigen::Vector3d sums(double(y.size()), y.sum(), res.sum());
+      comm()->sum(sums);
+      const double my = sums(1) / sums(0), mres = sums(2) / sums(0);
+      Eigen::Vector2d squares((y - my).square().sum(), (res - mres).square().sum());
+      comm()->sum(squares);
+      stats.explained_variance =
+          squares(0) == 0 ? std::nan("") : 1.0 - squares(1) / squares(0);
+    } else {
+      const double var_y =
+          static_cast<double>((ret_flat.array() - ret_flat.mean()).square().mean());
+      const double var_res = static_cast<double>(
+          ((ret_flat - val_flat).array() - (ret_flat - val_flat).mean()).square().mean());
+      stats.explained_variance = var_y == 0 ? std::nan("") : 1.0 - var_res / var_y;
+    }
     return stats;
   }
 
+ public:
+  // One minibatch's loss and gradient over every rank's shard of it (collective; every rank passes
+  // its own shard of the same size): the advantages normalised with the union's mean and std,
+  // then each rank's mean gradient and loss terms averaged over the ranks, which is the gradient
+  // of the union minibatch's mean loss. What optimize() uses with several ranks; public so the
+  // equivalence can be tested.
+  PpoLossTerms distributed_loss_and_gradient(PpoMinibatch<Scalar>& mb, Vector& grads) {
+    PpoLossOptions options = config_.loss;
+    if (options.normalize_advantages) {
+      const Eigen::ArrayXd a = mb.advantages.template cast<double>().array();
+      Eigen::Vector2d sums(double(a.size()), a.sum());
+      comm()->sum(sums);
+      const double mean = sums(1) / sums(0);
+      double squares = (a - mean).square().sum();
+      comm()->sum(&squares, 1);
+      if (sums(0) > 1) {
+        const double sd = std::sqrt(squares / (sums(0) - 1));
+        mb.advantages = ((a - mean) / (sd + 1e-8)).template cast<Scalar>().matrix();
+      }
+      options.normalize_advantages = false;
+    }
+    PpoLossTerms terms = agent_.loss_and_gradient(mb, options, grads, workspace_);
+    // One message: the gradient and the loss terms.
+    const Eigen::Index P = grads.size();
+    reduce_buffer_.resize(P + 5);
+    reduce_buffer_.head(P) = grads.template cast<double>();
+    reduce_buffer_.tail(5) << terms.policy, terms.value, terms.approx_kl, terms.clip_fraction,
+        terms.total;
+    comm()->sum(reduce_buffer_);
+    reduce_buffer_ /= double(comm()->size());
+    grads = reduce_buffer_.head(P).template cast<Scalar>();
+    terms.policy = reduce_buffer_(P);
+    terms.value = reduce_buffer_(P + 1);
+    terms.approx_kl = reduce_buffer_(P + 2);
+    terms.clip_fraction = reduce_buffer_(P + 3);
+    terms.total = reduce_buffer_(P + 4);
+    return terms;
+  }
+
+ private:
+
   Env* env_;
   PpoConfig config_;
+  Communicator* comm() const { return comm_ != nullptr ? comm_ : &single_process_; }
+  mutable SingleProcess single_process_;
+  Communicator* comm_ = nullptr;  // nullptr: this process alone
+  Eigen::VectorXd reduce_buffer_;
   ActorCritic<Scalar> agent_;
   Adam<Scalar> adam_;
   RunningMeanStd obs_rms_;
@@ -436,7 +565,8 @@ class ByteReader {
 };
 
 inline constexpr char kCheckpointMagic[8] = {'C', 'O', 'D', 'E', 'X', 'P', 'P', 'O'};
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+// Version 2: the rank count and one part per rank (multi-process training).
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 
 using codex::write_file_atomically;
 
@@ -444,6 +574,23 @@ using codex::write_file_atomically;
 
 template <typename Scalar, VectorEnvironment Env>
 void Ppo<Scalar, Env>::save_checkpoint(const std::filesystem::path& path) const {
+  // This rank's part: its environments' returns, observations and state, its generator.
+  detail::ByteWriter mine;
+  mine.matrix(reward_scaler_.returns());
+  mine.pod<std::int64_t>(global_step_counter_);
+  mine.matrix(raw_obs_);
+  mine.matrix(episode_returns_);
+  mine.matrix(episode_lengths_);
+  std::ostringstream rng;
+  rng << gen_;
+  mine.text(rng.str());
+  std::ostringstream env_state;
+  if constexpr (requires(const Env& e, std::ostream& o) { e.save_state(o); })
+    env_->save_state(env_state);
+  mine.text(env_state.str());
+  const std::vector<std::string> parts = comm()->all_gather(mine.bytes());
+  if (!comm()->is_root()) return;
+
   detail::ByteWriter w;
   w.bytes().append(detail::kCheckpointMagic, 8);
   w.pod(detail::kCheckpointVersion);
@@ -452,6 +599,7 @@ void Ppo<Scalar, Env>::save_checkpoint(const std::filesystem::path& path) const 
   w.pod<std::int32_t>(env_->action_size());
   w.pod<std::int32_t>(env_->num_envs());
   w.pod<std::int64_t>(agent_.num_params());
+  w.pod<std::int32_t>(comm()->size());
   w.matrix(agent_.params());
   w.matrix(adam_.first_moment());
   w.matrix(adam_.second_moment());
@@ -459,24 +607,13 @@ void Ppo<Scalar, Env>::save_checkpoint(const std::filesystem::path& path) const 
   w.matrix(obs_rms_.mean());
   w.matrix(obs_rms_.var());
   w.pod(obs_rms_.count());
-  w.matrix(reward_scaler_.returns());
   w.matrix(reward_scaler_.statistics().mean());
   w.matrix(reward_scaler_.statistics().var());
   w.pod(reward_scaler_.statistics().count());
   w.pod<std::uint8_t>(started_);
   w.pod<std::int64_t>(update_);
   w.pod<std::int64_t>(global_step_);
-  w.pod<std::int64_t>(global_step_counter_);
-  w.matrix(raw_obs_);
-  w.matrix(episode_returns_);
-  w.matrix(episode_lengths_);
-  std::ostringstream rng;
-  rng << gen_;
-  w.text(rng.str());
-  std::ostringstream env_state;
-  if constexpr (requires(const Env& e, std::ostream& o) { e.save_state(o); })
-    env_->save_state(env_state);
-  w.text(env_state.str());
+  for (const std::string& part : parts) w.text(part);
   const std::uint64_t checksum = detail::fnv1a64(w.bytes());
   w.pod(checksum);
   detail::write_file_atomically(path, w.bytes());
@@ -484,9 +621,22 @@ void Ppo<Scalar, Env>::save_checkpoint(const std::filesystem::path& path) const 
 
 template <typename Scalar, VectorEnvironment Env>
 void Ppo<Scalar, Env>::load_checkpoint(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error("cannot open checkpoint '" + path.string() + "'");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // Rank 0 reads the file and sends it to every rank (the other ranks need not see the file); a
+  // file rank 0 cannot read fails on every rank alike.
+  std::string bytes;
+  std::uint8_t readable = 1;
+  if (comm()->is_root()) {
+    std::ifstream in(path, std::ios::binary);
+    if (in)
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    else
+      readable = 0;
+  }
+  if (comm()->distributed()) {
+    comm()->broadcast(&readable, 1);
+    if (readable) comm()->broadcast(bytes);
+  }
+  if (!readable) throw Error("cannot open checkpoint '" + path.string() + "'");
   detail::ByteReader r(bytes, path.string());
   if (bytes.size() < 8 + sizeof(std::uint64_t) ||
       bytes.compare(0, 8, std::string(detail::kCheckpointMagic, 8)) != 0)
@@ -498,7 +648,10 @@ void Ppo<Scalar, Env>::load_checkpoint(const std::filesystem::path& path) {
   r.pod<std::uint64_t>();  // magic
   const auto version = r.pod<std::uint32_t>();
   if (version != detail::kCheckpointVersion)
-    r.fail("version " + std::to_string(version) + " is not supported");
+    r.fail("version " + std::to_string(version) + " is not supported (this codex reads version " +
+           std::to_string(detail::kCheckpointVersion) +
+           "; version 1 files, written before multi-process training, cannot be resumed: start "
+           "the run afresh)");
   if (r.pod<std::uint32_t>() != sizeof(Scalar))
     r.fail("written with another scalar type (float/double)");
   if (r.pod<std::int32_t>() != env_->observation_size() ||
@@ -506,6 +659,11 @@ void Ppo<Scalar, Env>::load_checkpoint(const std::filesystem::path& path) {
     r.fail("environment sizes differ from this run's");
   if (r.pod<std::int64_t>() != agent_.num_params())
     r.fail("network sizes differ from this run's configuration");
+  const auto ranks = r.pod<std::int32_t>();
+  if (ranks != comm()->size())
+    r.fail("written by a run of " + std::to_string(ranks) + " rank(s); this run has " +
+           std::to_string(comm()->size()) + " (resume with mpirun -np " + std::to_string(ranks) +
+           ", or without mpirun for 1)");
   Vector params, m, v;
   r.matrix(params, "params");
   r.matrix(m, "adam first moment");
@@ -515,21 +673,28 @@ void Ppo<Scalar, Env>::load_checkpoint(const std::filesystem::path& path) {
   r.matrix(mean, "observation mean");
   r.matrix(var, "observation variance");
   const double count = r.pod<double>();
-  r.matrix(returns, "reward returns");
   r.matrix(rmean, "reward mean");
   r.matrix(rvar, "reward variance");
   const double rcount = r.pod<double>();
   const bool started = r.pod<std::uint8_t>() != 0;
-  const auto update = r.pod<std::int64_t>(), global_step = r.pod<std::int64_t>(),
-             counter = r.pod<std::int64_t>();
+  const auto update = r.pod<std::int64_t>(), global_step = r.pod<std::int64_t>();
+  std::string part;
+  for (int k = 0; k < ranks; ++k) {
+    std::string p = r.text();
+    if (k == comm()->rank()) part = std::move(p);
+  }
+  const std::string what = path.string() + " (rank " + std::to_string(comm()->rank()) + "'s part)";
+  detail::ByteReader mine(part, what);
+  mine.matrix(returns, "reward returns");
+  const auto counter = mine.pod<std::int64_t>();
   Eigen::MatrixXd raw_obs;
   Eigen::VectorXd ep_returns;
   Eigen::VectorXi ep_lengths;
-  r.matrix(raw_obs, "observations");
-  r.matrix(ep_returns, "episode returns");
-  r.matrix(ep_lengths, "episode lengths");
-  std::istringstream rng(r.text());
-  const std::string env_state = r.text();
+  mine.matrix(raw_obs, "observations");
+  mine.matrix(ep_returns, "episode returns");
+  mine.matrix(ep_lengths, "episode lengths");
+  std::istringstream rng(mine.text());
+  const std::string env_state = mine.text();
   // Everything parsed: commit.
   agent_.params() = params;
   adam_.first_moment() = m;
