@@ -30,6 +30,10 @@ endif()
 
 add_executable(codex-demo codex_demo.cpp)
 target_link_libraries(codex-demo PRIVATE codex::mujoco codex_project_warnings)
+# Multi-process training under mpirun when MPI is found.
+if(TARGET codex::mpi)
+  target_link_libraries(codex-demo PRIVATE codex::mpi)
+endif()
 install(TARGETS codex-demo RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
 
 if(CODEX_BUILD_TESTS)
@@ -99,6 +103,16 @@ if(CODEX_BUILD_TESTS)
             -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_resume_edited_task.cmake)
   set_tests_properties(examples.mujoco.demo_resume_edited_task PROPERTIES LABELS "examples"
                        FIXTURES_REQUIRED codex_demo_output)
+  # Two MPI ranks train one policy and resume it (when MPI is found).
+  if(TARGET codex::mpi)
+    string(REPLACE ";" "|" codex_demo_mpirun_arg "${CODEX_MPIRUN_2}")
+    add_test(NAME examples.mujoco.demo_mpi_2_ranks
+      COMMAND ${CMAKE_COMMAND} "-DMPIRUN=${codex_demo_mpirun_arg}" -DDEMO=$<TARGET_FILE:codex-demo>
+              -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_mpi
+              -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_mpi.cmake)
+    set_tests_properties(examples.mujoco.demo_mpi_2_ranks PROPERTIES LABELS "examples;mpi"
+      PROCESSORS 2 ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endif()
   codex_add_cli_test(NAME examples.mujoco.demo_help PROGRAM codex-demo ARGS --help
                      EXPECT "usage: codex-demo")
   codex_add_cli_test(NAME examples.mujoco.demo_fractional_budget PROGRAM codex-demo

@@ -21,6 +21,12 @@
 // atomically. Training checkpoints after every PPO update; Ctrl-C stops after the current update
 // with the checkpoint saved, and --resume continues from it (and reuses the goal pose and the
 // candidates found before), so an interrupted or crashed run loses at most one update.
+//
+// Under MPI (mpirun -np K codex-demo ...; built when MPI is found) one policy trains with K x --envs
+// environments: rank 0 runs the whole pipeline and writes every file; the other ranks receive the
+// goal pose and the candidates from it, run their own environments and join every PPO update
+// (codex/rl/ppo.hpp averages the gradients); training.json records the ranks. --threads defaults
+// while training to the machine's cores divided among the ranks on it.
 #include "offscreen_renderer.hpp"
 #include "pipeline.hpp"
 #include "training_plot.hpp"
@@ -31,6 +37,10 @@
 #include "mujoco_imager.hpp"
 #endif
 
+#include <codex/distributed/communicator.hpp>
+#ifdef CODEX_HAS_MPI
+#include <codex/distributed/mpi_communicator.hpp>
+#endif
 #include <codex/io/arguments.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
@@ -55,6 +65,11 @@ using Clock = std::chrono::steady_clock;
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
 
+// The processes training together: this one alone, or the ranks of an mpirun job (set in main).
+// Rank 0 runs the pipeline; the others only train (run_training_worker).
+Communicator* g_ranks = nullptr;
+int g_ranks_on_this_host = 1;
+
 constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
@@ -78,7 +93,11 @@ constexpr const char* kUsage =
     "  --proposer P      goal-pose proposals: cem (VLM-CEM's Gaussian CEM, default), pivot (the\n"
     "                    RL+PIVOT baseline's), vlm (the VLM proposes; needs --scorer vlm)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
-    "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n";
+    "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n"
+    "\n"
+    "Under MPI (mpirun -np K codex-demo ...) one policy trains with K x --envs environments; rank 0\n"
+    "writes everything, --budget counts every rank's episodes, and --threads defaults while\n"
+    "training to this machine's cores divided among its ranks.\n";
 
 [[noreturn]] void usage(const std::string& message) {
   std::cerr << "codex-demo: " << message << "\n" << kUsage;
@@ -219,6 +238,10 @@ struct TaskRun {
   json report;
   TrainingLog training_log;  // training.csv
 };
+
+int training_threads(const Options& o) {
+  return o.threads > 0 ? o.threads : std::max(1, default_thread_count() / g_ranks_on_this_host);
+}
 
 // The one "reuse the file if present, else compute and write it" rule of --resume: the run file
 // `name` in the task's folder is read back (validated; read(path) says what it reused) when
@@ -486,7 +509,10 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   const auto& model = r.model;
   const json& task_record = r.task_record;
   const bool resume = r.resume;
-  const int threads = r.threads;
+  // While training, this machine's cores are divided among the ranks on it (the other stages run
+  // on rank 0 alone, with all of them).
+  const int threads = training_threads(o);
+  const bool root = g_ranks->is_root();
   const PrimitiveEnvConfig ec = make_env_config(task, T_goal, threads);
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
@@ -504,24 +530,28 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   pc.initial_log_std = -1.0;
   pc.target_kl = 0.05;
   pc.seed = o.seed;
-  Ppo<float, Env> ppo(env, pc);
+  Ppo<float, Env> ppo(env, pc, g_ranks);
   const auto checkpoint = dir / "checkpoint.bin", train_state = dir / "training.json";
   double trained_s = 0;
-  if (resume && std::filesystem::exists(checkpoint)) {
+  // Rank 0 decides whether to resume (only it needs to see the files); every rank restores its part.
+  std::uint8_t resume_training = root && resume && std::filesystem::exists(checkpoint);
+  g_ranks->broadcast(&resume_training, 1);
+  if (resume_training) {
     ppo.load_checkpoint(checkpoint);
-    if (std::filesystem::exists(train_state))
+    if (root && std::filesystem::exists(train_state))
       trained_s = io::read_training_file(train_state).training_seconds;
-    std::cerr << "  training: resumed from " << checkpoint.string() << " at " << ppo.global_step()
-              << " episodes\n";
+    if (root)
+      std::cerr << "  training: resumed from " << checkpoint.string() << " at "
+                << ppo.global_step() << " episodes\n";
   }
-  const long batch = long(pc.num_steps) * o.envs;
+  const long batch = ppo.batch_size();  // every rank's environments
   const long planned = std::max(1L, o.budget / batch);
   // The learning curve, one row per update (training.csv); a resumed run continues its file from
   // the checkpoint's update.
   const auto curve_file = dir / "training.csv";
   TrainingLog& curve = r.training_log;
   curve = TrainingLog{};
-  if (resume && std::filesystem::exists(checkpoint) && std::filesystem::exists(curve_file)) {
+  if (root && resume_training && std::filesystem::exists(curve_file)) {
     curve = TrainingLog::read_csv(curve_file);
     curve.truncate_after(ppo.updates_done());
   }
@@ -544,6 +574,12 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     validation_s += seconds_since(t);
     return success;
   };
+  if (!root) {
+    // Another rank: the same updates (the library's loop keeps the ranks in step and stops them
+    // together); rank 0 writes the checkpoint with this rank's part, the curve and the record.
+    ppo.train(planned * batch, StopWhen(g_interrupted), CheckpointEvery(checkpoint, 1));
+    return std::nullopt;
+  }
   {
     // The library's training loop with the callback protocol: stop on Ctrl-C (after the update in
     // flight), log the curve, checkpoint and record after every update, show progress.
@@ -554,6 +590,15 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     const auto training_seconds = [&] {
       return trained_before + seconds_since(t0) - validation_s;
     };
+    // Rank 0's collective calls per update of this run (rollout normalisers, gradients, returns).
+    CommunicationStats communication;
+    long updates_this_run = 0;
+    const auto communication_json = [&] {
+      const double n = double(std::max(1L, updates_this_run));
+      return json{{"calls", double(communication.calls) / n},
+                  {"bytes", double(communication.bytes) / n},
+                  {"seconds", communication.seconds / n}};
+    };
     const auto write_record = [&](const Ppo<float, Env>& p) {
       write_json(train_state, {{"training_seconds", trained_s},
                                {"validation_seconds", validation_s},
@@ -561,12 +606,17 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
                                {"task", task_record},
                                {"episodes", p.global_step()},
                                {"updates", p.updates_done()},
+                               {"ranks", g_ranks->size()},
+                               {"environments_per_rank", o.envs},
+                               {"communication_per_update", communication_json()},
                                {"last_mean_return", recent}});
     };
     ppo.train(planned * batch, StopWhen(g_interrupted),
               [&](const PpoUpdateStats& stats) {
                 recent = stats.mean_finished_return();
                 trained_s = training_seconds();
+                communication += stats.communication;
+                ++updates_this_run;
               },
               LogTrainingCurve(curve, curve_file, training_seconds, validate,
                                std::max(1L, planned / 10)),
@@ -666,7 +716,8 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   report["training"] = {{"episodes", out.training_episodes},
                         {"seconds", out.training_s},
                         {"episodes_per_second", out.episodes_per_s},
-                        {"environments", o.envs},
+                        {"environments", o.envs * g_ranks->size()},
+                        {"ranks", g_ranks->size()},
                         {"updates", out.training_updates}};
   return trials;
 }
@@ -844,8 +895,12 @@ std::string q3_sentence(const json& q3) {
 std::string training_sentence(const TaskRun& r, const TaskReport& out) {
   return "Training: " + std::to_string(out.training_episodes) + " episodes in " +
          format(out.training_s) + " s (" + format(out.episodes_per_s) + " episodes/s, " +
-         std::to_string(r.o.envs) + " environments, " + std::to_string(r.threads) +
-         " threads). Seed " + std::to_string(r.o.seed) +
+         (g_ranks->distributed()
+              ? std::to_string(g_ranks->size()) + " MPI ranks x " + std::to_string(r.o.envs) +
+                    " environments, " + std::to_string(training_threads(r.o)) + " threads each"
+              : std::to_string(r.o.envs) + " environments, " + std::to_string(r.threads) +
+                    " threads") +
+         "). Seed " + std::to_string(r.o.seed) +
          ". The policy's grasp is the candidate whose action did best on " +
          std::to_string(kValidationStarts) +
          " validation starts, drawn apart from the test starts.";
@@ -986,6 +1041,51 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
   return r;
 }
 
+// Under MPI: what the other ranks need to train with rank 0 (the task file and rank 0's goal and
+// candidates files, as read back); an empty plan tells them the run is over.
+void send_training_plan(const std::filesystem::path& task_file, const TaskRun& r) {
+  if (!g_ranks->distributed()) return;
+  std::string plan = json{{"task_file", task_file.string()},
+                          {"goal", r.report.at("goal")},
+                          {"candidates", r.report.at("candidates")}}
+                         .dump();
+  g_ranks->broadcast_idle(plan);
+}
+void send_end_of_run() {
+  if (!g_ranks->distributed()) return;
+  std::string none;
+  g_ranks->broadcast_idle(none);
+}
+
+// Ranks other than 0: train each task rank 0 announces, until it says the run is over. Nothing is
+// written (rank 0 writes the checkpoint with every rank's part); the task file must be readable
+// here too (the same path on every machine).
+int run_training_worker(const Options& o) {
+  for (;;) {
+    std::string plan;
+    g_ranks->broadcast_idle(plan);  // while rank 0 searches, synthesises and evaluates
+    if (plan.empty()) return 0;
+    const json p = json::parse(plan);
+    const std::filesystem::path task_file = p.at("task_file").get<std::string>();
+    TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}};
+    r.dir = o.out / r.task.name;
+    r.model = MujocoModel::from_string(scene_mjcf(r.hand, r.task), r.task.mechanism.joint_name);
+    const Pose T_goal =
+        io::read_goal_file(io::RunFileReader("goal.json (from rank 0)", p.at("goal").dump()))
+            .T_world_object_goal;
+    const GraspMoveActuatePrimitive primitive = make_primitive(r.hand, r.task);
+    const auto candidates = with_squeeze(
+        r.task, primitive,
+        io::read_candidates_file(
+            io::RunFileReader("candidates.json (from rank 0)", p.at("candidates").dump()), r.hand)
+            .candidates,
+        SqueezeOptions{});
+    TaskReport out;
+    train_policy(r, primitive, candidates, T_goal, out);
+    if (g_interrupted) return 130;
+  }
+}
+
 TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   TaskRun r = start_task_run(o, task_file);
   const Pose T_goal = reuse_or_compute(
@@ -1012,6 +1112,7 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   TaskReport out;
   out.name = r.task.name;
   evaluate_analytic(r, primitive, candidates, T_goal, starts, out);
+  send_training_plan(task_file, r);
   const auto actions = train_policy(r, primitive, candidates, T_goal, out);
   if (!actions) return out;
   const auto trials = evaluate_policy(r, primitive, candidates, *actions, T_goal, starts, out);
@@ -1027,6 +1128,15 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
 }  // namespace
 
 int main(int argc, char** argv) {
+#ifdef CODEX_HAS_MPI
+  // MPI only when started by mpirun (a plain run never touches it).
+  MpiSession mpi(argc, argv);
+  const std::unique_ptr<Communicator> ranks = mpi.communicator();
+  g_ranks_on_this_host = MpiSession::ranks_on_this_host();
+#else
+  const auto ranks = std::make_unique<SingleProcess>();
+#endif
+  g_ranks = ranks.get();
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -1110,6 +1220,17 @@ int main(int argc, char** argv) {
     usage("--proposer must be cem, pivot or vlm");
   if (o.proposer == "vlm" && o.scorer != "vlm") usage("--proposer vlm needs --scorer vlm");
   std::signal(SIGINT, on_sigint);
+  if (!g_ranks->is_root()) {
+    try {
+      return run_training_worker(o);
+    } catch (const std::exception& e) {
+      std::cerr << "codex-demo (rank " << g_ranks->rank() << "): " << e.what() << "\n";
+#ifdef CODEX_HAS_MPI
+      mpi.abort(1);  // rank 0 would wait for this rank forever
+#endif
+      return 1;
+    }
+  }
   try {
     std::vector<std::filesystem::path> files;
     if (o.all) {
@@ -1123,8 +1244,12 @@ int main(int argc, char** argv) {
     std::vector<TaskReport> reports;
     for (const auto& f : files) {
       reports.push_back(run_task(o, f));
-      if (g_interrupted) return 130;
+      if (g_interrupted) {
+        send_end_of_run();
+        return 130;
+      }
     }
+    send_end_of_run();
     if (o.all) {
       std::ostringstream md;
       json rows = json::array();
@@ -1175,6 +1300,9 @@ int main(int argc, char** argv) {
     }
   } catch (const std::exception& e) {
     std::cerr << "codex-demo: " << e.what() << "\n";
+#ifdef CODEX_HAS_MPI
+    if (g_ranks->distributed()) mpi.abort(1);  // the other ranks would wait for rank 0 forever
+#endif
     return 1;
   }
   return 0;
