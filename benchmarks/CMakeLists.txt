@@ -43,3 +43,7 @@ if(Torch_FOUND)
 endif()
 codex_add_benchmark(kinematics_geometry_benchmark)
 codex_add_benchmark(grasp_synthesis_benchmark)
+# PPO over MPI ranks (mpirun -np K ppo_mpi_benchmark), when MPI is found.
+if(TARGET codex::mpi)
+  codex_add_benchmark(ppo_mpi_benchmark LIBS codex::mpi)
+endif()

@@ -19,10 +19,10 @@ namespace {
 
 using PendulumVec = codex::ParallelVectorEnv<codex::PendulumEnv>;
 
-// The rl-baselines3-zoo Pendulum-v1 settings (4 envs x 1024 steps, gamma 0.9, lambda 0.95, lr 1e-3,
-// 10 epochs, minibatch 64), no value clipping (SB3's default), return-based reward scaling and
-// linear LR annealing; no observation normalisation (it slowed learning here: 1 of 4 seeds vs 4 of
-// 4); zoo's gSDE exploration is not used (plain diagonal Gaussian).
+// PpoConfig::rl_zoo_pendulum() (rl-baselines3-zoo's Pendulum-v1 settings: 4 envs x 1024 steps,
+// gamma 0.9, lambda 0.95, lr 1e-3 annealed, 10 epochs, minibatch 64, no value clipping, return-based
+// reward scaling; no observation normalisation: it slowed learning here, 1 of 4 seeds vs 4 of 4;
+// no gSDE), with flags for the variants below (their defaults are the preset's).
 struct Variant {
   bool value_clip = false, obs_norm = false, reward_scale = true, anneal = true;
   double lr = 1e-3;
@@ -30,12 +30,7 @@ struct Variant {
 Variant g_variant;
 
 codex::PpoConfig pendulum_config(std::uint64_t seed) {
-  codex::PpoConfig c = codex::PpoConfig::cleanrl();
-  c.num_steps = 1024;
-  c.num_minibatches = 64;
-  c.update_epochs = 10;
-  c.gamma = 0.9;
-  c.gae_lambda = 0.95;
+  codex::PpoConfig c = codex::PpoConfig::rl_zoo_pendulum();
   c.learning_rate = g_variant.lr;
   c.anneal_lr = g_variant.anneal;
   c.loss.clip_value_loss = g_variant.value_clip;
