@@ -157,7 +157,7 @@ class Ppo {
 
   // ranks: the processes training together (nullptr: this process alone); not owned, must outlive
   // this.
-  // Collective when comm has several ranks: every rank constructs its Ppo with the same
+  // Collective when `ranks` has several: every rank constructs its Ppo with the same
   // configuration and the same number of environments.
   Ppo(Env& env, PpoConfig config, Communicator* ranks = nullptr)
       : env_(&env), config_(std::move(config)), comm_(ranks) {
