@@ -185,6 +185,7 @@ json summary_json(const EvaluationSummary& s) {
             {"median_deg", s.slip_median_rad * 180 / std::numbers::pi},
             {"p90_deg", s.slip_p90_rad * 180 / std::numbers::pi}}},
           {"approach_shift_median_m", s.approach_shift_median_m},
+          {"early_actuation", s.early_actuation},
           {"mean_reward", s.mean_reward},
           {"grasped", s.grasped},
           {"lifted", s.lifted},

@@ -266,7 +266,7 @@ TEST(TaskFile, ErrorsNameTheField) {
   j["object"]["mass_kg"] = -1;
   expect_field(j, "object.mass_kg");
   j = good;
-  j["actuation"]["press_start_fraction"] = 1.0;
+  j["actuation"]["press_start_fraction"] = 1.5;
   expect_field(j, "actuation.press_start_fraction");
   j = good;
   j["actuation"]["press_depth_m"] = 0.0;
@@ -498,16 +498,17 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   c.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
   c.actuation_finger = LeapFinger::kIndex;
   const Pose object = Pose::Identity();
-  const auto carry = primitive.carry(object, object, c.q, object, c.actuation_finger,
+  const auto carry = primitive.carry(c, PrimitiveParameters{}, object, object, object,
                                      Vector3::UnitX(), 0.0);
   auto st = hand.tree().make_state();
   hand.tree().forward_kinematics(c.q, Pose::Identity(), st);
   const Vector3 tip0 = hand.fingertip_position(st, LeapFinger::kIndex);
   hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
   EXPECT_NEAR((hand.fingertip_position(st, LeapFinger::kIndex) - tip0).x(), 0.02, 1e-3);
-  // A task file without them keeps the primitive's defaults (the press in the move's second half).
+  // A task file without them keeps the primitive's defaults (the press after the move).
   const TaskSpec plain = load_task(spray_file());
-  EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 0.5);
+  EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 1.0);
+  EXPECT_EQ(make_primitive(hand, plain).timing().press_hold_s, 0.5);
 }
 
 // pump_soap asks for grasps that hold without the acting finger: each candidate's l_bar is the

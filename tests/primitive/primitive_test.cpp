@@ -58,71 +58,108 @@ TEST(Primitive, StageScheduleVisitsTheRightPosesAtTheRightTimes) {
   const Pose pre = last_of(PrimitiveStage::kPreContact)->T_world_palm;
   EXPECT_NEAR((grasp.translation() - pre.translation() - 0.06 * approach).norm(), 0.0, 1e-12);
   EXPECT_TRUE(last_of(PrimitiveStage::kApproach)->T_world_palm.isApprox(grasp, 1e-12));
-  // Fingers: pre-grasp at 50 % between open (0) and q_cand, then closed to q_cand + delta_j.
+  // Fingers: pre-grasp at 50 % between open (0) and q_cand, then closed to q_cand + delta_j; the
+  // acting finger (index: LEAP joints 0-3) takes no residual before its press.
   EXPECT_TRUE(last_of(PrimitiveStage::kPreContact)->q_target.isApprox(0.5 * s.candidate.q, 1e-12));
+  Eigen::VectorXd residual = params.delta_j_grasp;
+  residual.head<4>().setZero();
   EXPECT_TRUE(last_of(PrimitiveStage::kClose)
-                  ->q_target.isApprox(
-                      s.hand.tree().clamp_to_limits(s.candidate.q + params.delta_j_grasp), 1e-12));
+                  ->q_target.isApprox(s.hand.tree().clamp_to_limits(s.candidate.q + residual),
+                                      1e-12));
   EXPECT_TRUE(last_of(PrimitiveStage::kClose)->T_world_palm.isApprox(grasp, 1e-12));
   // The first target starts from where the palm is (smoothly).
   EXPECT_LT(codex::pose_distance(targets.front().T_world_palm, palm0).translation, 0.01);
 }
 
-TEST(Primitive, StageFourKeepsTheObjectToHandTransformAndPressesAlongDact) {
+// The index fingertip (palm frame) at q.
+Vector3 index_tip(const codex::LeapHand& hand, const Eigen::VectorXd& q) {
+  auto st = hand.tree().make_state();
+  hand.tree().forward_kinematics(q, Pose::Identity(), st);
+  return hand.fingertip_position(st, codex::LeapFinger::kIndex);
+}
+
+TEST(Primitive, StageFourCarriesToTheGoalThenPressesAlongDactWhileHolding) {
   Scene s;
   const codex::GraspMoveActuatePrimitive prim(s.hand);
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
-  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
-                                s.candidate.actuation_finger, s.task.d_act_object, 2.0);
+  const auto carry = prim.carry(s.candidate, codex::PrimitiveParameters{}, s.T_world_object, palm,
+                                s.task.T_world_object_goal, s.task.d_act_object, 2.0);
   const Pose T_object_palm = codex::inverse(s.T_world_object) * palm;
-  ASSERT_FALSE(carry.empty());
-  EXPECT_NEAR(carry.back().time_s, 4.0, 1e-12);
-  // The final palm target carries the object exactly to T*.
-  EXPECT_TRUE((carry.back().T_world_palm * codex::inverse(T_object_palm))
-                  .isApprox(s.task.T_world_object_goal, 1e-12));
-  // The acting fingertip (palm frame) moves along d_act (palm frame) by the press depth; other
-  // fingers stay.
-  auto st = s.hand.tree().make_state();
-  s.hand.tree().forward_kinematics(s.candidate.q, Pose::Identity(), st);
-  const Vector3 tip0 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
-  s.hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
-  const Vector3 tip1 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
+  ASSERT_EQ(carry.size(), 50u);  // 2 s of move and 0.5 s of hold at 0.05 s
+  EXPECT_NEAR(carry[39].time_s, 4.0, 1e-12);
+  EXPECT_NEAR(carry.back().time_s, 4.5, 1e-12);
+  // The move ends at T*, and the palm holds there through the press.
+  for (std::size_t k = 39; k < carry.size(); ++k)
+    EXPECT_TRUE((carry[k].T_world_palm * codex::inverse(T_object_palm))
+                    .isApprox(s.task.T_world_object_goal, 1e-12))
+        << k;
+  // No finger moves during the move (the press waits for the object to be at T*).
+  for (std::size_t k = 0; k < 40; ++k) EXPECT_EQ(carry[k].q_target, s.candidate.q) << k;
+  // By the end the acting fingertip (palm frame) has moved along d_act (palm frame) by the press
+  // depth; other fingers stay.
+  const Vector3 tip0 = index_tip(s.hand, s.candidate.q), tip1 = index_tip(s.hand, carry.back().q_target);
   const Vector3 d_palm = T_object_palm.linear().transpose() * s.task.d_act_object;
-  EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 5e-4);
-  EXPECT_LT(((tip1 - tip0) - (tip1 - tip0).dot(d_palm) * d_palm).norm(), 1e-3);
+  EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 2e-4);
+  EXPECT_LT(((tip1 - tip0) - (tip1 - tip0).dot(d_palm) * d_palm).norm(), 5e-4);
   for (int j = 4; j < 16; ++j) EXPECT_EQ(carry.back().q_target(j), s.candidate.q(j));
+  EXPECT_DOUBLE_EQ(prim.press_start_s(), 2.0);
 }
 
-TEST(Primitive, DelayedPressHoldsTheFingerUntilItsStartThenPressesTheFullDepth) {
+// The acting finger's residual waits for the press and then decides where it ends; a finger held
+// off the mechanism (q_squeeze) presses through the gap to the same end.
+TEST(Primitive, TheActingFingersResidualAppliesToThePressOnly) {
+  Scene s;
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  codex::PrimitiveParameters params;
+  params.delta_j_grasp = Eigen::VectorXd::Constant(16, 0.04);
+  codex::PrimitiveCandidate held = s.candidate;
+  held.q_squeeze = s.candidate.q;
+  held.q_squeeze.head<4>() -= Eigen::Vector4d(0.0, 0.15, 0.1, 0.1);  // the index finger opened
+  const Eigen::VectorXd closed = prim.grasp_target(held, params);
+  EXPECT_TRUE(closed.head<4>().isApprox(s.hand.tree().clamp_to_limits(held.q_squeeze).head<4>(), 1e-12));
+  EXPECT_TRUE(closed.tail<12>().isApprox(
+      s.hand.tree().clamp_to_limits(held.q_squeeze + params.delta_j_grasp).tail<12>(), 1e-12));
+  const Pose palm = s.T_world_object * s.candidate.T_object_palm;
+  const auto carry = prim.carry(held, params, s.T_world_object, palm, s.task.T_world_object_goal,
+                                s.task.d_act_object, 0.0);
+  for (std::size_t k = 0; k < 40; ++k) EXPECT_EQ(carry[k].q_target, closed) << k;
+  Eigen::VectorXd q_res = s.candidate.q;
+  q_res.head<4>() += params.delta_j_grasp.head<4>();
+  const Vector3 d_palm = s.candidate.T_object_palm.linear().transpose() * s.task.d_act_object;
+  const Vector3 end = index_tip(s.hand, q_res) + 0.012 * d_palm;
+  EXPECT_TRUE(prim.press_end_tip(held, params, d_palm).isApprox(end, 1e-12));
+  EXPECT_LT((index_tip(s.hand, carry.back().q_target) - end).norm(), 1e-3);
+  // The other fingers keep their squeeze plus residual to the end.
+  EXPECT_TRUE(carry.back().q_target.tail<12>().isApprox(closed.tail<12>(), 1e-12));
+}
+
+TEST(Primitive, APressStartedWithinTheMoveHoldsTheFingerUntilItsStartThenPressesTheFullDepth) {
   Scene s;
   codex::PrimitiveTiming timing;
   timing.press_start_fraction = 0.5;
   const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
-  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
-                                s.candidate.actuation_finger, s.task.d_act_object, 2.0);
-  ASSERT_EQ(carry.size(), 40u);
+  const auto carry = prim.carry(s.candidate, codex::PrimitiveParameters{}, s.T_world_object, palm,
+                                s.task.T_world_object_goal, s.task.d_act_object, 2.0);
+  ASSERT_EQ(carry.size(), 50u);
   // Through the first half of the move the acting finger's targets stay at the grasp.
   for (std::size_t k = 0; k < 20; ++k) EXPECT_EQ(carry[k].q_target, s.candidate.q) << k;
   EXPECT_NE(carry[20].q_target, s.candidate.q);
   // By the end the tip has travelled the whole press depth along d_act, as without the delay.
-  auto st = s.hand.tree().make_state();
-  s.hand.tree().forward_kinematics(s.candidate.q, Pose::Identity(), st);
-  const Vector3 tip0 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
-  s.hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
-  const Vector3 tip1 = s.hand.fingertip_position(st, codex::LeapFinger::kIndex);
   const Vector3 d_palm =
       (codex::inverse(s.T_world_object) * palm).linear().transpose() * s.task.d_act_object;
-  EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 5e-4);
-  // The press fraction is the profile restarted at the press start.
-  EXPECT_DOUBLE_EQ(prim.press_fraction(0.25), 0.0);
-  EXPECT_DOUBLE_EQ(prim.press_fraction(0.75), 0.5);
+  EXPECT_NEAR((index_tip(s.hand, carry.back().q_target) - index_tip(s.hand, s.candidate.q)).dot(d_palm),
+              0.012, 2e-4);
+  // The press fraction is the profile restarted at the press start (1 s of the 2.5 s stage).
+  EXPECT_DOUBLE_EQ(prim.press_fraction(0.4), 0.0);
+  EXPECT_DOUBLE_EQ(prim.press_fraction(0.7), 0.5);
   EXPECT_DOUBLE_EQ(prim.press_fraction(1.0), 1.0);
+  EXPECT_DOUBLE_EQ(prim.press_start_s(), 1.0);
 }
 
-TEST(Primitive, PressStartOutsideTheMoveIsRefusedByName) {
+TEST(Primitive, PressTimingOutsideItsRangeIsRefusedByName) {
   const codex::LeapHand hand;
-  for (double f : {-0.1, 1.0, std::nan("")}) {
+  for (double f : {-0.1, 1.1, std::nan("")}) {
     codex::PrimitiveTiming timing;
     timing.press_start_fraction = f;
     try {
@@ -132,6 +169,19 @@ TEST(Primitive, PressStartOutsideTheMoveIsRefusedByName) {
       EXPECT_NE(std::string(e.what()).find("press_start_fraction"), std::string::npos) << e.what();
     }
   }
+  codex::PrimitiveTiming no_time;
+  no_time.press_hold_s = 0.0;  // and the press after the move: never
+  try {
+    const codex::GraspMoveActuatePrimitive prim(hand, no_time);
+    ADD_FAILURE() << "accepted a press with no time";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no time to press"), std::string::npos) << e.what();
+  }
+  no_time.press_start_fraction = 0.5;  // within the move: fine without a hold
+  EXPECT_NO_THROW(codex::GraspMoveActuatePrimitive(hand, no_time));
+  codex::PrimitiveTiming negative;
+  negative.press_hold_s = -1.0;
+  EXPECT_THROW(codex::GraspMoveActuatePrimitive(hand, negative), codex::Error);
 }
 
 TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
@@ -158,8 +208,10 @@ TEST(Primitive, LinearProfileMovesAtConstantSpeed) {
   timing.profile = codex::InterpolationProfile::kLinear;
   const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
-  const auto carry = prim.carry(s.T_world_object, palm, s.candidate.q, s.task.T_world_object_goal,
-                                std::nullopt, s.task.d_act_object, 0.0);
+  codex::PrimitiveCandidate no_press = s.candidate;
+  no_press.actuation_finger.reset();
+  const auto carry = prim.carry(no_press, codex::PrimitiveParameters{}, s.T_world_object, palm,
+                                s.task.T_world_object_goal, s.task.d_act_object, 0.0);
   ASSERT_GE(carry.size(), 3u);
   // The carried object's position advances by equal steps (the palm also turns with the object).
   const Pose T_palm_object = codex::inverse(palm) * s.T_world_object;

@@ -1,6 +1,6 @@
 // The Analytical baseline's squeeze (DexGraspNet's scheme): fingertips in contact get targets a
-// fixed depth past the surface along the inward normal; the acting finger and fingers out of
-// contact keep theirs; bad options are refused by name.
+// fixed depth past the surface along the inward normal; the acting finger is held a clearance off
+// the surface until its press; fingers out of contact keep theirs; bad options are refused by name.
 #include <codex/primitive/squeeze.hpp>
 
 #include <gtest/gtest.h>
@@ -53,10 +53,20 @@ TEST(Squeeze, AContactFingertipGoesItsDepthAlongTheInwardNormalAndNoOtherFingerM
       EXPECT_EQ(q2(j), s.q(j)) << "joint " << j;
     }
   }
-  // The acting finger keeps its targets (it presses in stage 4).
+  // The acting finger is held press_clearance_m off the surface along the outward normal (it
+  // presses in stage 4); no other finger moves.
+  o.press_clearance_m = 0.006;
   const Eigen::VectorXd q3 = codex::squeeze_configuration(s.primitive, ball, s.T_object_palm, s.q,
                                                           codex::LeapFinger::kIndex, o);
-  EXPECT_EQ(q3, s.q);
+  const Vector3 held = s.tip_object(q3, codex::LeapFinger::kIndex) - tip;
+  EXPECT_NEAR((held + 0.004 * n_in).norm(), 0.0, 5e-4) << held.transpose();
+  EXPECT_NEAR(ball.distance(s.tip_object(q3, codex::LeapFinger::kIndex)), 0.006, 5e-4);
+  EXPECT_EQ(q3.tail<12>(), s.q.tail<12>());
+  // Without a clearance it keeps its targets.
+  o.press_clearance_m = 0.0;
+  EXPECT_EQ(codex::squeeze_configuration(s.primitive, ball, s.T_object_palm, s.q,
+                                         codex::LeapFinger::kIndex, o),
+            s.q);
   // Out of contact: left alone.
   const codex::Composite far = ball_at(tip + 0.1 * n_in, 0.03);
   EXPECT_EQ(codex::squeeze_configuration(s.primitive, far, s.T_object_palm, s.q, std::nullopt, o),
@@ -93,6 +103,7 @@ TEST(Squeeze, BadOptionsAreRefusedByName) {
   for (double depth : {-0.01, std::nan("")}) {
     codex::SqueezeOptions o;
     o.depth_m = depth;
+    o.press_clearance_m = -depth;  // also refused when negative
     try {
       codex::squeeze_configuration(s.primitive, ball, s.T_object_palm, s.q, std::nullopt, o);
       ADD_FAILURE() << "accepted depth " << depth;

@@ -50,7 +50,8 @@ TEST(TaskFile, FieldsLandInTheLibrarysStructs) {
   EXPECT_DOUBLE_EQ(t.reward.goal_angle_tolerance_rad, 30 * M_PI / 180);
   EXPECT_DOUBLE_EQ(t.reward.w_force, 2.0);
   EXPECT_DOUBLE_EQ(t.geometry.press_depth_m, 0.008);
-  EXPECT_DOUBLE_EQ(t.timing.press_start_fraction, 0.5);  // the default: the second half
+  EXPECT_DOUBLE_EQ(t.timing.press_start_fraction, 1.0);  // the default: after the move
+  EXPECT_DOUBLE_EQ(t.timing.press_hold_s, 0.5);
   EXPECT_DOUBLE_EQ(t.goal_search.standoff_max_m, 0.3);
   EXPECT_DOUBLE_EQ(t.goal_search.min_height_m, 0.05);
   EXPECT_EQ(t.function.d_fnc_object, codex::Vector3::UnitX());
@@ -107,8 +108,11 @@ TEST(TaskFile, BadFilesAreRefusedNamingTheField) {
   j["name"] = "../escape";
   expect_refused(j, "field 'name' must be one word");
   j = minimal_task();
-  j["actuation"]["press_start_fraction"] = 1.0;
-  expect_refused(j, "'actuation.press_start_fraction' must be below 1");
+  j["actuation"]["press_start_fraction"] = 1.5;
+  expect_refused(j, "'actuation.press_start_fraction' must be at most 1");
+  j = minimal_task();
+  j["actuation"]["press_hold_s"] = 0.0;
+  expect_refused(j, "'actuation.press_hold_s' is 0 with press_start_fraction 1");
   j = minimal_task();
   j["object"]["mechanism"]["parts"] = nlohmann::json::array();
   expect_refused(j, "'object.mechanism.parts' must hold at least one part");

@@ -67,7 +67,17 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
                                        backend.palm_pose(), backend.joint_positions());
     Pose object_at_close_start = m.T_world_object_start;
     bool closing = false;
+    // The first time the mechanism passes its threshold, in any stage: where the object was.
+    const auto watch_threshold = [&](const PrimitiveTarget& t) {
+      if (!m.passed_threshold &&
+          backend.mechanism_displacement() >= reward_params.actuation_threshold) {
+        m.passed_threshold = true;
+        m.T_world_object_at_actuation = backend.object_pose();
+        m.actuation_time_s = t.time_s;
+      }
+    };
     follow(stages, clock, [&](const PrimitiveTarget& t) {
+      watch_threshold(t);
       if (t.stage == PrimitiveStage::kClose && !closing) {
         closing = true;
         object_at_close_start = backend.object_pose();
@@ -79,17 +89,12 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     m.grasp_shift_during_close_m =
         (object_after_grasp.translation() - object_at_close_start.translation()).norm();
     m.T_palm_object_after_grasp = inverse(palm_after_grasp) * object_after_grasp;
-    const Eigen::VectorXd q_grasp = primitive.grasp_target(candidate, params);
-    const auto carry =
-        primitive.carry(object_after_grasp, palm_after_grasp, q_grasp, task.T_world_object_goal,
-                        candidate.actuation_finger, task.d_act_object, clock);
-    follow(carry, clock, [&](const PrimitiveTarget&) {
+    m.press_start_time_s = clock + primitive.press_start_s();
+    const auto carry = primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
+                                       task.T_world_object_goal, task.d_act_object, clock);
+    follow(carry, clock, [&](const PrimitiveTarget& t) {
+      watch_threshold(t);
       const Pose o = backend.object_pose();
-      if (!m.passed_threshold &&
-          backend.mechanism_displacement() >= reward_params.actuation_threshold) {
-        m.passed_threshold = true;
-        m.T_world_object_at_actuation = o;
-      }
       m.max_height_gain_m = std::max(
           m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
       // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw

@@ -82,6 +82,9 @@ struct EvaluationSummary {
   double movement_only = 0, actuation_only = 0;
   double mean_reward = 0;
   double grasped = 0, lifted = 0, dropped = 0;  // the stages behind the figures above
+  // The mechanism passed its threshold before the press began (pushed by another finger or a
+  // collision): the function then fires wherever the tool happens to be.
+  double early_actuation = 0;
   // The in-hand slip from the end of closing to the end: median and 90th percentile.
   double slip_median_m = 0, slip_p90_m = 0, slip_median_rad = 0, slip_p90_rad = 0;
   double approach_shift_median_m = 0;  // how far the object was pushed before the close
@@ -107,6 +110,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
     s.grasped += r.grasped;
     s.lifted += r.lifted;
     s.dropped += r.dropped;
+    s.early_actuation += r.early_actuation;
     slip_m.push_back(r.slip_m);
     slip_rad.push_back(r.slip_rad);
     approach.push_back(e.measurements.approach_shift_m);
@@ -118,7 +122,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   s.grasp_stability_ci = wilson_interval(s.grasp_stability, n);
   for (double* v : {&s.success, &s.correct_movement, &s.correct_actuation, &s.grasp_stability,
                     &s.reached_goal_pose, &s.movement_only, &s.actuation_only, &s.mean_reward,
-                    &s.grasped, &s.lifted, &s.dropped})
+                    &s.grasped, &s.lifted, &s.dropped, &s.early_actuation})
     *v /= n;
   s.slip_median_m = quantile(slip_m, 0.5);
   s.slip_p90_m = quantile(slip_m, 0.9);

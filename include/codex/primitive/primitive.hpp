@@ -7,14 +7,21 @@
 //                     the fingers to p_pregrasp between open and grasp
 //   2 approach        the palm moves to the grasp pose
 //                     T_world_object * T_object_palm(q_cand) * delta_T_hand
-//   3 close           the fingers close to q_cand + delta_j_grasp (past contact, so they squeeze)
-//   4 move + actuate  the object is carried towards T*: the palm follows
-//                     T(s) * T_object_palm_measured, T(s) interpolating from the measured object
-//                     pose to T*, with T_object_palm_measured the object-to-hand transform measured
-//                     at the end of stage 3; meanwhile the actuation finger's joint targets move
-//                     its tip press_depth along d_act (differential IK on that finger's own joints,
-//                     tip target moving linearly; PrimitiveTiming::press_start_fraction delays the
-//                     press to later in the move)
+//   3 close           the fingers close to q_cand + delta_j_grasp (past contact, so they squeeze);
+//                     the acting finger closes to its pre-press posture instead (below)
+//   4 move + actuate  the object is carried to T*: the palm follows T(s) * T_object_palm_measured,
+//                     T(s) interpolating from the measured object pose to T*, with
+//                     T_object_palm_measured the object-to-hand transform measured at the end of
+//                     stage 3, for move_s; then the palm holds there for press_hold_s while the acting
+//                     fingertip presses: from wherever it is to its candidate contact point plus
+//                     press_depth along d_act (damped least squares on that finger's own joints,
+//                     the tip target moving along the straight line). By default the press starts
+//                     when the move ends (PrimitiveTiming::press_start_fraction = 1).
+// The acting finger is held off the mechanism until the press: the policy's residual does not move
+// its joints before then (it is blended in over the press, so the policy still chooses where the
+// press ends), and the candidate's q_squeeze holds it press_clearance_m back from the mechanism
+// (squeeze.hpp). A press that fired during the close or the carry would trigger the function
+// before the tool is aimed (issue 18).
 // Stage 4 needs that measurement, so plan() gives stages 1-3 and carry() gives stage 4.
 #pragma once
 
@@ -25,7 +32,7 @@
 
 #include <algorithm>
 #include <array>
-
+#include <cmath>
 #include <optional>
 #include <vector>
 
@@ -48,20 +55,23 @@ enum class InterpolationProfile {
 
 struct PrimitiveTiming {
   double pre_contact_s = 1.0, approach_s = 0.5, close_s = 0.5, move_s = 2.0;
+  // Stage 4's hold at T* after the move, during which the press happens (0: no hold, the press
+  // must then start within the move).
+  double press_hold_s = 0.5;
   double period_s = 0.05;  // spacing of the targets
   InterpolationProfile profile = InterpolationProfile::kMinimumJerk;
-  // When, as a fraction of stage 4, the press begins: 0 presses all the way through the move; 0.5
-  // (the default) carries the object for the first half and presses in the second (the press then
-  // has its own profile over the remaining time). In [0, 1). The function acts when the mechanism
-  // passes its threshold, so a press that starts with the move sprays before the tool is aimed: on
+  // When, as a fraction of the move, the press begins; it ends with the hold. 1 (the default): the
+  // object is at T* before the finger moves. Below 1 the press overlaps the move (0: all the way
+  // through it). In [0, 1], and below 1 when press_hold_s is 0. The function acts when the mechanism
+  // passes its threshold, so a press during the move sprays before the tool is aimed: on
   // spray_plant the best Analytical candidate achieved the function in 0 % of trials with 0 and
   // 90 % with 0.5 (issue 18).
-  double press_start_fraction = 0.5;
+  double press_start_fraction = 1.0;
 };
 
 struct PrimitiveGeometry {
   double backoff_m = 0.06;       // stage 1 distance behind the grasp pose along the approach
-  double press_depth_m = 0.012;  // stage 4 travel of the actuation fingertip along d_act
+  double press_depth_m = 0.012;  // how far past its candidate contact the acting tip presses
   // The fingers' open posture, one value per hand joint; empty means every joint at 0.
   Eigen::VectorXd q_open;
 };
@@ -107,10 +117,17 @@ class BasicGraspMoveActuatePrimitive {
     for (double d : {timing_.pre_contact_s, timing_.approach_s, timing_.close_s, timing_.move_s,
                      timing_.period_s})
       detail::require_positive("PrimitiveTiming durations", d);
-    if (!(timing_.press_start_fraction >= 0.0 && timing_.press_start_fraction < 1.0))
+    if (!(std::isfinite(timing_.press_hold_s) && timing_.press_hold_s >= 0.0))
+      detail::throw_bad_argument("PrimitiveTiming::press_hold_s", detail::format_value(timing_.press_hold_s),
+                                 "must be finite and >= 0");
+    if (!(timing_.press_start_fraction >= 0.0 && timing_.press_start_fraction <= 1.0))
       detail::throw_bad_argument("PrimitiveTiming::press_start_fraction",
                                  detail::format_value(timing_.press_start_fraction),
-                                 "must be in [0, 1)");
+                                 "must be in [0, 1]");
+    if (timing_.press_hold_s == 0.0 && timing_.press_start_fraction == 1.0)
+      detail::throw_bad_argument("PrimitiveTiming::press_start_fraction", "1 with press_hold_s 0",
+                                 "leaves no time to press: give press_hold_s > 0 or start the press "
+                                 "within the move (< 1)");
     if (geometry_.q_open.size() == 0) geometry_.q_open = Eigen::VectorXd::Zero(kNumJoints);
     if (geometry_.q_open.size() != kNumJoints)
       detail::throw_bad_argument("PrimitiveGeometry::q_open",
@@ -142,14 +159,30 @@ class BasicGraspMoveActuatePrimitive {
   }
 
   // Stage 3's joint targets: the candidate's squeeze (or q_cand without one) plus the residual,
-  // within the joint limits.
+  // within the joint limits; the acting finger's joints take no residual (they wait for the press).
   Eigen::VectorXd grasp_target(const Candidate& candidate, const Parameters& params) const {
     const Eigen::VectorXd& base = candidate.q_squeeze.size() > 0 ? candidate.q_squeeze : candidate.q;
     if (base.size() != kNumJoints)
       detail::throw_bad_argument("PrimitiveCandidate::q_squeeze",
                                  std::to_string(base.size()) + " values",
                                  "must have " + std::to_string(kNumJoints) + " or none");
-    return hand_->tree().clamp_to_limits(base + params.delta_j_grasp);
+    Eigen::VectorXd residual = params.delta_j_grasp;
+    if (candidate.actuation_finger)
+      for (int j : finger_joints(*candidate.actuation_finger))
+        residual(j) = 0.0;
+    return hand_->tree().clamp_to_limits(base + residual);
+  }
+
+  // Where the acting fingertip's press ends (palm frame): its contact point at q_cand plus the
+  // policy's residual on that finger's joints, press_depth_m further along d_act (palm frame).
+  Vector3 press_end_tip(const Candidate& candidate, const Parameters& params,
+                        const Vector3& d_act_palm) const {
+    Eigen::VectorXd q = candidate.q;
+    for (int j : finger_joints(*candidate.actuation_finger)) q(j) += params.delta_j_grasp(j);
+    auto s = hand_->tree().make_state();
+    hand_->tree().forward_kinematics(hand_->tree().clamp_to_limits(q), Pose::Identity(), s);
+    return fingertip_position(*hand_, s, *candidate.actuation_finger) +
+           geometry_.press_depth_m * d_act_palm;
   }
 
   // Stages 1-3 from the palm's current pose.
@@ -175,32 +208,51 @@ class BasicGraspMoveActuatePrimitive {
     return out;
   }
 
-  // Stage 4 from the state measured at the end of stage 3; times continue from start_time_s.
-  std::vector<PrimitiveTarget> carry(const Pose& T_world_object_measured,
+  // Stage 4 from the state measured at the end of stage 3; times continue from start_time_s. The
+  // fingers start at grasp_target(candidate, params); d_act_object is the pressing direction.
+  std::vector<PrimitiveTarget> carry(const Candidate& candidate, const Parameters& params,
+                                     const Pose& T_world_object_measured,
                                      const Pose& T_world_palm_measured,
-                                     const Eigen::VectorXd& q_grasp_target,
-                                     const Pose& T_world_object_goal,
-                                     std::optional<Finger> actuation_finger,
-                                     const Vector3& d_act_object, double start_time_s) const {
+                                     const Pose& T_world_object_goal, const Vector3& d_act_object,
+                                     double start_time_s) const {
     require_rigid("T_world_object_goal", T_world_object_goal);
+    require_rigid("T_world_object_measured", T_world_object_measured);
+    require_rigid("T_world_palm_measured", T_world_palm_measured);
     const Pose T_object_palm = inverse(T_world_object_measured) * T_world_palm_measured;
     std::vector<PrimitiveTarget> out;
-    const int n = std::max(1, static_cast<int>(std::ceil(timing_.move_s / timing_.period_s)));
-    Eigen::VectorXd q = q_grasp_target;
-    for (int k = 1; k <= n; ++k) {
-      const double u = interpolation_fraction(timing_.profile, double(k) / n);
+    const int n_move = std::max(1, static_cast<int>(std::ceil(timing_.move_s / timing_.period_s)));
+    const int n_hold = static_cast<int>(std::ceil(timing_.press_hold_s / timing_.period_s));
+    Eigen::VectorXd q = grasp_target(candidate, params);
+    Vector3 tip_start = Vector3::Zero(), tip_end = Vector3::Zero();
+    if (candidate.actuation_finger) {
+      auto st = hand_->tree().make_state();
+      hand_->tree().forward_kinematics(q, Pose::Identity(), st);
+      tip_start = fingertip_position(*hand_, st, *candidate.actuation_finger);
+      const Vector3 d_palm = (T_object_palm.linear().transpose() * d_act_object).normalized();
+      tip_end = press_end_tip(candidate, params, d_palm);
+    }
+    const double total_s = timing_.move_s + timing_.press_hold_s;
+    for (int k = 1; k <= n_move + n_hold; ++k) {
+      const double t_rel = k <= n_move ? k * timing_.move_s / n_move
+                                       : timing_.move_s + (k - n_move) * timing_.press_hold_s / n_hold;
+      const double u = interpolation_fraction(timing_.profile, std::min(1.0, t_rel / timing_.move_s));
       const Pose T_object = interpolate(T_world_object_measured, T_world_object_goal, u);
       PrimitiveTarget t;
-      t.time_s = start_time_s + k * timing_.move_s / n;
+      t.time_s = start_time_s + t_rel;
       t.stage = PrimitiveStage::kMoveAndActuate;
       t.T_world_palm = T_object * T_object_palm;
-      if (actuation_finger) {
-        // Press: the tip target advances along d_act (fixed in the object frame, so in the palm
-        // frame too), by differential IK on the finger's own joints from the previous target.
-        const Vector3 d_palm = T_object_palm.linear().transpose() * d_act_object;
-        const double step =
-            geometry_.press_depth_m * (press_fraction(double(k) / n) - press_fraction(double(k - 1) / n));
-        q = press_step(q, *actuation_finger, step * d_palm);
+      if (candidate.actuation_finger) {
+        // Press: the tip target moves along the line to its end (fixed in the object frame, so in
+        // the palm frame too); each step corrects towards it from the previous joint target.
+        const double f = press_fraction(t_rel / total_s);
+        const Vector3 target = tip_start + f * (tip_end - tip_start);
+        if (f > 0.0)
+          for (int it = 0; it < 2; ++it) {
+            auto st = hand_->tree().make_state();
+            hand_->tree().forward_kinematics(q, Pose::Identity(), st);
+            q = press_step(q, *candidate.actuation_finger,
+                           target - fingertip_position(*hand_, st, *candidate.actuation_finger));
+          }
       }
       t.q_target = q;
       out.push_back(t);
@@ -229,11 +281,15 @@ class BasicGraspMoveActuatePrimitive {
     return hand_->tree().clamp_to_limits(out);
   }
 
-  // How much of the press is done at normalised stage-4 time s.
+  // How much of the press is done at normalised stage-4 time s (s = 1 at the end of the hold).
   double press_fraction(double s) const {
-    const double f = timing_.press_start_fraction;
-    return interpolation_fraction(timing_.profile, (s - f) / (1.0 - f));
+    const double total = timing_.move_s + timing_.press_hold_s;
+    const double start = timing_.press_start_fraction * timing_.move_s / total;
+    return interpolation_fraction(timing_.profile, (s - start) / (1.0 - start));
   }
+
+  // When the press begins, in seconds after the start of stage 4.
+  double press_start_s() const { return timing_.press_start_fraction * timing_.move_s; }
 
   // The joint coordinates that move finger f's tip, ascending.
   const std::vector<int>& finger_joints(Finger f) const {

@@ -51,6 +51,9 @@ struct EpisodeMeasurements {
   // (the end pose if it never did), and whether it did.
   Pose T_world_object_at_actuation = Pose::Identity();
   bool passed_threshold = false;
+  // When it did (s since the primitive's start; 0 if never), and when the press began: a crossing
+  // before the press is an early actuation (another finger or a collision pushed the mechanism).
+  double actuation_time_s = 0, press_start_time_s = 0;
   // How far the object was pushed before the fingers closed (start to end of stage 2, m).
   double approach_shift_m = 0;
 };
@@ -112,6 +115,7 @@ struct RewardBreakdown {
   bool dropped = false, correct_movement = false, correct_actuation = false, success = false;
   bool reached_goal_pose = false;  // within tolerance of T* at the end (secondary to movement)
   bool stable = false;             // grasped, and slipped no more than the allowance
+  bool early_actuation = false;    // the mechanism passed its threshold before the press began
   double slip_m = 0, slip_rad = 0;  // in-hand slip from the end of closing to the end
   FunctionalCheck function;         // at actuation (or the end), when RewardParams::function is set
   double reward = 0;
@@ -159,6 +163,7 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
   r.reached_goal_pose = r.at_goal;
   r.stable = r.grasped && r.slip_m <= p.slip_translation_m && r.slip_rad <= p.slip_angle_rad;
   r.correct_actuation = r.actuated;
+  r.early_actuation = m.passed_threshold && m.actuation_time_s < m.press_start_time_s;
   r.success = r.correct_movement && r.correct_actuation && !r.dropped;
   if (r.success) reward += p.success_bonus;
   r.reward = r.dropped ? 0.0 : reward;

@@ -11,6 +11,10 @@
 //     target = p_tip + (max(sdf(p_tip), 0) + depth_m) n_in  (through the gap, then depth_m deeper)
 //   and the finger's own joints are moved there by damped least squares on the tip's position
 //   Jacobian (a few iterations, clamped to the joint limits).
+// The acting finger instead is held off the mechanism until the press (primitive.hpp): its tip's
+// target is press_clearance_m out along the outward normal, n_out = grad sdf / |grad sdf|,
+//     target = p_tip + max(press_clearance_m - sdf(p_tip), 0) n_out
+// and stage 4's press then moves it back through the contact point to press_depth_m past it.
 #pragma once
 
 #include <codex/geometry/signed_distance.hpp>
@@ -25,10 +29,13 @@ struct SqueezeOptions {
   // Fingertips farther than this from the surface are not in contact and are left alone (m).
   double contact_distance_m = 0.01;
   int iterations = 4;  // damped-least-squares steps towards each target
+  // How far the acting fingertip is held off the surface until the press (m); 0 leaves it at its
+  // contact.
+  double press_clearance_m = 0.01;
 };
 
 // The squeezed joint targets for a grasp (T_object_palm, q) on the object field `object` (object
-// frame); `acting` is left where it is.
+// frame); `acting` is held press_clearance_m off the surface.
 template <HandModel Hand, SignedDistanceField Field>
 Eigen::VectorXd squeeze_configuration(const BasicGraspMoveActuatePrimitive<Hand>& primitive,
                                       const Field& object, const Pose& T_object_palm,
@@ -40,10 +47,11 @@ Eigen::VectorXd squeeze_configuration(const BasicGraspMoveActuatePrimitive<Hand>
   if (q.size() != Hand::kNumJoints)
     detail::throw_bad_argument("q", std::to_string(q.size()) + " values",
                                "must have " + std::to_string(Hand::kNumJoints));
-  for (double v : {options.depth_m, options.contact_distance_m})
+  for (double v : {options.depth_m, options.contact_distance_m, options.press_clearance_m})
     if (!(std::isfinite(v) && v >= 0))
       detail::throw_bad_argument("SqueezeOptions", detail::format_value(v),
-                                 "depth_m and contact_distance_m must be finite and >= 0");
+                                 "depth_m, contact_distance_m and press_clearance_m must be "
+                                 "finite and >= 0");
   if (options.iterations < 1)
     detail::throw_bad_argument("SqueezeOptions::iterations", std::to_string(options.iterations),
                                "must be >= 1");
@@ -53,7 +61,8 @@ Eigen::VectorXd squeeze_configuration(const BasicGraspMoveActuatePrimitive<Hand>
   Eigen::VectorXd out = q;
   for (int f = 0; f < Hand::kNumFingers; ++f) {
     const auto finger = finger_at<Hand>(f);
-    if (acting && *acting == finger) continue;
+    const bool is_acting = acting && *acting == finger;
+    if (is_acting && options.press_clearance_m == 0.0) continue;
     const Vector3 tip_palm = fingertip_position(hand, s, finger);
     const Vector3 tip_object = T_object_palm * tip_palm;
     const double d = object.distance(tip_object);
@@ -61,7 +70,9 @@ Eigen::VectorXd squeeze_configuration(const BasicGraspMoveActuatePrimitive<Hand>
     const Vector3 g = object.gradient(tip_object);
     if (!(g.norm() > 1e-9)) continue;
     const Vector3 n_in_palm = -(T_object_palm.linear().transpose() * g.normalized());
-    const Vector3 target = tip_palm + (std::max(d, 0.0) + options.depth_m) * n_in_palm;
+    const Vector3 target =
+        is_acting ? Vector3(tip_palm - std::max(options.press_clearance_m - d, 0.0) * n_in_palm)
+                  : Vector3(tip_palm + (std::max(d, 0.0) + options.depth_m) * n_in_palm);
     for (int it = 0; it < options.iterations; ++it) {
       auto st = hand.tree().make_state();
       hand.tree().forward_kinematics(out, Pose::Identity(), st);

@@ -64,7 +64,7 @@ struct BasicFunctionalTask {
   // (actuation_threshold, in the mechanism joint's unit).
   RewardParams reward;
   // The press: its depth along d_act (geometry.press_depth_m) and when in the move it begins
-  // (timing.press_start_fraction).
+  // (timing.press_start_fraction) and the hold at T* it happens in (timing.press_hold_s).
   PrimitiveTiming timing;
   PrimitiveGeometry geometry;
 

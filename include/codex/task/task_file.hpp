@@ -18,8 +18,9 @@
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
 //              as actuated, in the mechanism joint's unit), fingers ["index", ...] (the hand's
 //              finger names; default the first finger); optional press_depth_m (the acting
-//              fingertip's travel along d_act, default 0.012) and press_start_fraction (when in the
-//              move the press begins, in [0, 1), default 0.5: the second half of the move) and
+//              fingertip's travel past its contact along d_act, default 0.012),
+//              press_start_fraction (when in the move the press begins, in [0, 1], default 1:
+//              after the move, during the hold at T*), press_hold_s (that hold, s, default 0.5) and
 //              exclude_from_force_closure (true: grasps must hold without the acting finger, for
 //              buttons pressed along the axis the object is held by; default false)
 //   function:  p_fnc, d_fnc                           where and which way the function acts
@@ -301,10 +302,16 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
     t.geometry.press_depth_m = r.positive(act, "actuation", "press_depth_m");
   t.timing.press_start_fraction =
       r.non_negative(act, "actuation", "press_start_fraction", t.timing.press_start_fraction);
-  if (t.timing.press_start_fraction >= 1.0)
+  if (t.timing.press_start_fraction > 1.0)
     r.fail("actuation.press_start_fraction",
-           "must be below 1 (got " + codex::detail::format_value(t.timing.press_start_fraction) +
+           "must be at most 1 (got " + codex::detail::format_value(t.timing.press_start_fraction) +
                ")");
+  t.timing.press_hold_s =
+      r.non_negative(act, "actuation", "press_hold_s", t.timing.press_hold_s);
+  if (t.timing.press_hold_s == 0.0 && t.timing.press_start_fraction == 1.0)
+    r.fail("actuation.press_hold_s",
+           "is 0 with press_start_fraction 1, which leaves no time to press: give a hold or "
+           "start the press within the move");
 
   const auto& fn = r.at(root, "", "function");
   t.function.p_fnc_object = r.vector3(fn, "function", "p_fnc");

@@ -88,12 +88,15 @@ BasicPrimitiveCandidate<Hand> to_primitive_candidate(
 }
 
 // The candidates as the Analytical baseline executes them (and the policy starts from): each with
-// its squeeze on the task's object (squeeze.hpp).
+// its squeeze on the task's object (squeeze.hpp). The acting finger is held press_clearance_m off
+// the mechanism only when the task's grasps hold without it (actuation.exclude_from_force_closure);
+// otherwise it is part of the grasp's force closure and rests at its contact until the press.
 template <HandModel Hand>
 std::vector<BasicPrimitiveCandidate<Hand>> with_squeeze(
     const BasicFunctionalTask<Hand>& task, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
-    std::vector<BasicPrimitiveCandidate<Hand>> candidates, const SqueezeOptions& options = {}) {
+    std::vector<BasicPrimitiveCandidate<Hand>> candidates, SqueezeOptions options = {}) {
   const Composite sdf = object_sdf(task);
+  if (!task.actuation.exclude_from_force_closure) options.press_clearance_m = 0.0;
   for (auto& c : candidates) c = with_squeeze(primitive, sdf, std::move(c), options);
   return candidates;
 }
