@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
 
 namespace {
@@ -148,6 +150,32 @@ TYPED_TEST(HandModelProperties, StraightFingersDoNotTouchEachOther) {
       EXPECT_GT(cp.distance - caps[a].radius - caps[b].radius, 0.0)
           << Hand::kName << ": fingers " << fa << " and " << fb;
     }
+}
+
+// Allegro's fingertip capsule is its tip sphere swept along the link: the contact point lies on its
+// surface with the pad normal as the surface's outward normal (LEAP's does not yet; see
+// docs/fidelity.md).
+TEST(AllegroHand, EachContactPointLiesOnItsFingertipCapsulesSurface) {
+  const codex::AllegroHand hand;
+  for (int f = 0; f < 4; ++f) {
+    const auto finger = static_cast<codex::AllegroFinger>(f);
+    const Vector3 p = hand.fingertip_point(finger);
+    double best = std::numeric_limits<double>::infinity();
+    Vector3 normal = Vector3::Zero();
+    for (const auto& c : hand.collision_capsules()) {
+      if (c.link != hand.fingertip_link(finger)) continue;
+      const Vector3 ab = c.b_link - c.a_link;
+      const double t = std::clamp((p - c.a_link).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const Vector3 closest = c.a_link + t * ab;
+      const double gap = (p - closest).norm() - c.radius;
+      if (std::abs(gap) < std::abs(best)) {
+        best = gap;
+        normal = (p - closest).normalized();
+      }
+    }
+    EXPECT_NEAR(best, 0.0, 1e-9) << "finger " << f;
+    EXPECT_NEAR(normal.dot(hand.pad_normal(finger)), 1.0, 1e-9) << "finger " << f;
+  }
 }
 
 // Allegro at q = 0 reproduces the model-frame link poses of the file it was written from.

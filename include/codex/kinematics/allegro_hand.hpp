@@ -19,8 +19,9 @@
 // distal flexion (the last joint's axis is +y of the tip frame, and y x z = x).
 //
 // Collision geometry (the project's approximation of the file's boxes 19.6 x 27.5 x L mm): a capsule
-// of radius 11 mm along each finger link's z from its joint to the next; the fingertip's runs 2 mm
-// behind the pad with radius 10 mm, so the contact point lies 4 mm outside it; the thumb's base
+// of radius 11 mm along each finger link's z from its joint to the next; the fingertip's runs from
+// the link's origin to the tip sphere's centre with the sphere's radius, so the contact point lies
+// on its surface (one contact model for synthesis and simulation; issue 18); the thumb's base
 // (link_12) box as one capsule of radius 17 mm; link_13 has none (the file removes it, as it
 // "frequently causes unnecessary collisions"); the palm box (40.8 x 113 x 95 mm) as three capsules
 // of radius 19.5 mm across it.
@@ -148,11 +149,10 @@ class AllegroHand {
     capsules_.push_back({chain_[3][0], Vector3(-0.0179, 0.009, -0.008),
                          Vector3(-0.0179, 0.009, 0.037), 0.017});
     capsules_.push_back({chain_[3][2], Vector3::Zero(), Vector3(0, 0, 0.0514), 0.011});
-    // Fingertips, behind the pad.
+    // Fingertips: up to the tip sphere, whose pad-side point is the contact point.
     for (int f = 0; f < 4; ++f) {
       const Finger finger = static_cast<Finger>(f);
-      capsules_.push_back({fingertip_link(finger), Vector3(-0.002, 0, 0),
-                           tip_center(finger) - 0.002 * Vector3::UnitX(), 0.010});
+      capsules_.push_back({fingertip_link(finger), Vector3::Zero(), tip_center(finger), kTipRadius});
     }
     // Palm box centred at (-0.0093, 0, 0.0475), 40.8 x 113 x 95 mm: three capsules along y.
     for (double z : {0.018, 0.0475, 0.077})
