@@ -47,3 +47,14 @@ codex_add_benchmark(grasp_synthesis_benchmark)
 if(TARGET codex::mpi)
   codex_add_benchmark(ppo_mpi_benchmark LIBS codex::mpi)
 endif()
+# Q2: the goal poses of Gaussian CEM and PIVOT, judged by each task's function (reads task files:
+# codex::io; the mesh tasks also need codex::assimp and are reported as skipped without it).
+if(TARGET codex::io)
+  if(TARGET codex::assimp)
+    codex_add_benchmark(goal_proposer_benchmark LIBS codex::io codex::assimp)
+  else()
+    codex_add_benchmark(goal_proposer_benchmark LIBS codex::io)
+  endif()
+  target_compile_definitions(goal_proposer_benchmark PRIVATE
+    CODEX_BENCHMARK_TASKS_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/tasks")
+endif()
