@@ -7,6 +7,7 @@
 // proposer: the valid fraction with its Wilson 95 % interval, the median aim error, the median
 // score; then the pooled figures.
 //   goal_proposer_benchmark [--tasks-dir DIR] [--seeds N] [--rounds R] [--proposals P]
+//                           [--cem-covariance-momentum M]
 #include <codex/eval/evaluation.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_file.hpp>
@@ -60,11 +61,13 @@ int main(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::printf(
           "usage: goal_proposer_benchmark [--tasks-dir DIR] [--seeds N] [--rounds R] "
-          "[--proposals P]\n\n"
+          "[--proposals P]\n"
+          "                               [--cem-covariance-momentum M]\n\n"
           "The paper's Q2: how often the goal pose searched by Gaussian CEM (VLM-CEM's proposer)\n"
           "and by PIVOT (RL+PIVOT's) is functionally valid by the task's own criterion, with the\n"
           "geometric scorer, over seeds 1..N (default 10) of every task file in DIR (default\n"
-          "%s); rounds (8) and proposals per round (48) as the pipeline's.\n",
+          "%s); rounds (8) and proposals per round (48) as the pipeline's. M in [0, 1]\n"
+          "(default 0, the pipeline's): CEM's covariance blended with the previous round's.\n",
           CODEX_BENCHMARK_TASKS_DIR);
       return 0;
     } else if (a == "--tasks-dir" && has_value) {
@@ -73,6 +76,17 @@ int main(int argc, char** argv) {
       seeds = parse_positive("--seeds", argv[++i]);
     } else if (a == "--rounds" && has_value) {
       base.rounds = parse_positive("--rounds", argv[++i]);
+    } else if (a == "--cem-covariance-momentum" && has_value) {
+      char* end = nullptr;
+      const double m = std::strtod(argv[++i], &end);
+      if (end == argv[i] || *end != '\0' || !(m >= 0.0 && m <= 1.0)) {
+        std::fprintf(stderr,
+                     "goal_proposer_benchmark: --cem-covariance-momentum must be in [0, 1] (got "
+                     "'%s')\n",
+                     argv[i]);
+        return 2;
+      }
+      base.cem_covariance_momentum = m;
     } else if (a == "--proposals" && has_value) {
       base.proposals_per_round = parse_positive("--proposals", argv[++i]);
     } else {
@@ -91,8 +105,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::sort(files.begin(), files.end());
-  std::printf("seeds 1..%d, %d rounds x %d proposals, geometric scorer\n\n", seeds, base.rounds,
-              base.proposals_per_round);
+  std::printf("seeds 1..%d, %d rounds x %d proposals, geometric scorer, CEM covariance momentum %g\n\n",
+              seeds, base.rounds, base.proposals_per_round, base.cem_covariance_momentum);
   std::printf("| task | proposer | functionally valid | median aim error (deg) | median score |\n");
   std::printf("|---|---|---|---|---|\n");
   Tally pooled[2];

@@ -25,6 +25,13 @@ struct GoalSearchSettings {
   double elite_fraction = 0.1;
   std::uint64_t seed = 1;
   double anchor_standoff_m = 0.0;  // 0: the middle of the task's standoff range
+  // CEM only: the covariance refitted each round is blended with the previous one by this weight
+  // (CemOptions::covariance_momentum). With 0 (the default so far) the 6 x 6 covariance is fitted
+  // to ceil(0.1 x 48) = 5 elites, which spans at most 4 dimensions, so after the first round the
+  // search cannot move along the other two. Over the seven example tasks x 10 seeds 0.5 made
+  // CEM's goals functionally valid in 98 % of runs against 66 % with 0 (benchmarks/README.md,
+  // goal_proposer_benchmark); the default stays 0 until the pipeline's figures are re-measured.
+  double cem_covariance_momentum = 0.0;
 };
 
 struct GoalSearchOutcome {
@@ -70,6 +77,7 @@ inline Se3GaussianProposer make_goal_proposer(const Pose& anchor, const GoalSear
   CemOptions cem;
   cem.elite_fraction = s.elite_fraction;
   cem.std_floor = 1e-3;
+  cem.covariance_momentum = s.cem_covariance_momentum;
   return Se3GaussianProposer(anchor, stds.cwiseAbs2().asDiagonal(), cem);
 }
 
