@@ -177,6 +177,9 @@ class BasicGraspMoveActuatePrimitive {
   // policy's residual on that finger's joints, press_depth_m further along d_act (palm frame).
   Vector3 press_end_tip(const Candidate& candidate, const Parameters& params,
                         const Vector3& d_act_palm) const {
+    if (!candidate.actuation_finger)
+      detail::throw_bad_argument("press_end_tip: the candidate", "no actuation finger",
+                                 "must have one to press with");
     Eigen::VectorXd q = candidate.q;
     for (int j : finger_joints(*candidate.actuation_finger)) q(j) += params.delta_j_grasp(j);
     auto s = hand_->tree().make_state();
@@ -246,13 +249,7 @@ class BasicGraspMoveActuatePrimitive {
         // the palm frame too); each step corrects towards it from the previous joint target.
         const double f = press_fraction(t_rel / total_s);
         const Vector3 target = tip_start + f * (tip_end - tip_start);
-        if (f > 0.0)
-          for (int it = 0; it < 2; ++it) {
-            auto st = hand_->tree().make_state();
-            hand_->tree().forward_kinematics(q, Pose::Identity(), st);
-            q = press_step(q, *candidate.actuation_finger,
-                           target - fingertip_position(*hand_, st, *candidate.actuation_finger));
-          }
+        if (f > 0.0) q = press_towards(q, *candidate.actuation_finger, target, 2);
       }
       t.q_target = q;
       out.push_back(t);
@@ -266,6 +263,25 @@ class BasicGraspMoveActuatePrimitive {
                              const Vector3& delta_palm) const {
     auto s = hand_->tree().make_state();
     hand_->tree().forward_kinematics(q, Pose::Identity(), s);
+    return step_from(s, q, finger, delta_palm);
+  }
+
+  // Joint targets after `iterations` such steps of the finger's tip towards target_palm (palm
+  // frame), each from the tip where the previous one left it (one forward kinematics per step).
+  Eigen::VectorXd press_towards(Eigen::VectorXd q, Finger finger, const Vector3& target_palm,
+                                int iterations) const {
+    auto s = hand_->tree().make_state();
+    for (int it = 0; it < iterations; ++it) {
+      hand_->tree().forward_kinematics(q, Pose::Identity(), s);
+      q = step_from(s, q, finger, target_palm - fingertip_position(*hand_, s, finger));
+    }
+    return q;
+  }
+
+ private:
+  // press_step's damped-least-squares step with the forward kinematics of q already in s.
+  Eigen::VectorXd step_from(const KinematicState& s, const Eigen::VectorXd& q, Finger finger,
+                            const Vector3& delta_palm) const {
     KinematicTree::Jacobian J(6, kNumJoints);
     hand_->tree().point_jacobian(s, hand_->fingertip_link(finger), hand_->fingertip_point(finger),
                                  J);
@@ -281,6 +297,7 @@ class BasicGraspMoveActuatePrimitive {
     return hand_->tree().clamp_to_limits(out);
   }
 
+ public:
   // How much of the press is done at normalised stage-4 time s (s = 1 at the end of the hold).
   double press_fraction(double s) const {
     const double total = timing_.move_s + timing_.press_hold_s;

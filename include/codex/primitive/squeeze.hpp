@@ -73,11 +73,7 @@ Eigen::VectorXd squeeze_configuration(const BasicGraspMoveActuatePrimitive<Hand>
     const Vector3 target =
         is_acting ? Vector3(tip_palm - std::max(options.press_clearance_m - d, 0.0) * n_in_palm)
                   : Vector3(tip_palm + (std::max(d, 0.0) + options.depth_m) * n_in_palm);
-    for (int it = 0; it < options.iterations; ++it) {
-      auto st = hand.tree().make_state();
-      hand.tree().forward_kinematics(out, Pose::Identity(), st);
-      out = primitive.press_step(out, finger, target - fingertip_position(hand, st, finger));
-    }
+    out = primitive.press_towards(out, finger, target, options.iterations);
   }
   return out;
 }
