@@ -210,6 +210,31 @@ TEST(Executor, HardwareIsCheckedClippedAndStoppedOnErrors) {
   EXPECT_TRUE(hw.stopped);
 }
 
+TEST(Executor, MeasuresTheGraspCentreWhereTheFingertipsAreAtTheEndOfClosing) {
+  Fixture f;
+  codex::testing::KinematicSim sim(f.hand, f.candidate.q, f.candidate.actuation_finger,
+                                   f.config.task.d_act_object);
+  sim.reset(f.config.T_world_object_start, 1);
+  const auto result = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+  // This backend reports no fingertip force while closing, so the centre is that of every
+  // fingertip at the last closing target (which it reaches exactly).
+  const codex::PrimitiveTarget* last_close = nullptr;
+  for (const auto& t : result.targets)
+    if (t.stage == codex::PrimitiveStage::kClose) last_close = &t;
+  ASSERT_NE(last_close, nullptr);
+  auto s = f.hand.tree().make_state();
+  f.hand.tree().forward_kinematics(f.hand.tree().clamp_to_limits(last_close->q_target),
+                                   Pose::Identity(), s);
+  Vector3 centre = Vector3::Zero();
+  for (int k = 0; k < codex::LeapHand::kNumFingers; ++k)
+    centre += codex::fingertip_position(f.hand, s, codex::finger_at<codex::LeapHand>(k));
+  centre /= codex::LeapHand::kNumFingers;
+  ASSERT_TRUE(result.measurements.grasp_centre_palm.has_value());
+  EXPECT_LT((*result.measurements.grasp_centre_palm - centre).norm(), 1e-12);
+  // The object rides rigidly in this backend's hand: no slip.
+  EXPECT_LT(result.reward.slip_m, 1e-9);
+}
+
 TEST(Executor, AnObserverSeesEveryTargetBeforeTheBackendAdvancesAndChangesNothing) {
   Fixture f;
   codex::testing::KinematicSim plain(f.hand, f.candidate.q, f.candidate.actuation_finger,

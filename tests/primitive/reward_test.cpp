@@ -152,4 +152,38 @@ TEST(Reward, GraspStabilityAllowsOneCentimetreAndTenDegreesOfSlip) {
   EXPECT_GT(r2.reward, 0.0);
 }
 
+TEST(Reward, SlipAtTheGraspCentreDoesNotDependOnWhereTheObjectFrameHasItsOrigin) {
+  // The object turns 6 degrees about the grasp centre g (palm frame): no slip where it is held.
+  const Vector3 g(0.02, -0.01, 0.09);
+  const codex::Matrix3 R(Eigen::AngleAxisd(6 * M_PI / 180, Vector3(1, 2, 3).normalized()));
+  const Pose turn_about_g = codex::make_pose<double>(R, g - R * g);  // palm frame
+  // The same motion with two object frames: one whose origin is at the grasp, one 15 cm away and
+  // turned (a bottle's base far below where it is held).
+  for (const Pose& T_frame :
+       {Pose::Identity(),
+        codex::make_pose<double>(codex::Matrix3(Eigen::AngleAxisd(0.7, Vector3::UnitZ())),
+                                 Vector3(0.01, 0.0, -0.15))}) {
+    auto m = perfect();
+    m.T_palm_object_after_grasp =
+        codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.0, 0.0, 0.05)) * T_frame;
+    m.T_palm_object_end = turn_about_g * m.T_palm_object_after_grasp;
+    const auto origin = codex::primitive_reward(m);
+    m.grasp_centre_palm = g;
+    const auto at_grasp = codex::primitive_reward(m);
+    EXPECT_NEAR(at_grasp.slip_m, 0.0, 1e-12);
+    EXPECT_NEAR(at_grasp.slip_rad, 6 * M_PI / 180, 1e-12);
+    EXPECT_TRUE(at_grasp.stable);
+    // At the object's origin the same turn moves the origin by (R - I)(o - g), centimetres for the
+    // far origin.
+    const Vector3 o = m.T_palm_object_after_grasp.translation();
+    EXPECT_NEAR(origin.slip_m, ((R - codex::Matrix3::Identity()) * (o - g)).norm(), 1e-12);
+    EXPECT_EQ(origin.slip_rad, at_grasp.slip_rad);
+  }
+  // A pure translation is the same wherever it is measured.
+  auto m = perfect();
+  m.T_palm_object_end.translation() = Vector3(0.004, 0.0, -0.003);
+  m.grasp_centre_palm = g;
+  EXPECT_NEAR(codex::primitive_reward(m).slip_m, 0.005, 1e-12);
+}
+
 }  // namespace

@@ -21,7 +21,10 @@
 //   reached goal pose  the object ended within goal_position/angle tolerance of T* (secondary)
 //   correct actuation  the mechanism's displacement passed its threshold
 //   grasp stability    the object did not slip in the hand by more than slip_translation_m or
-//                      slip_angle_rad from the end of closing to the end of the episode
+//                      slip_angle_rad from the end of closing to the end of the episode; the
+//                      translation is that of the object's point at the grasp centre (where the
+//                      fingertips touched it), so it does not depend on where the object's frame
+//                      has its origin (EpisodeMeasurements::grasp_centre_palm)
 //   success            correct movement AND correct actuation AND no drop
 #pragma once
 
@@ -29,6 +32,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace codex {
 
@@ -38,6 +42,11 @@ struct EpisodeMeasurements {
   Pose T_world_object_end = Pose::Identity();
   Pose T_palm_object_after_grasp = Pose::Identity();  // end of stage 3
   Pose T_palm_object_end = Pose::Identity();          // end of stage 4
+  // The grasp centre in the palm frame at the end of stage 3: the centroid of the fingertips that
+  // touch the object (the executor measures it). Grasp stability's slip is the displacement, in the
+  // palm frame, of the object's point that was there; without it, of the object frame's origin,
+  // which for an origin far from the grasp counts a small in-hand rotation as centimetres of slip.
+  std::optional<Vector3> grasp_centre_palm;
   Pose T_world_object_goal = Pose::Identity();
   double max_height_gain_m = 0;  // highest object rise above its start during stage 4
   double max_tilt_rad = 0;       // largest object tilt from its start orientation during stage 4
@@ -116,7 +125,9 @@ struct RewardBreakdown {
   bool reached_goal_pose = false;  // within tolerance of T* at the end (secondary to movement)
   bool stable = false;             // grasped, and slipped no more than the allowance
   bool early_actuation = false;    // the mechanism passed its threshold before the press began
-  double slip_m = 0, slip_rad = 0;  // in-hand slip from the end of closing to the end
+  // In-hand slip from the end of closing to the end: the translation at the grasp centre (the
+  // object's origin if it was not measured) and the rotation.
+  double slip_m = 0, slip_rad = 0;
   FunctionalCheck function;         // at actuation (or the end), when RewardParams::function is set
   double reward = 0;
 };
@@ -126,11 +137,27 @@ inline double in_hand_shift(const Pose& a, const Pose& b, double rotation_length
   return d.translation + rotation_length_m * d.angle;
 }
 
+// How far the object moved in the hand between two palm-frame poses of it, measured at the palm-
+// frame point `centre` (the object's point that was there at `before`): translation and angle.
+inline PoseDistance in_hand_slip(const Pose& T_palm_object_before, const Pose& T_palm_object_after,
+                                 const Vector3& centre) {
+  const Vector3 moved = T_palm_object_after * (inverse(T_palm_object_before) * centre);
+  PoseDistance d = pose_distance(T_palm_object_before, T_palm_object_after);
+  d.translation = (moved - centre).norm();
+  return d;
+}
+
 inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const RewardParams& p = {}) {
   RewardBreakdown r;
+  // The reward's shift and the drop test keep the paper's object-pose difference; the stability
+  // criterion measures the slip where the hand holds the object.
   const PoseDistance slip = pose_distance(m.T_palm_object_after_grasp, m.T_palm_object_end);
-  r.slip_m = slip.translation;
-  r.slip_rad = slip.angle;
+  const PoseDistance slip_at_grasp =
+      m.grasp_centre_palm
+          ? in_hand_slip(m.T_palm_object_after_grasp, m.T_palm_object_end, *m.grasp_centre_palm)
+          : slip;
+  r.slip_m = slip_at_grasp.translation;
+  r.slip_rad = slip_at_grasp.angle;
   const double shift = slip.translation + p.rotation_length_m * slip.angle;
   r.dropped = shift > p.drop_shift_m || m.grasp_shift_during_close_m > p.drop_shift_m;
   r.stability = std::exp(-shift / p.stability_scale_m);
