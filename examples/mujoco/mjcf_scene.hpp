@@ -148,7 +148,8 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   x << std::setprecision(9);
   x << "<mujoco model=\"codex_" << task.name << "\">\n"
     << "  <compiler angle=\"radian\" inertiafromgeom=\"true\"/>\n"
-    << "  <option timestep=\"" << o.timestep_s << "\" gravity=\"0 0 -9.81\" cone=\"elliptic\"/>\n"
+    << "  <option timestep=\"" << o.timestep_s << "\" gravity=\"0 0 -9.81\" cone=\"elliptic\" impratio=\""
+    << o.impratio << "\"/>\n"
     << "  <size nconmax=\"" << o.nconmax << "\" njmax=\"" << o.njmax << "\"/>\n"
     << "  <visual><global offwidth=\"" << o.offscreen_width << "\" offheight=\""
     << o.offscreen_height << "\"/><quality shadowsize=\"2048\"/></visual>\n"

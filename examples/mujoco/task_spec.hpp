@@ -36,6 +36,12 @@ struct SceneOptions {
   double joint_damping = 0.02, joint_armature = 0.002;
   double fingertip_friction = 1.0, object_friction = 0.8, table_friction = 0.8;
   double torsional_friction = 0.02;
+  // MuJoCo's ratio of frictional to normal constraint impedance (elliptic cones). At its default
+  // of 1 a held object creeps down through the fingertips under a sustained load (spray_plant's
+  // bottle slid 16 mm in the best candidate's grasp during the carry); force closure assumes
+  // Coulomb friction, which sticks. 10 is the value of MuJoCo Menagerie's LEAP hand ("impratio=10
+  // and cone=elliptic for better noslip", google-deepmind/mujoco_menagerie leap_hand/README.md).
+  double impratio = 10.0;
   double weld_time_constant_s = 0.01;  // how stiffly the palm follows its mocap target
   int nconmax = 400, njmax = 2000;
   int offscreen_width = 640, offscreen_height = 480;
@@ -91,6 +97,7 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     optional_positive("object_friction", o.object_friction);
     optional_positive("table_friction", o.table_friction);
     optional_positive("torsional_friction", o.torsional_friction);
+    optional_positive("impratio", o.impratio);
     optional_positive("weld_time_constant_s", o.weld_time_constant_s);
     if (o.weld_time_constant_s < 2 * o.timestep_s)
       r.fail("simulation.weld_time_constant_s", "must be at least twice simulation.timestep_s");

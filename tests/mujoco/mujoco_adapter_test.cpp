@@ -165,6 +165,21 @@ TEST(MujocoSim, ContactForcesOfARestingObjectBalanceItsWeight) {
   EXPECT_LT(pose_distance(sim.object_pose(), s.task.T_world_object_start).translation, 1e-3);
 }
 
+// Friction sticks as force closure assumes: the scene's impratio is MuJoCo Menagerie's LEAP value
+// unless the task file sets simulation.impratio.
+TEST(MujocoTasks, TheSceneUsesTheTasksImpratio) {
+  Scene s(spray_file());
+  EXPECT_EQ(s.model->get()->opt.impratio, 10.0);
+  EXPECT_EQ(s.model->get()->opt.cone, mjCONE_ELLIPTIC);
+  auto json = nlohmann::json::parse(io::read_text_file(spray_file(), "task file"));
+  json["simulation"] = {{"impratio", 2.5}};
+  const TaskSpec t = parse_task(json.dump(), "edited");
+  EXPECT_EQ(MujocoModel::from_string(scene_mjcf(s.hand, t), t.mechanism.joint_name)->get()->opt.impratio,
+            2.5);
+  json["simulation"] = {{"impratio", 0}};
+  EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
+}
+
 // A task whose bottle is a mesh file: the scene collides it as the convex pieces of its
 // decomposition (mesh geoms; the lathed bottle is convex, so one piece), and the object rests on
 // the table on them, its weight balanced by the table, where it was put.
