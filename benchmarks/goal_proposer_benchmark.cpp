@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
           "and by PIVOT (RL+PIVOT's) is functionally valid by the task's own criterion, with the\n"
           "geometric scorer, over seeds 1..N (default 10) of every task file in DIR (default\n"
           "%s); rounds (8) and proposals per round (48) as the pipeline's. M in [0, 1]\n"
-          "(default 0, the pipeline's): CEM's covariance blended with the previous round's.\n",
+          "(default 0.5, the pipeline's): CEM's covariance blended with the previous round's.\n",
           CODEX_BENCHMARK_TASKS_DIR);
       return 0;
     } else if (a == "--tasks-dir" && has_value) {

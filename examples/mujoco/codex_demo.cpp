@@ -92,6 +92,8 @@ constexpr const char* kUsage =
     "                    of the best Analytical candidate (default 1; 0: none)\n"
     "  --proposer P      goal-pose proposals: cem (VLM-CEM's Gaussian CEM, default), pivot (the\n"
     "                    RL+PIVOT baseline's), vlm (the VLM proposes; needs --scorer vlm)\n"
+    "  --cem-covariance-momentum M  weight of the previous covariance in each CEM refit, in\n"
+    "                    [0, 1] (default 0.5; 0 refits it from the elites alone, as before)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
     "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n"
     "\n"
@@ -114,6 +116,7 @@ struct Options {
   std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
   std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
   double vlm_timeout_s = 60;  // per request attempt
+  double cem_covariance_momentum = GoalSearchSettings{}.cem_covariance_momentum;
   std::filesystem::path candidates_file;  // given candidates instead of synthesis
 #ifdef CODEX_DEMO_HAS_VLM
   std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
@@ -298,6 +301,7 @@ Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
     gs.seed = o.seed;
     gs.rounds = 6;
     gs.proposals_per_round = 10;
+    gs.cem_covariance_momentum = o.cem_covariance_momentum;
     const Pose anchor = goal_anchor(task, gs);
     ProgressBar bar("goal pose (VLM)    ", gs.rounds);
     const auto progress = [&](int round, int) { bar.show(round, ""); };
@@ -365,6 +369,7 @@ Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
     GoalSearchSettings gs;
     gs.seed = o.seed;
     gs.proposer = o.proposer == "pivot" ? GoalProposer::kPivot : GoalProposer::kCem;
+    gs.cem_covariance_momentum = o.cem_covariance_momentum;
     ProgressBar bar("goal pose search   ", gs.rounds);
     const auto goal = search_goal_pose(task, gs, [&](int round, int) { bar.show(round, ""); });
     T_goal = goal.T_world_object_goal;
@@ -376,6 +381,7 @@ Pose compute_goal(TaskRun& r, const std::filesystem::path& goal_file) {
                            {"task", task_record},
                            {"scorer", "geometric"},
                            {"proposer", o.proposer},
+                           {"cem_covariance_momentum", gs.cem_covariance_momentum},
                            {"function_valid", function.achieved},
                            {"function_aim_deg", function.aim_rad * 180 / std::numbers::pi},
                            {"function_distance_m", function.distance_m},
@@ -1207,6 +1213,12 @@ int main(int argc, char** argv) {
     else if (a == "--vlm-timeout") {
       try {
         o.vlm_timeout_s = io::parse_number_argument(a, value(), 0.1, 3600);
+      } catch (const Error& e) {
+        usage(e.what());
+      }
+    } else if (a == "--cem-covariance-momentum") {
+      try {
+        o.cem_covariance_momentum = io::parse_number_argument(a, value(), 0.0, 1.0);
       } catch (const Error& e) {
         usage(e.what());
       }

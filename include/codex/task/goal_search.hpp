@@ -26,12 +26,12 @@ struct GoalSearchSettings {
   std::uint64_t seed = 1;
   double anchor_standoff_m = 0.0;  // 0: the middle of the task's standoff range
   // CEM only: the covariance refitted each round is blended with the previous one by this weight
-  // (CemOptions::covariance_momentum). With 0 (the default so far) the 6 x 6 covariance is fitted
-  // to ceil(0.1 x 48) = 5 elites, which spans at most 4 dimensions, so after the first round the
-  // search cannot move along the other two. Over the seven example tasks x 10 seeds 0.5 made
-  // CEM's goals functionally valid in 98 % of runs against 66 % with 0 (benchmarks/README.md,
-  // goal_proposer_benchmark); the default stays 0 until the pipeline's figures are re-measured.
-  double cem_covariance_momentum = 0.0;
+  // (CemOptions::covariance_momentum), the smoothed CEM of the literature. With 0 the 6 x 6
+  // covariance is fitted to ceil(0.1 x 48) = 5 elites, which spans at most 4 dimensions, so after
+  // the first round the search cannot move along the other two: over the seven example tasks x 10
+  // seeds CEM's goals were functionally valid in 66 % of runs with 0 and 99 % with 0.5, PIVOT's in
+  // 99 % (benchmarks/README.md, goal_proposer_benchmark). Default 0.5 since 2026-12-18.
+  double cem_covariance_momentum = 0.5;
 };
 
 struct GoalSearchOutcome {
