@@ -23,6 +23,28 @@ struct PrimitiveTask {
 // grasp stability's slip is measured, is the centroid of the touching fingertips.
 inline constexpr double kGraspTouchForceN = 1e-3;
 
+// The grasp centre in the palm frame: the centroid of the fingertips pressing on the object now
+// (every fingertip's, if none does).
+template <HandModel Hand, typename B>
+Vector3 grasp_centre_palm(const Hand& hand, const B& backend) {
+  auto s = hand.tree().make_state();
+  hand.tree().forward_kinematics(hand.tree().clamp_to_limits(backend.joint_positions()),
+                                 Pose::Identity(), s);
+  Vector3 touching_sum = Vector3::Zero(), all_sum = Vector3::Zero();
+  int touching = 0;
+  for (int f = 0; f < Hand::kNumFingers; ++f) {
+    const auto finger = finger_at<Hand>(f);
+    const Vector3 tip = fingertip_position(hand, s, finger);
+    all_sum += tip;
+    if (backend.fingertip_force(finger).norm() > kGraspTouchForceN) {
+      touching_sum += tip;
+      ++touching;
+    }
+  }
+  return touching > 0 ? Vector3(touching_sum / touching)
+                      : Vector3(all_sum / double(Hand::kNumFingers));
+}
+
 struct EpisodeResult {
   RewardBreakdown reward;
   EpisodeMeasurements measurements;
@@ -93,25 +115,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     m.grasp_shift_during_close_m =
         (object_after_grasp.translation() - object_at_close_start.translation()).norm();
     m.T_palm_object_after_grasp = inverse(palm_after_grasp) * object_after_grasp;
-    {
-      // The grasp centre: the fingertips touching the object now, in the palm frame.
-      auto s = hand.tree().make_state();
-      hand.tree().forward_kinematics(hand.tree().clamp_to_limits(backend.joint_positions()),
-                                     Pose::Identity(), s);
-      Vector3 sum = Vector3::Zero(), all = Vector3::Zero();
-      int touching = 0;
-      for (int f = 0; f < Hand::kNumFingers; ++f) {
-        const auto finger = finger_at<Hand>(f);
-        const Vector3 tip = fingertip_position(hand, s, finger);
-        all += tip;
-        if (backend.fingertip_force(finger).norm() > kGraspTouchForceN) {
-          sum += tip;
-          ++touching;
-        }
-      }
-      m.grasp_centre_palm = touching > 0 ? Vector3(sum / touching)
-                                         : Vector3(all / double(Hand::kNumFingers));
-    }
+    m.grasp_centre_palm = grasp_centre_palm(hand, backend);
     m.press_start_time_s = clock + primitive.press_start_s();
     const auto carry = primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
                                        task.T_world_object_goal, task.d_act_object, clock);
