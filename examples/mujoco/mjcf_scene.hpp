@@ -23,6 +23,7 @@
 #include <functional>
 #include <iomanip>
 #include <map>
+#include <numbers>
 
 namespace codex::mujoco {
 
@@ -198,15 +199,28 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
         << xml_vec(j.axis) << "\" limited=\"true\" range=\"" << xml_numbers({j.lower, j.upper})
         << "\" class=\"hand\"/>\n";
     }
-    // Collision capsules of this link share its mass.
+    // Collision capsules of this link share its mass in proportion to their volumes.
     std::vector<const LinkCapsule*> caps;
+    const auto volume = [](const LinkCapsule& c) {
+      return std::numbers::pi * c.radius * c.radius *
+             ((c.b_link - c.a_link).norm() + 4.0 / 3.0 * c.radius);
+    };
+    double link_volume = 0;
     for (const auto& c : hand.collision_capsules())
-      if (c.link == link) caps.push_back(&c);
-    const double mass =
-        detail::leap_link_mass(name) / static_cast<double>(std::max<std::size_t>(1, caps.size()));
-    for (const auto* c : caps)
-      x << pad << "  <geom class=\"hand\" type=\"capsule\" size=\"" << c->radius << "\" fromto=\""
-        << xml_vec(c->a_link) << " " << xml_vec(c->b_link) << "\" mass=\"" << mass << "\"/>\n";
+      if (c.link == link) {
+        caps.push_back(&c);
+        link_volume += volume(c);
+      }
+    for (const auto* c : caps) {
+      const double mass = detail::leap_link_mass(name) * volume(*c) / link_volume;
+      if (c->a_link == c->b_link)  // a sphere (MuJoCo refuses a capsule of zero length)
+        x << pad << "  <geom class=\"hand\" type=\"sphere\" size=\"" << c->radius << "\" pos=\""
+          << xml_vec(c->a_link) << "\" mass=\"" << mass << "\"/>\n";
+      else
+        x << pad << "  <geom class=\"hand\" type=\"capsule\" size=\"" << c->radius
+          << "\" fromto=\"" << xml_vec(c->a_link) << " " << xml_vec(c->b_link) << "\" mass=\""
+          << mass << "\"/>\n";
+    }
     for (int child = 1; child < tree.num_links(); ++child)
       if (tree.joint(tree.joint_of_link(child)).parent_link == link) emit(child, depth + 1);
     x << pad << "</body>\n";

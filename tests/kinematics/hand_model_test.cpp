@@ -152,33 +152,37 @@ TYPED_TEST(HandModelProperties, StraightFingersDoNotTouchEachOther) {
     }
 }
 
-// Allegro's fingertip capsule is its tip sphere swept along the link: the contact point lies on its
-// surface with the pad normal as the surface's outward normal (LEAP's does not yet; see
-// docs/fidelity.md).
-TEST(AllegroHand, EachContactPointLiesOnItsFingertipCapsulesSurface) {
-  const codex::AllegroHand hand;
-  for (int f = 0; f < 4; ++f) {
-    const auto finger = static_cast<codex::AllegroFinger>(f);
-    const Vector3 p = hand.fingertip_point(finger);
-    double best = std::numeric_limits<double>::infinity();
+// One contact model: each contact point lies on the surface of its fingertip link's collision
+// geometry (what the simulator collides with), with the pad normal as that surface's outward
+// normal there, and inside no other capsule of the fingertip. Allegro's fingertip capsule is its
+// tip sphere swept along the link; LEAP's is a tip sphere at the head point.
+TYPED_TEST(HandModelProperties, EachContactPointLiesOnItsFingertipsCollisionSurface) {
+  using Hand = TypeParam;
+  for (int f = 0; f < Hand::kNumFingers; ++f) {
+    const auto finger = codex::finger_at<Hand>(f);
+    const Vector3 p = this->hand.fingertip_point(finger);
+    double nearest = std::numeric_limits<double>::infinity();
     Vector3 normal = Vector3::Zero();
-    for (const auto& c : hand.collision_capsules()) {
-      if (c.link != hand.fingertip_link(finger)) continue;
+    for (const auto& c : this->hand.collision_capsules()) {
+      if (c.link != this->hand.fingertip_link(finger)) continue;
       const Vector3 ab = c.b_link - c.a_link;
-      const double t = std::clamp((p - c.a_link).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const double t =
+          ab.squaredNorm() > 0 ? std::clamp((p - c.a_link).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                               : 0.0;
       const Vector3 closest = c.a_link + t * ab;
       const double gap = (p - closest).norm() - c.radius;
-      if (std::abs(gap) < std::abs(best)) {
-        best = gap;
+      EXPECT_GT(gap, -1e-9) << Hand::kName << " finger " << f << ": inside a fingertip capsule";
+      if (gap < nearest) {
+        nearest = gap;
         normal = (p - closest).normalized();
       }
     }
-    EXPECT_NEAR(best, 0.0, 1e-9) << "finger " << f;
-    EXPECT_NEAR(normal.dot(hand.pad_normal(finger)), 1.0, 1e-9) << "finger " << f;
+    EXPECT_NEAR(nearest, 0.0, 1e-9) << Hand::kName << " finger " << f;
+    EXPECT_NEAR(normal.dot(this->hand.pad_normal(finger)), 1.0, 1e-9)
+        << Hand::kName << " finger " << f;
   }
 }
 
-// Allegro at q = 0 reproduces the model-frame link poses of the file it was written from.
 TEST(AllegroHand, ZeroPoseReproducesTheSourceModelsLinkPoses) {
   const codex::AllegroHand hand;
   auto s = hand.tree().make_state();

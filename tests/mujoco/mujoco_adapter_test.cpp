@@ -106,7 +106,9 @@ TEST(MujocoSim, ResetIsDeterministicForASeed) {
 TEST(MujocoSim, FollowsPalmAndJointTargets) {
   Scene s(spray_file());
   MujocoSim sim(s.model, make_sim_options(s.task));
-  sim.reset(s.task.T_world_object_start, 1);
+  Pose away = s.task.T_world_object_start;  // the object out of the hand's way: free-space motion
+  away.translation().x() += 0.3;
+  sim.reset(away, 1);
   Pose target = sim.palm_pose();
   target.translation() += Vector3(0.05, -0.03, 0.02);
   target.linear() =
@@ -615,6 +617,67 @@ TEST(MujocoTasks, TheLibrarysReaderAndTheAdaptersAgree) {
     EXPECT_EQ(lib.reward.actuation_threshold, mj.reward.actuation_threshold);
     EXPECT_EQ(lib.T_world_object_start.matrix(), mj.T_world_object_start.matrix());
     EXPECT_EQ(lib.all_object_parts().size(), mj.all_object_parts().size());
+  }
+}
+}  // namespace
+
+namespace {
+// One contact model (issue 18): synthesis' contact point is a point of the geometry MuJoCo
+// collides with. Each candidate of every task, placed in MuJoCo at its synthesised configuration,
+// touches the object with every fingertip (the least distance between the finger's distal geoms
+// and the object is at most 1 mm) and no fingertip geom presses in deeper than synthesis allows.
+// Distances are MuJoCo's own: a copy of the model whose geoms all carry a 1 mm margin reports a
+// contact, with its signed distance, for every geom pair less than 1 mm apart. For cylinders and
+// meshes MuJoCo 2.2's depth is MPR's estimate, not the least penetration: on pump_soap's cylinder
+// it read 6.2 mm where the exact depth of the tip sphere is 4.0 mm, synthesis' bound; hence the
+// 2.5 mm allowance on the penetration (the touch test, an intersection test, is exact).
+TEST(MujocoTasks, EachCandidateTouchesWithEveryFingertipAtItsSynthesisedConfiguration) {
+  const FunctionalGraspOptions problem;
+  for (const auto& file : task_files()) {
+    SCOPED_TRACE(file.filename().string());
+    Scene s(file);
+    GraspSettings settings;
+    settings.candidates_wanted = 2;
+    settings.num_threads = 2;
+    const GraspOutcome out =
+        synthesize_grasps(s.task, s.hand, s.task.T_world_object_start, settings);
+    ASSERT_FALSE(out.grasps.empty()) << out.reason;
+
+    std::unique_ptr<mjModel, void (*)(mjModel*)> m(mj_copyModel(nullptr, s.model->get()),
+                                                   mj_deleteModel);
+    for (int g = 0; g < m->ngeom; ++g) {
+      m->geom_margin[g] = 1e-3;
+      m->geom_gap[g] = 0.0;
+    }
+    std::unique_ptr<mjData, void (*)(mjData*)> d(mj_makeData(m.get()), mj_deleteData);
+    const int object = s.model->id(mjOBJ_BODY, "object");
+    const int mechanism = s.model->id(mjOBJ_BODY, "mechanism");
+    for (std::size_t c = 0; c < out.grasps.size(); ++c) {
+      SCOPED_TRACE("candidate " + std::to_string(c));
+      const auto& grasp = out.grasps[c];
+      MujocoSim sim(s.model, make_sim_options(s.task));
+      sim.place(s.task.T_world_object_start, s.task.T_world_object_start * grasp.T_object_palm,
+                grasp.q);
+      mju_copy(d->qpos, sim.data()->qpos, m->nq);
+      mj_forward(m.get(), d.get());
+      ASSERT_LT(d->ncon, m->nconmax) << "contact buffer full: distances may be missing";
+      for (int f = 0; f < LeapHand::kNumFingers; ++f) {
+        const auto finger = static_cast<LeapFinger>(f);
+        const int tip =
+            s.model->id(mjOBJ_BODY, s.hand.tree().link_name(s.hand.fingertip_link(finger)));
+        double nearest = std::numeric_limits<double>::infinity();
+        for (int i = 0; i < d->ncon; ++i) {
+          const mjContact& con = d->contact[i];
+          const int b1 = m->body_weldid[m->geom_bodyid[con.geom1]];
+          const int b2 = m->body_weldid[m->geom_bodyid[con.geom2]];
+          const int other = b1 == tip ? b2 : b2 == tip ? b1 : -1;
+          if (other == object || other == mechanism) nearest = std::min(nearest, con.dist);
+        }
+        EXPECT_LE(nearest, 1e-3) << leap_finger_name(finger) << " does not touch";
+        EXPECT_GE(nearest, -problem.fingertip_penetration_m - 2.5e-3)
+            << leap_finger_name(finger) << " presses in too deep";
+      }
+    }
   }
 }
 }  // namespace

@@ -1,5 +1,6 @@
-// A hand's collision capsules (any HandModel) as FCL geometry, posed from a kinematic state, with distance
-// and collision queries against objects and the table (geometry/collision.hpp).
+// A hand's collision capsules (any HandModel; a capsule of zero length is a sphere) as FCL
+// geometry, posed from a kinematic state, with distance and collision queries against objects and
+// the table (geometry/collision.hpp).
 #pragma once
 
 #include <codex/geometry/collision.hpp>
@@ -15,7 +16,10 @@ class HandCollisionModel {
     static_assert(check_hand_model<Hand>());
     for (const auto& c : capsules_) {
       const double length = (c.b_link - c.a_link).norm();
-      geometry_.push_back(make_capsule_geometry(c.radius, std::max(length, 1e-9)));
+      // A capsule of zero length is a sphere, and FCL's sphere is exact where its penetration depth
+      // of a near-degenerate capsule is not (libccd's on a box: 6.8 mm for a 4.1 mm overlap).
+      geometry_.push_back(length > 1e-12 ? make_capsule_geometry(c.radius, length)
+                                         : make_collision_geometry(Sphere(c.radius)));
       // FCL capsules lie along their local z, centred: a pose taking z to the segment's direction.
       const Vector3 dir =
           length > 1e-12 ? Vector3((c.b_link - c.a_link) / length) : Vector3::UnitZ();

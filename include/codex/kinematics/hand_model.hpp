@@ -14,7 +14,11 @@
 //                                        the finger into what it touches)
 //   finger_links(f)                      the link indices of f's chain, palm side first
 //   collision_capsules()                 const std::vector<LinkCapsule>&: the hand's collision
-//                                        geometry, every capsule on one link
+//                                        geometry, every capsule on one link (a = b: a sphere).
+//                                        Each contact point must lie on the surface of a
+//                                        capsule of its fingertip link with the pad normal as
+//                                        the outward normal there (one contact model: the
+//                                        HandModelProperties tests check it)
 //   reference_posture()                  a half-closed joint vector (kNumJoints) that grasp
 //                                        synthesis starts its restarts from
 //   finger_name(f), finger_from_name(s)  the fingers' names ("index") and back (std::optional)
@@ -47,7 +51,8 @@ inline Pose urdf_origin(const Vector3& xyz, const Vector3& rpy) {
   return make_pose<double>(rpy_to_rotation(rpy.x(), rpy.y(), rpy.z()), xyz);
 }
 
-// A capsule on a link: the segment from a to b (link frame) swept by a sphere of the given radius.
+// A capsule on a link: the segment from a to b (link frame) swept by a sphere of the given radius;
+// a = b is a sphere.
 struct LinkCapsule {
   int link = 0;
   Vector3 a_link = Vector3::Zero(), b_link = Vector3::Zero();

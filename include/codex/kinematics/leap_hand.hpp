@@ -18,7 +18,14 @@
 // Collision geometry (an approximation by the project, not from the URDF meshes): each finger link
 // is a capsule of radius 11 mm between its joint origin and the next joint origin; the fingertip's
 // runs along the finger behind the pad (11 mm opposite the pad normal, ending 11 mm short of the
-// head point) so that the contact point lies 4.6 mm outside it; and the palm is three capsules of
+// head point), and a tip sphere of radius kTipSphereRadius (4 mm) sits at the head point, centred
+// 4 mm behind it along the pad normal, so that the contact point lies on the surface of geometry
+// the simulator collides with and the pad normal is that surface's outward normal there (one
+// contact model for synthesis, the primitive and the scene; without it the contact point lay
+// 4.6 mm outside the fingertip capsule, and a finger that touched in synthesis did not touch in
+// MuJoCo). The radius is the synthesis' allowed fingertip penetration, so a head point on a flat
+// surface cannot push the sphere in deeper than synthesis permits, whatever the pad's tilt; the
+// sphere protrudes 4 mm past the head point along the finger. The palm is three capsules of
 // radius 18 mm across the knuckle line and the palm body. The fingertip pads are also given as the
 // two-sphere model other grasp codes use (radius 12 mm at (0, -0.024, 0.014) and (0, -0.038,
 // 0.014); thumb 15 and 12 mm).
@@ -105,6 +112,8 @@ class LeapHand {
   }
   // Outward pad normal of a fingertip, in its fingertip link frame.
   static Vector3 pad_normal(LeapFinger) { return -Vector3::UnitX(); }
+  // Radius of the tip sphere whose surface passes through each contact point (collision geometry).
+  static constexpr double kTipSphereRadius = 0.004;
   // The links of a finger's chain, proximal first.
   const std::array<int, 4>& finger_links(LeapFinger f) const { return chain_[static_cast<int>(f)]; }
 
@@ -166,12 +175,15 @@ class LeapHand {
         capsules_.push_back({c[k], Vector3::Zero(), b, 0.011});
       }
       // The fingertip capsule runs behind the pad (offset by its radius opposite the pad normal)
-      // and stops a radius short of the head point, so that the contact point itself lies outside
-      // it.
+      // and stops a radius short of the head point.
       const Vector3 head = fingertip_point(static_cast<LeapFinger>(f));
       const Vector3 back = -0.011 * pad_normal(static_cast<LeapFinger>(f));
       capsules_.push_back({c[3], Vector3(0, -0.010, head.z()) + back,
                            Vector3(0, head.y() + 0.011, head.z()) + back, 0.011});
+      // The tip sphere (a capsule of zero length): its surface passes through the head point with
+      // the pad normal as the outward normal there.
+      const Vector3 centre = head - kTipSphereRadius * pad_normal(static_cast<LeapFinger>(f));
+      capsules_.push_back({c[3], centre, centre, kTipSphereRadius});
     }
     // Palm (palm_lower frame): across the knuckle line, and two across the palm body towards the
     // thumb.
