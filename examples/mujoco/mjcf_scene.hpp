@@ -213,7 +213,7 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
       }
     for (const auto* c : caps) {
       const double mass = detail::leap_link_mass(name) * volume(*c) / link_volume;
-      if (c->a_link == c->b_link)  // a sphere (MuJoCo refuses a capsule of zero length)
+      if (c->is_sphere())  // MuJoCo refuses a capsule of zero length
         x << pad << "  <geom class=\"hand\" type=\"sphere\" size=\"" << c->radius << "\" pos=\""
           << xml_vec(c->a_link) << "\" mass=\"" << mass << "\"/>\n";
       else

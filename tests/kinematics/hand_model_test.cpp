@@ -167,8 +167,7 @@ TYPED_TEST(HandModelProperties, EachContactPointLiesOnItsFingertipsCollisionSurf
       if (c.link != this->hand.fingertip_link(finger)) continue;
       const Vector3 ab = c.b_link - c.a_link;
       const double t =
-          ab.squaredNorm() > 0 ? std::clamp((p - c.a_link).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
-                               : 0.0;
+          c.is_sphere() ? 0.0 : std::clamp((p - c.a_link).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
       const Vector3 closest = c.a_link + t * ab;
       const double gap = (p - closest).norm() - c.radius;
       EXPECT_GT(gap, -1e-9) << Hand::kName << " finger " << f << ": inside a fingertip capsule";

@@ -18,11 +18,11 @@ class HandCollisionModel {
       const double length = (c.b_link - c.a_link).norm();
       // A capsule of zero length is a sphere, and FCL's sphere is exact where its penetration depth
       // of a near-degenerate capsule is not (libccd's on a box: 6.8 mm for a 4.1 mm overlap).
-      geometry_.push_back(length > 1e-12 ? make_capsule_geometry(c.radius, length)
-                                         : make_collision_geometry(Sphere(c.radius)));
+      geometry_.push_back(c.is_sphere() ? make_collision_geometry(Sphere(c.radius))
+                                        : make_capsule_geometry(c.radius, length));
       // FCL capsules lie along their local z, centred: a pose taking z to the segment's direction.
       const Vector3 dir =
-          length > 1e-12 ? Vector3((c.b_link - c.a_link) / length) : Vector3::UnitZ();
+          c.is_sphere() ? Vector3::UnitZ() : Vector3((c.b_link - c.a_link) / length);
       T_link_capsule_.push_back(
           make_pose<double>(rotation_between(Vector3::UnitZ(), dir), 0.5 * (c.a_link + c.b_link)));
     }

@@ -57,6 +57,7 @@ struct LinkCapsule {
   int link = 0;
   Vector3 a_link = Vector3::Zero(), b_link = Vector3::Zero();
   double radius = 0.0;
+  bool is_sphere() const { return (b_link - a_link).norm() <= 1e-12; }
 };
 
 struct LinkSphere {
