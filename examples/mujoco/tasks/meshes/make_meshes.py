@@ -1,10 +1,15 @@
 #!/usr/bin/env python3
-"""Writes the example tasks' mesh files (Wavefront OBJ, metres, z up): surfaces of revolution of a
-profile, the way a lathe or a CAD revolve makes a bottle. Run it to regenerate them; the files are
-committed so that a task never depends on running this.
+"""Writes the example tasks' mesh files (Wavefront OBJ, metres, z up): lofts of a closed convex
+outline along a profile, the way a lathe or a CAD revolve makes a bottle (the outline a circle) or
+a CAD loft makes a flat one (the outline a rounded rectangle). Run it to regenerate them; the files
+are committed so that a task never depends on running this.
 
   spray_bottle_body.obj   the spray_plant_mesh bottle: a 3.4 cm radius body with a rounded foot
                           and a shoulder narrowing to the 2 cm wide top the trigger head sits on
+  flat_pump_bottle.obj    the held-out sanitize_hands bottle: 8 x 3.2 cm rounded-rectangle body,
+                          11.5 cm tall, its shoulder narrowing to the neck
+  atomiser_body.obj       the held-out perfume_wrist atomiser: a squat round bottle, 6.8 cm across
+                          at its widest and 7 cm tall, with a narrow neck
 """
 import math
 import pathlib
@@ -12,17 +17,18 @@ import pathlib
 HERE = pathlib.Path(__file__).resolve().parent
 
 
-def lathe(profile, segments):
-    """profile: (radius, z) from the axis at the bottom round to the axis at the top."""
+def loft(outline, profile):
+    """outline: the points (x, y) of a closed convex curve about the z axis, counter-clockwise;
+    profile: (scale, z) from the axis at the bottom (scale 0) round to the axis at the top."""
+    segments = len(outline)
     vertices, first = [], []
     for r, z in profile:
         first.append(len(vertices))
         if r == 0:
             vertices.append((0.0, 0.0, z))
         else:
-            for j in range(segments):
-                phi = 2 * math.pi * j / segments
-                vertices.append((r * math.cos(phi), r * math.sin(phi), z))
+            for x, y in outline:
+                vertices.append((r * x, r * y, z))
 
     def at(i, j):
         return first[i] if profile[i][0] == 0 else first[i] + j % segments
@@ -36,6 +42,26 @@ def lathe(profile, segments):
             if c != d:
                 faces.append((a, c, d))
     return vertices, faces
+
+
+def lathe(profile, segments):
+    """profile: (radius, z) from the axis at the bottom round to the axis at the top."""
+    circle = [(math.cos(2 * math.pi * j / segments), math.sin(2 * math.pi * j / segments))
+              for j in range(segments)]
+    return loft(circle, profile)
+
+
+def rounded_rectangle(half_x, half_y, corner, per_corner):
+    """A rectangle of half extents half_x, half_y with corners rounded to radius corner."""
+    points = []
+    for cx, cy, start in ((half_x - corner, half_y - corner, 0.0),
+                          (-half_x + corner, half_y - corner, 0.5 * math.pi),
+                          (-half_x + corner, -half_y + corner, math.pi),
+                          (half_x - corner, -half_y + corner, 1.5 * math.pi)):
+        for k in range(per_corner + 1):
+            a = start + 0.5 * math.pi * k / per_corner
+            points.append((cx + corner * math.cos(a), cy + corner * math.sin(a)))
+    return points
 
 
 def write_obj(path, vertices, faces, comment):
@@ -57,6 +83,26 @@ def main():
     write_obj(HERE / "spray_bottle_body.obj", vertices, faces,
               "spray bottle body: radius 3.4 cm, 15 cm tall, rounded foot and shoulder")
     print(f"spray_bottle_body.obj: {len(vertices)} vertices, {len(faces)} triangles")
+
+    # Held-out tools (examples/mujoco/tasks/held_out/).
+    outline = rounded_rectangle(0.040, 0.016, 0.010, 6)
+    foot = [(0.94 + 0.06 * math.sin(math.pi / 2 * k / 3), 0.003 * (1 - math.cos(math.pi / 2 * k / 3)))
+            for k in range(4)]
+    shoulder = [(1.0 - 0.55 * (1 - math.cos(math.pi / 2 * k / 5)), 0.095 + 0.02 * math.sin(math.pi / 2 * k / 5))
+                for k in range(6)]
+    profile = [(0.0, 0.0)] + foot + [(1.0, 0.05)] + shoulder + [(0.0, 0.115)]
+    vertices, faces = loft(outline, profile)
+    write_obj(HERE / "flat_pump_bottle.obj", vertices, faces,
+              "flat pump bottle: 8 x 3.2 cm rounded rectangle, 11.5 cm tall, shoulder to the neck")
+    print(f"flat_pump_bottle.obj: {len(vertices)} vertices, {len(faces)} triangles")
+
+    body = [(0.022 + 0.012 * math.sin(math.pi * k / 10), 0.062 * k / 10) for k in range(11)]
+    body[-1] = (0.010, 0.062)
+    profile = [(0.0, 0.0)] + body[:-1] + [(0.010, 0.062), (0.008, 0.064), (0.008, 0.070), (0.0, 0.070)]
+    vertices, faces = lathe(profile, 72)
+    write_obj(HERE / "atomiser_body.obj", vertices, faces,
+              "perfume atomiser body: squat round bottle, 6.8 cm across, 7 cm tall, narrow neck")
+    print(f"atomiser_body.obj: {len(vertices)} vertices, {len(faces)} triangles")
 
 
 if __name__ == "__main__":
