@@ -8,6 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
+
 #include "../support/simulator_conformance.hpp"
 
 namespace {
@@ -15,12 +18,19 @@ namespace {
 using namespace codex;
 using namespace codex::mujoco;
 
-std::vector<std::filesystem::path> task_files() {
+std::vector<std::filesystem::path> json_files_in(const std::filesystem::path& dir) {
   std::vector<std::filesystem::path> out;
-  for (const auto& e : std::filesystem::directory_iterator(CODEX_MUJOCO_TASKS_DIR))
+  for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.path().extension() == ".json") out.push_back(e.path());
   std::sort(out.begin(), out.end());
   return out;
+}
+// The development tasks, and the held-out suite (issue 21), which the tests only check as files
+// (they load, their scene compiles, their mechanism moves when pushed): nothing here runs the
+// method on them.
+std::vector<std::filesystem::path> task_files() { return json_files_in(CODEX_MUJOCO_TASKS_DIR); }
+std::vector<std::filesystem::path> held_out_task_files() {
+  return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out");
 }
 
 struct Scene {
@@ -57,10 +67,37 @@ TEST(MujocoTasks, SixTaskFilesLoadAndCompile) {
   }
 }
 
+// A held-out file describes the tool and the task, not the method's settings (issue 21): which
+// fingers act, whether force closure leaves the acting finger out and the reward's weights are the
+// pipeline's to choose.
+TEST(MujocoTasks, HeldOutTaskFilesLoadCompileAndDescribeOnlyTheTool) {
+  const auto files = held_out_task_files();
+  ASSERT_GE(files.size(), 6u);
+  int meshes = 0;
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    Scene s(f);
+    EXPECT_EQ(s.model->get()->nu, 16);
+    EXPECT_EQ(f.stem().string(), s.task.name);
+    std::ifstream in(f);
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_FALSE(j.at("actuation").contains("fingers"));
+    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+    EXPECT_FALSE(j.contains("reward"));
+    bool has_mesh = false;
+    for (const auto& part : j.at("object").at("parts"))
+      has_mesh = has_mesh || part.at("shape") == "mesh";
+    meshes += has_mesh;
+  }
+  EXPECT_GE(meshes, 2);
+}
+
 // Pushing the mechanism's actuation point along d_act (and the object's body the other way, so the
 // object stays put) moves the mechanism past its threshold; without the push it stays at rest.
 TEST(MujocoTasks, EachMechanismActuatesWhenPushedAndRestsOtherwise) {
-  for (const auto& f : task_files()) {
+  auto files = task_files();
+  for (const auto& f : held_out_task_files()) files.push_back(f);
+  for (const auto& f : files) {
     SCOPED_TRACE(f.string());
     Scene s(f);
     for (bool push : {false, true}) {
