@@ -41,6 +41,7 @@
 #ifdef CODEX_HAS_MPI
 #include <codex/distributed/mpi_communicator.hpp>
 #endif
+#include <codex/env/learning_signal.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
@@ -92,6 +93,10 @@ constexpr const char* kUsage =
     "                    of the best Analytical candidate (default 1; 0: none)\n"
     "  --proposer P      goal-pose proposals: cem (VLM-CEM's Gaussian CEM, default), pivot (the\n"
     "                    RL+PIVOT baseline's), vlm (the VLM proposes; needs --scorer vlm)\n"
+    "  --drop-credit C   when two PPO updates in a row return exactly 0 (every episode dropped\n"
+    "                    the object), dropped episodes earn up to C from then on, graded by how\n"
+    "                    long the grasp held, in [0, 0.25] (default 0.2; 0: the paper's reward\n"
+    "                    throughout, which leaves such a run nothing to learn from)\n"
     "  --cem-covariance-momentum M  weight of the previous covariance in each CEM refit, in\n"
     "                    [0, 1] (default 0.5; 0 refits it from the elites alone, as before)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
@@ -117,6 +122,7 @@ struct Options {
   std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
   double vlm_timeout_s = 60;  // per request attempt
   double cem_covariance_momentum = GoalSearchSettings{}.cem_covariance_momentum;
+  double drop_credit = 0.2;  // CreditDropsWhenReturnsAreZero's credit; 0: never
   std::filesystem::path candidates_file;  // given candidates instead of synthesis
 #ifdef CODEX_DEMO_HAS_VLM
   std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
@@ -223,6 +229,10 @@ struct TaskReport {
   std::vector<RewardBreakdown> oracle_trials, policy_trials;  // per test start, for the videos
   double training_s = 0, episodes_per_s = 0;
   long training_episodes = 0, training_updates = 0;
+  // The learning signal (codex/env/learning_signal.hpp): the drop credit training ended with and
+  // after which update it was set (nothing: never, or in a run before a resume that did not say).
+  double drop_credit = 0;
+  std::optional<long> drop_credit_after_update;
   bool interrupted = false;
 };
 
@@ -538,6 +548,23 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   pc.target_kl = 0.05;
   pc.seed = o.seed;
   Ppo<float, Env> ppo(env, pc, g_ranks);
+  // Dropped episodes earn a little once two updates in a row returned exactly 0 (every rank
+  // decides alike: the returns are every rank's).
+  constexpr long kZeroUpdatesBeforeCredit = 2;
+  std::optional<CreditDropsWhenReturnsAreZero<Env>> drop_credit;
+  if (o.drop_credit > 0) drop_credit.emplace(env, o.drop_credit, kZeroUpdatesBeforeCredit);
+  std::optional<long> drop_credit_after_update;
+  const auto credit_drops = [&](const PpoUpdateStats& stats) {
+    if (!drop_credit) return;
+    drop_credit->on_step(ppo, stats);
+    if (drop_credit->engaged_after_update()) {
+      drop_credit_after_update = drop_credit->engaged_after_update();
+      if (root && *drop_credit_after_update == stats.update)
+        std::cerr << "\n  training: every episode of " << kZeroUpdatesBeforeCredit
+                  << " updates returned 0 (all dropped); dropped episodes now earn up to "
+                  << format(o.drop_credit) << " (--drop-credit)\n";
+    }
+  };
   const auto checkpoint = dir / "checkpoint.bin", train_state = dir / "training.json";
   double trained_s = 0;
   // Rank 0 decides whether to resume (only it needs to see the files); every rank restores its part.
@@ -545,8 +572,11 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   g_ranks->broadcast(&resume_training, 1);
   if (resume_training) {
     ppo.load_checkpoint(checkpoint);
-    if (root && std::filesystem::exists(train_state))
-      trained_s = io::read_training_file(train_state).training_seconds;
+    if (root && std::filesystem::exists(train_state)) {
+      const auto record = io::read_training_file(train_state);
+      trained_s = record.training_seconds;
+      drop_credit_after_update = record.drop_credit_after_update;
+    }
     if (root)
       std::cerr << "  training: resumed from " << checkpoint.string() << " at "
                 << ppo.global_step() << " episodes\n";
@@ -584,7 +614,9 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   if (!root) {
     // Another rank: the same updates (the library's loop keeps the ranks in step and stops them
     // together); rank 0 writes the checkpoint with this rank's part, the curve and the record.
-    ppo.train(planned * batch, StopWhen(g_interrupted), CheckpointEvery(checkpoint, 1));
+    if (drop_credit) drop_credit->on_begin(ppo);
+    ppo.train(planned * batch, StopWhen(g_interrupted), credit_drops,
+              CheckpointEvery(checkpoint, 1));
     return std::nullopt;
   }
   {
@@ -616,9 +648,14 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
                                {"ranks", g_ranks->size()},
                                {"environments_per_rank", o.envs},
                                {"communication_per_update", communication_json()},
+                               {"drop_credit", env.reward_params().drop_credit},
+                               {"drop_credit_after_update",
+                                drop_credit_after_update ? json(*drop_credit_after_update)
+                                                         : json(nullptr)},
                                {"last_mean_return", recent}});
     };
-    ppo.train(planned * batch, StopWhen(g_interrupted),
+    if (drop_credit) drop_credit->on_begin(ppo);
+    ppo.train(planned * batch, StopWhen(g_interrupted), credit_drops,
               [&](const PpoUpdateStats& stats) {
                 recent = stats.mean_finished_return();
                 trained_s = training_seconds();
@@ -639,6 +676,8 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   out.training_episodes = ppo.global_step();
   out.episodes_per_s = trained_s > 0 ? out.training_episodes / trained_s : 0;
   out.training_updates = ppo.updates_done();
+  out.drop_credit = env.reward_params().drop_credit;
+  out.drop_credit_after_update = drop_credit_after_update;
   if (g_interrupted) {
     out.interrupted = true;
     std::cerr << "codex-demo: interrupted; the checkpoint is saved. Continue with --resume.\n";
@@ -725,7 +764,11 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
                         {"episodes_per_second", out.episodes_per_s},
                         {"environments", o.envs * g_ranks->size()},
                         {"ranks", g_ranks->size()},
-                        {"updates", out.training_updates}};
+                        {"updates", out.training_updates},
+                        {"drop_credit", out.drop_credit},
+                        {"drop_credit_after_update", out.drop_credit_after_update
+                                                         ? json(*out.drop_credit_after_update)
+                                                         : json(nullptr)}};
   return trials;
 }
 
@@ -910,7 +953,15 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          "). Seed " + std::to_string(r.o.seed) +
          ". The policy's grasp is the candidate whose action did best on " +
          std::to_string(kValidationStarts) +
-         " validation starts, drawn apart from the test starts.";
+         " validation starts, drawn apart from the test starts." +
+         (out.drop_credit > 0
+              ? " Every episode of two updates in a row dropped the object (return 0), so from " +
+                    (out.drop_credit_after_update
+                         ? "after update " + std::to_string(*out.drop_credit_after_update)
+                         : std::string("an update before the resume")) +
+                    " on a dropped episode earned up to " + format(out.drop_credit) +
+                    ", graded by how long the grasp held (--drop-credit)."
+              : std::string());
 }
 
 // The task's Markdown report.
@@ -1213,6 +1264,12 @@ int main(int argc, char** argv) {
     else if (a == "--vlm-timeout") {
       try {
         o.vlm_timeout_s = io::parse_number_argument(a, value(), 0.1, 3600);
+      } catch (const Error& e) {
+        usage(e.what());
+      }
+    } else if (a == "--drop-credit") {
+      try {
+        o.drop_credit = io::parse_number_argument(a, value(), 0.0, RewardParams{}.bonus_grasped);
       } catch (const Error& e) {
         usage(e.what());
       }

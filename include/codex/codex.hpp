@@ -11,6 +11,7 @@
 #include <codex/cem/spaces.hpp>
 #include <codex/env/backend.hpp>
 #include <codex/env/executor.hpp>
+#include <codex/env/learning_signal.hpp>
 #include <codex/env/primitive_env.hpp>
 #include <codex/error.hpp>
 #include <codex/eval/evaluation.hpp>

@@ -119,6 +119,34 @@ TEST(PrimitiveEnv, ACheckpointedRunResumesBitForBit) {
   EXPECT_THROW(resumed_env.load_state(bad), codex::Error);  // saved with 5 environments, not 3
 }
 
+TEST(PrimitiveEnv, ItsSavedStateKeepsTheRewardsDropCredit) {
+  Fixture f;
+  Env a = f.make(2, 1), b = f.make(2, 1);
+  a.reset(4);
+  b.reset(9);
+  codex::RewardParams credited = a.reward_params();
+  credited.drop_credit = 0.2;
+  a.set_reward_params(credited);
+  std::stringstream state;
+  a.save_state(state);
+  b.load_state(state);
+  EXPECT_EQ(b.reward_params().drop_credit, 0.2);
+  // A version-1 state (saved before the credit existed) loads as the paper's reward.
+  std::stringstream v2;
+  a.save_state(v2);
+  std::string text = v2.str();
+  const auto header_end = text.find('\n');
+  text = "codex-primitive-env 1 2" + text.substr(header_end);
+  std::stringstream v1(text);
+  b.load_state(v1);
+  EXPECT_EQ(b.reward_params().drop_credit, 0.0);
+  // A credit that could outrank a held episode is refused, in a state and in the setter alike.
+  std::stringstream too_much("codex-primitive-env 2 2 0.9\n");
+  EXPECT_THROW(b.load_state(too_much), codex::Error);
+  credited.drop_credit = 0.9;
+  EXPECT_THROW(b.set_reward_params(credited), codex::Error);
+}
+
 // A hardware double: records stop(), can refuse readiness, clips.
 struct FakeHardware : codex::testing::KinematicSim {
   using BasicKinematicSim::BasicKinematicSim;
@@ -233,6 +261,56 @@ TEST(Executor, MeasuresTheGraspCentreWhereTheFingertipsAreAtTheEndOfClosing) {
   EXPECT_LT((*result.measurements.grasp_centre_palm - centre).norm(), 1e-12);
   // The object rides rigidly in this backend's hand: no slip.
   EXPECT_LT(result.reward.slip_m, 1e-9);
+}
+
+// A backend whose object falls out of the hand (20 cm down) from a given time on.
+struct LetsGoAt : codex::testing::KinematicSim {
+  using BasicKinematicSim::BasicKinematicSim;
+  double let_go_s = 1e9;
+  Pose object_pose() const {
+    Pose p = BasicKinematicSim::object_pose();
+    if (time() >= let_go_s) p.translation().z() -= 0.2;
+    return p;
+  }
+};
+
+TEST(Executor, MeasuresHowMuchOfTheMoveAndPressTheGraspHeld) {
+  Fixture f;
+  LetsGoAt sim(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);
+  sim.reset(f.config.T_world_object_start, 1);
+  const auto held = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+  EXPECT_EQ(held.measurements.held_fraction, 1.0);
+  EXPECT_FALSE(held.reward.dropped);
+  // Stage 4's span, from the targets.
+  double carry_start = 0, carry_end = 0;
+  for (const auto& t : held.targets)
+    if (t.stage == codex::PrimitiveStage::kClose) carry_start = t.time_s;
+  carry_end = held.targets.back().time_s;
+  ASSERT_GT(carry_end, carry_start);
+  for (double fraction : {0.25, 0.6}) {
+    sim.reset(f.config.T_world_object_start, 1);
+    sim.let_go_s = carry_start + fraction * (carry_end - carry_start);
+    const auto r = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+    EXPECT_TRUE(r.reward.dropped) << fraction;
+    // The first target at or after the release: within one target's spacing of the fraction.
+    double spacing = 0;
+    for (std::size_t k = 1; k < r.targets.size(); ++k)
+      if (r.targets[k].time_s > carry_start)
+        spacing = std::max(spacing, r.targets[k].time_s - r.targets[k - 1].time_s);
+    EXPECT_GE(r.measurements.held_fraction, fraction - 1e-12) << fraction;
+    EXPECT_LE(r.measurements.held_fraction, fraction + spacing / (carry_end - carry_start) + 1e-12)
+        << fraction;
+    EXPECT_EQ(r.reward.reward, 0.0);  // the paper's reward
+    codex::RewardParams credited;
+    credited.drop_credit = 0.2;
+    sim.reset(f.config.T_world_object_start, 1);
+    const auto c =
+        codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task, credited);
+    EXPECT_NEAR(c.reward.reward,
+                0.2 * 0.5 * (std::exp(-c.measurements.grasp_shift_during_close_m / 0.03) +
+                             c.measurements.held_fraction),
+                1e-12);
+  }
 }
 
 TEST(Executor, AnObserverSeesEveryTargetBeforeTheBackendAdvancesAndChangesNothing) {

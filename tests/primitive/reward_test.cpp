@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
+
 namespace {
 
 using codex::Pose;
@@ -184,6 +188,85 @@ TEST(Reward, SlipAtTheGraspCentreDoesNotDependOnWhereTheObjectFrameHasItsOrigin)
   m.T_palm_object_end.translation() = Vector3(0.004, 0.0, -0.003);
   m.grasp_centre_palm = g;
   EXPECT_NEAR(codex::primitive_reward(m).slip_m, 0.005, 1e-12);
+}
+
+// Issue 21's learning signal: with a drop credit, a dropped episode earns a little, graded by how
+// long the grasp held and how little the closing pushed, and never as much as a held episode.
+TEST(Reward, WithADropCreditEveryHeldEpisodeStillOutranksEveryDroppedOne) {
+  codex::RewardParams p;
+  p.drop_credit = p.bonus_grasped;  // the largest allowed
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double lowest_held = 1e9, highest_dropped = -1e9;
+  int held = 0, dropped = 0;
+  for (int k = 0; k < 4000; ++k) {
+    codex::EpisodeMeasurements m;  // an episode that did nothing else right
+    m.grasp_shift_during_close_m = 0.06 * u(gen);
+    m.T_palm_object_end.translation() = Vector3(0.06 * u(gen), 0, 0);
+    m.T_palm_object_end.linear() =
+        codex::Matrix3(Eigen::AngleAxisd(0.5 * u(gen), Vector3::UnitZ()));
+    m.held_fraction = u(gen);
+    m.max_tilt_rad = 3.0;  // fell over: no lifting term
+    m.actuation_tip_world = Vector3(1, 1, 1);
+    const auto r = codex::primitive_reward(m, p);
+    EXPECT_GE(r.reward, 0.0);
+    EXPECT_FALSE(r.success);
+    if (r.dropped) {
+      highest_dropped = std::max(highest_dropped, r.reward);
+      ++dropped;
+    } else {
+      lowest_held = std::min(lowest_held, r.reward);
+      ++held;
+    }
+  }
+  ASSERT_GT(held, 100);
+  ASSERT_GT(dropped, 100);
+  EXPECT_LT(highest_dropped, lowest_held);
+  EXPECT_LE(highest_dropped, p.drop_credit);
+}
+
+TEST(Reward, WithADropCreditALaterDropAndAGentlerClosingEarnMore) {
+  codex::RewardParams p;
+  p.drop_credit = 0.2;
+  auto m = perfect();
+  m.T_palm_object_end.translation() = Vector3(0.05, 0, 0);  // slid 5 cm: dropped
+  EXPECT_EQ(codex::primitive_reward(m).reward, 0.0);    // the paper's reward: nothing
+  m.grasp_shift_during_close_m = 0.01;
+  double previous = -1;
+  for (double held : {0.0, 0.25, 0.5, 1.0}) {
+    m.held_fraction = held;
+    const auto r = codex::primitive_reward(m, p);
+    ASSERT_TRUE(r.dropped);
+    // C (exp(-s_close / drop_shift) + held) / 2
+    EXPECT_NEAR(r.reward, 0.2 * 0.5 * (std::exp(-0.01 / p.drop_shift_m) + held), 1e-12);
+    EXPECT_GT(r.reward, previous);
+    previous = r.reward;
+  }
+  // A closing that already pushed the object past the drop threshold earns no held fraction, and
+  // less the further it pushed.
+  m.held_fraction = 1.0;
+  m.grasp_shift_during_close_m = 0.04;
+  const double pushed = codex::primitive_reward(m, p).reward;
+  EXPECT_NEAR(pushed, 0.2 * 0.5 * std::exp(-0.04 / p.drop_shift_m), 1e-12);
+  m.grasp_shift_during_close_m = 0.08;
+  EXPECT_LT(codex::primitive_reward(m, p).reward, pushed);
+}
+
+TEST(Reward, RefusesADropCreditThatCouldOutrankAHeldEpisode) {
+  codex::RewardParams p;
+  p.drop_credit = p.bonus_grasped + 0.01;
+  try {
+    codex::validate(p);
+    FAIL() << "accepted a drop credit above bonus_grasped";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("drop_credit"), std::string::npos) << e.what();
+  }
+  p.drop_credit = -0.1;
+  EXPECT_THROW(codex::validate(p), codex::Error);
+  p.drop_credit = 0.1;
+  EXPECT_NO_THROW(codex::validate(p));
+  p.drop_shift_m = 0;
+  EXPECT_THROW(codex::validate(p), codex::Error);
 }
 
 }  // namespace

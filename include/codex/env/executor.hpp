@@ -8,6 +8,7 @@
 #include <codex/primitive/reward.hpp>
 
 #include <concepts>
+#include <optional>
 
 namespace codex {
 
@@ -65,6 +66,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
                                 OnTarget&& on_target) {
   static_assert(check_primitive_backend<B, Hand>());
   const Hand& hand = primitive.hand();
+  validate(reward_params);
   if constexpr (Hardware<B, Hand>) {
     const ReadyStatus status = backend.ready();
     if (!status.ok) throw HardwareError("hardware", "not ready: " + status.why);
@@ -119,9 +121,19 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     m.press_start_time_s = clock + primitive.press_start_s();
     const auto carry = primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
                                        task.T_world_object_goal, task.d_act_object, clock);
+    // How long the grasp held: the first target of stage 4 at which the object's in-hand shift
+    // (the reward's drop measure) passed the drop threshold.
+    const double carry_start_s = clock;
+    const double carry_end_s = carry.empty() ? clock : carry.back().time_s;
+    std::optional<double> dropped_at_s;
+    if (m.grasp_shift_during_close_m > reward_params.drop_shift_m) dropped_at_s = carry_start_s;
     follow(carry, clock, [&](const PrimitiveTarget& t) {
       watch_threshold(t);
       const Pose o = backend.object_pose();
+      if (!dropped_at_s &&
+          in_hand_shift(m.T_palm_object_after_grasp, inverse(backend.palm_pose()) * o,
+                        reward_params.rotation_length_m) > reward_params.drop_shift_m)
+        dropped_at_s = t.time_s;
       m.max_height_gain_m = std::max(
           m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
       // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw
@@ -129,6 +141,10 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       const Vector3 up0 = m.T_world_object_start.linear().col(2), up = o.linear().col(2);
       m.max_tilt_rad = std::max(m.max_tilt_rad, std::atan2(up0.cross(up).norm(), up0.dot(up)));
     });
+    m.held_fraction = !dropped_at_s ? 1.0
+                      : carry_end_s > carry_start_s
+                          ? (*dropped_at_s - carry_start_s) / (carry_end_s - carry_start_s)
+                          : 0.0;
     m.T_world_object_end = backend.object_pose();
     if (!m.passed_threshold) m.T_world_object_at_actuation = m.T_world_object_end;
     m.T_palm_object_end = inverse(backend.palm_pose()) * m.T_world_object_end;

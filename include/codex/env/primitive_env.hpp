@@ -83,6 +83,7 @@ class PrimitiveEnv {
         config_(std::move(config)) {
     if (sims_.empty()) throw Error("PrimitiveEnv needs at least one simulator");
     if (candidates_.empty()) throw Error("PrimitiveEnv needs at least one grasp candidate");
+    validate(config_.reward);
     require_rigid("PrimitiveEnvConfig::T_world_object_start", config_.T_world_object_start);
     gens_.resize(sims_.size());
     current_.assign(sims_.size(), 0);
@@ -97,13 +98,21 @@ class PrimitiveEnv {
   // The outcome of each environment's most recent episode.
   const std::vector<EpisodeResult>& last_episodes() const { return last_; }
   const std::vector<Sim>& simulators() const { return sims_; }
+  // The reward every episode from now on is scored with (CreditDropsWhenReturnsAreZero changes
+  // its drop_credit during training; the checkpoint keeps it).
+  const RewardParams& reward_params() const { return config_.reward; }
+  void set_reward_params(const RewardParams& reward) {
+    validate(reward);
+    config_.reward = reward;
+  }
 
   // What a resumed run needs (the PPO checkpoint calls these): each environment's generator, its
   // current candidate, and the start pose and seed its simulator was reset with, so that loading
-  // resets every simulator to exactly where its pending episode began.
+  // resets every simulator to exactly where its pending episode began; and the reward's drop
+  // credit (version 2; a version-1 state has none, which loads as 0).
   void save_state(std::ostream& out) const {
     out.precision(17);
-    out << "codex-primitive-env 1 " << sims_.size() << '\n';
+    out << "codex-primitive-env 2 " << sims_.size() << ' ' << config_.reward.drop_credit << '\n';
     for (std::size_t i = 0; i < sims_.size(); ++i) {
       out << gens_[i] << '\n' << current_[i] << ' ' << seeds_[i];
       for (int r = 0; r < 3; ++r)
@@ -115,9 +124,15 @@ class PrimitiveEnv {
     std::string magic;
     int version = 0;
     std::size_t n = 0;
+    double drop_credit = 0;
     in >> magic >> version >> n;
-    if (!in || magic != "codex-primitive-env" || version != 1)
-      throw Error("PrimitiveEnv state: not a version-1 PrimitiveEnv state");
+    if (!in || magic != "codex-primitive-env" || (version != 1 && version != 2))
+      throw Error("PrimitiveEnv state: not a version-1 or version-2 PrimitiveEnv state");
+    if (version == 2) in >> drop_credit;
+    RewardParams reward = config_.reward;
+    reward.drop_credit = drop_credit;
+    if (!in) throw Error("PrimitiveEnv state: the header is unreadable");
+    validate(reward);  // names the drop credit when it is out of range
     if (n != sims_.size())
       throw Error("PrimitiveEnv state: saved with " + std::to_string(n) +
                   " environments, this one has " + std::to_string(sims_.size()));
@@ -131,6 +146,7 @@ class PrimitiveEnv {
       starts_[i] = start;
       sims_[i].reset(start, seeds_[i]);
     }
+    config_.reward = reward;
   }
 
   Eigen::MatrixXd reset(std::uint64_t seed) {

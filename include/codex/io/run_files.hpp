@@ -329,6 +329,9 @@ inline PolicyFile read_policy_file(const std::filesystem::path& path, std::size_
 struct TrainingRecord {
   double training_seconds = 0;
   long long episodes = 0, updates = 0;
+  // After which update dropped episodes began to earn a credit (codex/env/learning_signal.hpp);
+  // nothing when they never did.
+  std::optional<long> drop_credit_after_update;
   std::optional<RunProvenance> provenance;
 };
 
@@ -341,6 +344,10 @@ inline TrainingRecord read_training_file(const RunFileReader& f) {
     out.episodes = f.integer(f.root()["episodes"], "episodes", 0, 1LL << 50);
   if (f.has(f.root(), "updates"))
     out.updates = f.integer(f.root()["updates"], "updates", 0, 1LL << 50);
+  if (f.has(f.root(), "drop_credit_after_update") &&
+      !f.root()["drop_credit_after_update"].is_null())
+    out.drop_credit_after_update = static_cast<long>(f.integer(
+        f.root()["drop_credit_after_update"], "drop_credit_after_update", 1, 1LL << 50));
   if (f.has(f.root(), "task")) out.provenance = f.provenance();
   return out;
 }

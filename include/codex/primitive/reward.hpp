@@ -1,7 +1,9 @@
 // The paper's unified, constraint-guided reward and its success criteria for one primitive episode.
 //
 // R = (sum_i w_i term_i) / (sum_i w_i) + sum_k bonus_k [stage k completed] + success_bonus
-// [success], and R = 0 when a drop (a significant grasp displacement) is detected. Shaped terms,
+// [success], and R = 0 when a drop (a significant grasp displacement) is detected (the paper).
+// With drop_credit > 0 a dropped episode instead earns a little, graded by how long the grasp held
+// (issue 21's learning signal; see drop_credit below). Shaped terms,
 // each in [0, 1]:
 //   stability  exp(-shift / stability_scale): the in-hand object shift between the end of grasping
 //              and the end of the episode (translation + rotation_length x angle of T_palm_object)
@@ -28,8 +30,10 @@
 //   success            correct movement AND correct actuation AND no drop
 #pragma once
 
+#include <codex/error.hpp>
 #include <codex/geometry/se3.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -65,6 +69,9 @@ struct EpisodeMeasurements {
   double actuation_time_s = 0, press_start_time_s = 0;
   // How far the object was pushed before the fingers closed (start to end of stage 2, m).
   double approach_shift_m = 0;
+  // The fraction of stage 4 (move and press) before the object's in-hand shift first exceeded the
+  // drop threshold: 1 when it never did, 0 when the grasp had already failed during closing.
+  double held_fraction = 1;
 };
 
 // The task's function, as a success criterion independent of the searched goal pose.
@@ -116,7 +123,39 @@ struct RewardParams {
   double slip_translation_m = 0.01, slip_angle_rad = 10.0 * 3.14159265358979323846 / 180.0;
   // Correct movement by the task's function when function.enabled; otherwise by reaching T*.
   FunctionalSuccess function;
+  // What a dropped episode earns. 0 (the paper's reward): nothing. When every episode drops, that
+  // leaves PPO no reward difference to learn from (issue 21: a new tool trained 5,952 episodes at a
+  // mean return of exactly 0). With drop_credit = C in (0, bonus_grasped], a dropped episode earns
+  //   C (exp(-s_close / drop_shift_m) + held_fraction) / 2
+  // (s_close: the object's shift while the fingers closed): a grasp that held longer, or a closing
+  // that pushed the object less, earns more, and, since a held episode earns at least bonus_grasped
+  // plus a positive stability term, every episode that keeps the object still earns more than any
+  // that drops it. CreditDropsWhenReturnsAreZero (codex/env/learning_signal.hpp) sets it during
+  // training only when the paper's reward gives nothing to learn from.
+  double drop_credit = 0;
 };
+
+// Checks what primitive_reward relies on; throws an Error naming the field otherwise.
+inline void validate(const RewardParams& p) {
+  if (!(std::isfinite(p.drop_shift_m) && p.drop_shift_m > 0))
+    detail::throw_bad_argument("RewardParams::drop_shift_m", detail::format_value(p.drop_shift_m),
+                               "must be finite and > 0");
+  if (!(std::isfinite(p.drop_credit) && p.drop_credit >= 0 && p.drop_credit <= p.bonus_grasped))
+    detail::throw_bad_argument(
+        "RewardParams::drop_credit", detail::format_value(p.drop_credit),
+        "must be in [0, bonus_grasped = " + detail::format_value(p.bonus_grasped) +
+            "], so that an episode that keeps the object always earns more than one that drops it");
+}
+
+// A dropped episode's reward under p.drop_credit (0 when it is 0).
+inline double dropped_episode_reward(const EpisodeMeasurements& m, const RewardParams& p) {
+  if (p.drop_credit <= 0) return 0.0;
+  const double closing = std::exp(-m.grasp_shift_during_close_m / p.drop_shift_m);
+  const double held = m.grasp_shift_during_close_m > p.drop_shift_m
+                          ? 0.0
+                          : std::clamp(m.held_fraction, 0.0, 1.0);
+  return p.drop_credit * 0.5 * (closing + held);
+}
 
 struct RewardBreakdown {
   double stability = 0, lifting = 0, alignment = 0, force = 0;
@@ -193,7 +232,7 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
   r.early_actuation = m.passed_threshold && m.actuation_time_s < m.press_start_time_s;
   r.success = r.correct_movement && r.correct_actuation && !r.dropped;
   if (r.success) reward += p.success_bonus;
-  r.reward = r.dropped ? 0.0 : reward;
+  r.reward = r.dropped ? dropped_episode_reward(m, p) : reward;
   return r;
 }
 
