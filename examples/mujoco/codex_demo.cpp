@@ -42,6 +42,7 @@
 #include <codex/distributed/mpi_communicator.hpp>
 #endif
 #include <codex/env/learning_signal.hpp>
+#include <codex/eval/grasp_screening.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
@@ -54,6 +55,7 @@
 #include <chrono>
 #include <csignal>
 #include <iostream>
+#include <map>
 
 namespace {
 
@@ -238,6 +240,12 @@ struct TaskReport {
 
 constexpr int kVideoFps = 30;
 constexpr int kValidationStarts = 10;  // the policy's grasp choice: validation starts per candidate
+// Dropped episodes earn a little once this many updates in a row returned exactly 0.
+constexpr long kZeroUpdatesBeforeCredit = 2;
+// The grasp screening (issue 21): start poses per synthesised candidate, and their seed's offset
+// from --seed (apart from the test starts' +7919 and the validation starts').
+constexpr int kScreeningStarts = 4;
+constexpr std::uint64_t kScreeningSeedOffset = 15485863;
 
 // What every stage of one task's run shares.
 struct TaskRun {
@@ -455,10 +463,11 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
   } else {
     const auto t0 = Clock::now();
     GraspSettings gs;
-    gs.candidates_wanted = o.candidates;
+    gs.candidates_wanted = o.candidates;  // for each force-closure option
     gs.num_threads = r.threads;
     gs.seed = o.seed;
-    ProgressBar bar("grasp synthesis    ", 2 * o.candidates);
+    const int n_options = static_cast<int>(task.force_closure_options.size());
+    ProgressBar bar("grasp synthesis    ", 2L * o.candidates * n_options);
     const auto grasps =
         synthesize_grasps(task, hand, T_goal, gs, [&](int found, int) { bar.show(found, ""); });
     const double dt = seconds_since(t0);
@@ -466,22 +475,73 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
                std::to_string(grasps.stats.attempts) + " restarts, " + format(dt) + " s");
     if (grasps.grasps.empty())
       throw Error("task " + task.name + ": no grasp candidates: " + grasps.reason);
+    std::vector<PrimitiveCandidate> synthesised;
+    for (const auto& g : grasps.grasps) synthesised.push_back(to_primitive_candidate(g));
+    // The pipeline's choice among the options' candidates (issue 21): each executed as the
+    // Analytical baseline executes it from a few screening starts of its own; the best
+    // --candidates are kept (codex/eval/grasp_screening.hpp).
+    const auto t1 = Clock::now();
+    GraspScreeningSettings ss;
+    ss.starts = kScreeningStarts;
+    ss.keep = static_cast<std::size_t>(o.candidates);
+    ss.seed = o.seed + kScreeningSeedOffset;
+    ss.num_threads = r.threads;
+    const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+    const GraspScreening screening =
+        screen_grasps(simulator_factory(r.model, task), task, primitive,
+                      with_squeeze(task, primitive, synthesised), T_goal, ss);
+    const double screening_s = seconds_since(t1);
+    std::vector<bool> kept(synthesised.size(), false);
+    for (std::size_t k : screening.kept) kept[k] = true;
+    json screened = json::array();
+    for (std::size_t i = 0; i < synthesised.size(); ++i)
+      screened.push_back(
+          {{"actuation_finger", finger_name(synthesised[i].actuation_finger)},
+           {"holds_without_actuation_finger", synthesised[i].holds_without_actuation_finger},
+           {"score", screening.score[i]},
+           {"summary", summary_json(screening.per_candidate[i])},
+           {"kept", kept[i]}});
     json list = json::array();
-    for (const auto& g : grasps.grasps) {
-      candidates.push_back(to_primitive_candidate(g));
+    for (std::size_t k : screening.kept) {
+      const auto& g = grasps.grasps[k];
+      candidates.push_back(synthesised[k]);
       json c = io::candidate_json(candidates.back());
       c["l_star"] = g.l_star;
       c["l_bar"] = g.l_bar;
       c["worst_constraint"] = g.constraints.worst();
       c["solve_time_s"] = g.solve_time_s;
+      c["screening_score"] = screening.score[k];
       list.push_back(c);
     }
+    json options = json::array();
+    for (const auto& option : grasps.options) {
+      int kept_of_option = 0;
+      for (std::size_t k : screening.kept)
+        kept_of_option += synthesised[k].holds_without_actuation_finger ==
+                          option.exclude_from_force_closure;
+      options.push_back({{"exclude_from_force_closure", option.exclude_from_force_closure},
+                         {"synthesised", option.kept},
+                         {"kept_after_screening", kept_of_option},
+                         {"restarts", option.stats.attempts},
+                         {"feasible", option.stats.feasible},
+                         {"rejected_at_goal", option.rejected_at_goal},
+                         {"reason", option.reason}});
+    }
+    std::cerr << "  grasp screening: kept " << screening.kept.size() << " of "
+              << synthesised.size() << " (" << ss.starts << " starts each, "
+              << format(screening_s) << " s)\n";
     write_json(cand_file, {{"candidates", list},
                            {"task", task_record},
                            {"restarts", grasps.stats.attempts},
                            {"feasible", grasps.stats.feasible},
                            {"rejected_at_goal", grasps.rejected_at_goal},
-                           {"seconds", dt}});
+                           {"seconds", dt},
+                           {"force_closure_options", options},
+                           {"screening", {{"starts", ss.starts},
+                                          {"seed", ss.seed},
+                                          {"drop_credit", ss.drop_credit},
+                                          {"seconds", screening_s},
+                                          {"screened", screened}}}});
   }
   return candidates;
 }
@@ -550,7 +610,6 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   Ppo<float, Env> ppo(env, pc, g_ranks);
   // Dropped episodes earn a little once two updates in a row returned exactly 0 (every rank
   // decides alike: the returns are every rank's).
-  constexpr long kZeroUpdatesBeforeCredit = 2;
   std::optional<CreditDropsWhenReturnsAreZero<Env>> drop_credit;
   if (o.drop_credit > 0) drop_credit.emplace(env, o.drop_credit, kZeroUpdatesBeforeCredit);
   std::optional<long> drop_credit_after_update;
@@ -955,13 +1014,43 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          std::to_string(kValidationStarts) +
          " validation starts, drawn apart from the test starts." +
          (out.drop_credit > 0
-              ? " Every episode of two updates in a row dropped the object (return 0), so from " +
+              ? " Every episode of " + std::to_string(kZeroUpdatesBeforeCredit) +
+                    " updates in a row dropped the object (return 0), so from " +
                     (out.drop_credit_after_update
                          ? "after update " + std::to_string(*out.drop_credit_after_update)
                          : std::string("an update before the resume")) +
                     " on a dropped episode earned up to " + format(out.drop_credit) +
                     ", graded by how long the grasp held (--drop-credit)."
               : std::string());
+}
+
+// How the candidates were made: the force-closure options synthesised, the fingers, and what the
+// screening kept (empty for given candidates or files from before the screening).
+std::string grasp_sentence(const json& candidates) {
+  if (!candidates.contains("screening") || !candidates.contains("force_closure_options"))
+    return {};
+  std::string s = "Grasps: synthesised for ";
+  const auto& options = candidates.at("force_closure_options");
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    const auto& o = options[i];
+    s += std::string(i == 0 ? "" : " and ") + std::to_string(o.at("synthesised").get<int>()) +
+         (o.at("exclude_from_force_closure").get<bool>()
+              ? " holding without the acting finger"
+              : " with the acting finger in the force closure") +
+         " (" + std::to_string(o.at("kept_after_screening").get<int>()) + " kept)";
+  }
+  const auto& screening = candidates.at("screening");
+  std::map<std::string, int> fingers;
+  for (const auto& c : candidates.at("candidates"))
+    ++fingers[c.at("actuation_finger").get<std::string>()];
+  std::string pressing;
+  for (const auto& [name, n] : fingers)
+    pressing += std::string(pressing.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  return s + "; the best " + std::to_string(candidates.at("candidates").size()) + " of " +
+         std::to_string(screening.at("screened").size()) +
+         " kept by a physical check (the Analytical execution from " +
+         std::to_string(screening.at("starts").get<int>()) +
+         " screening starts each, drops graded). Pressing fingers of the kept: " + pressing + ".";
 }
 
 // The task's Markdown report.
@@ -989,6 +1078,7 @@ void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t 
   for (const auto& [what, s] : q1_rows(out, n_candidates)) md_row(q1_cells(what, *s));
   md << "\n" << q3_sentence(report.at("q3")) << "\n";
   md << "\n" << training_sentence(r, out) << "\n\n";
+  if (const std::string g = grasp_sentence(report.at("candidates")); !g.empty()) md << g << "\n\n";
   if (renders.contains("goal"))
     md << "Goal pose: ![goal](goal.png)  Chosen grasp: ![grasp](grasp.png)  Final state: "
           "![final](final.png)\n";
@@ -1025,6 +1115,7 @@ void write_html_report(const TaskRun& r, const TaskReport& out, std::size_t n_ca
   page.table(kQ1Header, rows);
   page.paragraph(q3_sentence(report.at("q3")));
   page.paragraph(training_sentence(r, out));
+  if (const std::string g = grasp_sentence(r.report.at("candidates")); !g.empty()) page.paragraph(g);
   if (renders.contains("goal")) {
     page.heading("Renders");
     page.begin_gallery();

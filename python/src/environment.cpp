@@ -11,6 +11,7 @@
 #include "arrays.hpp"
 
 #include <codex/env/primitive_env.hpp>
+#include <codex/eval/grasp_screening.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_grasps.hpp>
@@ -54,33 +55,43 @@ class PythonPrimitiveEnv {
     } else {
       T_goal_ = pose_from_array(goal, "goal");
     }
+    model_ = mujoco::MujocoModel::from_string(mujoco::scene_mjcf(hand_, task_),
+                                              task_.mechanism.joint_name);
+    primitive_ = std::make_unique<GraspMoveActuatePrimitive>(make_primitive(hand_, task_));
     // The candidates: read from a candidates file (codex-demo's or codex-synthesize's), or
-    // synthesised for the task at the goal pose.
+    // synthesised for the task at the goal pose for each force-closure option and screened as
+    // codex-demo does (codex/eval/grasp_screening.hpp), keeping the best num_candidates. Either way
+    // squeezed past the synthesised contacts, as codex-demo executes them (the Analytical
+    // baseline is the zero action; the policy's residual is on top).
     std::vector<PrimitiveCandidate> cands;
     if (candidates.is_none()) {
       GraspSettings s;
       s.candidates_wanted = num_candidates;
       s.num_threads = threads;
       s.seed = static_cast<std::uint64_t>(seed);
-      GraspOutcome grasps;
-      {
-        py::gil_scoped_release release;
-        grasps = synthesize_grasps(task_, hand_, T_goal_, s);
-      }
-      if (grasps.grasps.empty())
+      py::gil_scoped_release release;
+      const GraspOutcome grasps = synthesize_grasps(task_, hand_, T_goal_, s);
+      if (grasps.grasps.empty()) {
+        py::gil_scoped_acquire acquire;
         throw py::value_error("task " + task_.name + ": no grasp candidates: " + grasps.reason);
-      for (const auto& g : grasps.grasps) cands.push_back(to_primitive_candidate(g));
+      }
+      std::vector<PrimitiveCandidate> synthesised;
+      for (const auto& g : grasps.grasps) synthesised.push_back(to_primitive_candidate(g));
+      synthesised = with_squeeze(task_, *primitive_, std::move(synthesised));
+      GraspScreeningSettings ss;
+      ss.keep = static_cast<std::size_t>(num_candidates);
+      ss.seed = static_cast<std::uint64_t>(seed) + 15485863;  // codex-demo's screening seed
+      ss.num_threads = threads;
+      const auto screening =
+          screen_grasps(mujoco::simulator_factory(model_, task_), task_, *primitive_, synthesised, T_goal_, ss);
+      for (std::size_t k : screening.kept) cands.push_back(synthesised[k]);
     } else {
-      cands = io::read_candidates_file(std::filesystem::path(py::str(candidates).cast<std::string>()),
-                                       hand_)
-                  .candidates;
+      cands = with_squeeze(
+          task_, *primitive_,
+          io::read_candidates_file(std::filesystem::path(py::str(candidates).cast<std::string>()),
+                                   hand_)
+              .candidates);
     }
-    model_ = mujoco::MujocoModel::from_string(mujoco::scene_mjcf(hand_, task_),
-                                              task_.mechanism.joint_name);
-    primitive_ = std::make_unique<GraspMoveActuatePrimitive>(make_primitive(hand_, task_));
-    // Squeezed past the synthesised contacts, as codex-demo executes them (the Analytical
-    // baseline is the zero action; the policy's residual is on top).
-    cands = with_squeeze(task_, *primitive_, std::move(cands));
     candidates_ = cands;
     const PrimitiveEnvConfig ec = make_env_config(task_, T_goal_, threads);
     std::vector<MujocoSim> sims;

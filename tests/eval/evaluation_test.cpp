@@ -1,6 +1,7 @@
 // The library's evaluation over any Simulator (here the kinematic test double): summaries in closed
 // form, the oracle's tie rule, thread-count independence, the grasp choice, and bad input.
 #include <codex/eval/evaluation.hpp>
+#include <codex/eval/grasp_screening.hpp>
 
 #include <gtest/gtest.h>
 
@@ -159,6 +160,38 @@ TEST(Evaluation, TheGraspChoiceIsTheBestCandidateOnValidationStarts) {
                codex::Error);
   EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates, actions,
                                        s.goal(), 0, 17, 2),
+               codex::Error);
+}
+
+// The pipeline's physical check keeps the candidates that do best as the baseline executes them,
+// best first, and no more than asked.
+TEST(GraspScreening, KeepsTheBestCandidatesBestFirst) {
+  EvalSetup s;
+  const std::vector<codex::PrimitiveCandidate> three = {s.candidates[1], s.candidates[0],
+                                                        s.candidates[1]};
+  codex::GraspScreeningSettings settings;
+  settings.starts = 3;
+  settings.keep = 2;
+  settings.num_threads = 2;
+  const auto out = codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings);
+  ASSERT_EQ(out.score.size(), 3u);
+  ASSERT_EQ(out.per_candidate.size(), 3u);
+  EXPECT_EQ(out.per_candidate[1].trials, 3);
+  EXPECT_GT(out.score[1], out.score[0]);
+  EXPECT_EQ(out.score[0], out.score[2]);  // the same candidate from the same starts
+  EXPECT_EQ(out.kept, (std::vector<std::size_t>{1, 0}));  // a tie keeps synthesis order
+  settings.keep = 5;
+  EXPECT_EQ(codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings).kept,
+            (std::vector<std::size_t>{1, 0, 2}));
+  settings.starts = 0;
+  EXPECT_THROW(codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings),
+               codex::Error);
+  settings.starts = 2;
+  settings.drop_credit = 1.0;  // could outrank a held episode
+  EXPECT_THROW(codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings),
+               codex::Error);
+  settings.drop_credit = 0.2;
+  EXPECT_THROW(codex::screen_grasps(s.factory(), s.task, s.primitive, {}, s.goal(), settings),
                codex::Error);
 }
 

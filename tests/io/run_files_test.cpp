@@ -110,6 +110,14 @@ TEST(CandidatesFile, ReadsBackWhatWasWritten) {
                 .norm(),
             1e-12);
   EXPECT_NEAR(file.candidates[1].T_object_palm.translation().z(), 1.0, 1e-12);
+  // The force-closure option: absent (files from before it was recorded) means the acting finger
+  // is part of the grasp; it survives writing and reading.
+  EXPECT_FALSE(file.candidates[0].holds_without_actuation_finger);
+  PrimitiveCandidate holding = file.candidates[0];
+  holding.holds_without_actuation_finger = true;
+  Json written = j;
+  written["candidates"][0] = io::candidate_json(holding);
+  EXPECT_TRUE(read_candidates(written).candidates[0].holds_without_actuation_finger);
   ASSERT_TRUE(file.provenance.has_value());
   EXPECT_EQ(file.provenance->task_name, "spray_plant");
   // The pose survives the round trip.
@@ -162,6 +170,10 @@ TEST(CandidatesFile, RefusesEachMalformedFieldByName) {
   EXPECT_ERROR_MENTIONS(
       read_candidates(with([](Json& j) { j["candidates"][0]["actuation_finger"] = 2; })),
       "actuation_finger", "must be a string");
+  EXPECT_ERROR_MENTIONS(read_candidates(with([](Json& j) {
+                          j["candidates"][1]["holds_without_actuation_finger"] = "yes";
+                        })),
+                        "candidates[1].holds_without_actuation_finger", "true or false");
   EXPECT_ERROR_MENTIONS(
       read_candidates(with([](Json& j) { j["candidates"][0].erase("T_object_palm"); })),
       "candidates[0].T_object_palm", "is missing");

@@ -64,6 +64,14 @@ TEST(MujocoTasks, SixTaskFilesLoadAndCompile) {
     Scene s(f);
     EXPECT_EQ(s.model->get()->nu, 16);
     EXPECT_EQ(f.stem().string(), s.task.name);
+    // Which fingers press and how the grasp holds are the pipeline's choice (issue 21), not the
+    // development tasks' either.
+    std::ifstream in(f);
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_FALSE(j.at("actuation").contains("fingers"));
+    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+    EXPECT_EQ(s.task.actuation.allowed_fingers, all_fingers<LeapHand>());
+    EXPECT_EQ(s.task.force_closure_options, (std::vector<bool>{false, true}));
   }
 }
 
@@ -565,30 +573,46 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   EXPECT_EQ(make_primitive(hand, plain).timing().press_hold_s, 0.5);
 }
 
-// pump_soap asks for grasps that hold without the acting finger: each candidate's l_bar is the
-// metric over the other three fingertips, and those three alone are in force closure.
-TEST(Pipeline, TheTasksForceClosureSettingReachesSynthesis) {
-  const TaskSpec task = load_task(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "pump_soap.json");
-  ASSERT_TRUE(task.actuation.exclude_from_force_closure);
-  EXPECT_FALSE(load_task(spray_file()).actuation.exclude_from_force_closure);
+// Synthesis makes candidates for both force-closure options of a task that leaves them open: those
+// marked as holding without the acting finger have l_bar over the other three fingertips, which
+// alone are in force closure; the others over all four. A file that sets the option gets only it.
+TEST(Pipeline, SynthesisMakesCandidatesForEachForceClosureOption) {
+  const auto file = std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "pump_soap.json";
+  const TaskSpec task = load_task(file);
+  ASSERT_EQ(task.force_closure_options, (std::vector<bool>{false, true}));
   const LeapHand hand;
   GraspSettings settings;
   settings.candidates_wanted = 2;
   settings.num_threads = 2;
   const Pose goal = task.T_world_object_start;
   const GraspOutcome out = synthesize_grasps(task, hand, goal, settings);
-  ASSERT_FALSE(out.grasps.empty()) << out.reason;
+  ASSERT_EQ(out.options.size(), 2u);
+  EXPECT_FALSE(out.options[0].exclude_from_force_closure);
+  EXPECT_TRUE(out.options[1].exclude_from_force_closure);
+  int without = 0, with = 0;
   MinWeightMetric metric(FunctionalGraspOptions{}.friction);
   for (const auto& g : out.grasps) {
     ASSERT_TRUE(g.actuation_finger.has_value());
     std::vector<Contact> holding;
     for (int f = 0; f < 4; ++f)
-      if (f != static_cast<int>(*g.actuation_finger))
+      if (!g.holds_without_actuation_finger || f != static_cast<int>(*g.actuation_finger))
         holding.push_back(g.contacts[static_cast<std::size_t>(f)]);
     const auto sol = metric.evaluate(holding);
     EXPECT_TRUE(sol.in_force_closure);
     EXPECT_NEAR(sol.l_bar, g.l_bar, 1e-12);
+    (g.holds_without_actuation_finger ? without : with) += 1;
+    // The primitive's candidate keeps the option, and with it whether the squeeze holds the
+    // acting finger off the mechanism.
+    EXPECT_EQ(to_primitive_candidate(g).holds_without_actuation_finger,
+              g.holds_without_actuation_finger);
   }
+  EXPECT_EQ(with, out.options[0].kept);
+  EXPECT_EQ(without, out.options[1].kept);
+  ASSERT_GT(without, 0) << out.options[1].reason;
+  auto j = nlohmann::json::parse(std::ifstream(file));
+  j["actuation"]["exclude_from_force_closure"] = true;
+  const auto one = io::parse_functional_task<LeapHand>(j.dump(), "pump_soap_set.json");
+  EXPECT_EQ(one.force_closure_options, (std::vector<bool>{true}));
 }
 
 TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
@@ -666,8 +690,23 @@ namespace {
 // Distances are MuJoCo's own: a copy of the model whose geoms all carry a 1 mm margin reports a
 // contact, with its signed distance, for every geom pair less than 1 mm apart. For cylinders and
 // meshes MuJoCo 2.2's depth is MPR's estimate, not the least penetration: on pump_soap's cylinder
-// it read 6.2 mm where the exact depth of the tip sphere is 4.0 mm, synthesis' bound; hence the
-// 2.5 mm allowance on the penetration (the touch test, an intersection test, is exact).
+// it read 6.2 mm where the exact depth of the tip sphere is 4.0 mm, synthesis' bound, and 9 mm on
+// grind_salt's. A sphere against a cylinder is therefore measured exactly here
+// (sphere_cylinder_distance); the 2.5 mm allowance on the penetration remains for meshes (the
+// touch test, an intersection test, is exact).
+// The exact signed distance between a sphere geom and a cylinder geom (MuJoCo's cylinder: radius
+// size[0], half height size[1] along its frame's z), where MuJoCo's own is MPR's estimate.
+double sphere_cylinder_distance(const mjModel* m, const mjData* d, int sphere, int cylinder) {
+  const Eigen::Map<const Eigen::Vector3d> c(d->geom_xpos + 3 * sphere), p(d->geom_xpos + 3 * cylinder);
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * cylinder);
+  const Eigen::Vector3d local = R.transpose() * (c - p);
+  const double radial = std::hypot(local.x(), local.y()) - m->geom_size[3 * cylinder];
+  const double axial = std::abs(local.z()) - m->geom_size[3 * cylinder + 1];
+  const double sdf = std::min(std::max(radial, axial), 0.0) +
+                     std::hypot(std::max(radial, 0.0), std::max(axial, 0.0));
+  return sdf - m->geom_size[3 * sphere];
+}
+
 TEST(MujocoTasks, EachCandidateTouchesWithEveryFingertipAtItsSynthesisedConfiguration) {
   const FunctionalGraspOptions problem;
   for (const auto& file : task_files()) {
@@ -703,16 +742,30 @@ TEST(MujocoTasks, EachCandidateTouchesWithEveryFingertipAtItsSynthesisedConfigur
         const int tip =
             s.model->id(mjOBJ_BODY, s.hand.tree().link_name(s.hand.fingertip_link(finger)));
         double nearest = std::numeric_limits<double>::infinity();
+        std::string pair;  // the deepest contact's geoms, for the message
         for (int i = 0; i < d->ncon; ++i) {
           const mjContact& con = d->contact[i];
           const int b1 = m->body_weldid[m->geom_bodyid[con.geom1]];
           const int b2 = m->body_weldid[m->geom_bodyid[con.geom2]];
           const int other = b1 == tip ? b2 : b2 == tip ? b1 : -1;
-          if (other == object || other == mechanism) nearest = std::min(nearest, con.dist);
+          double dist = con.dist;
+          if (m->geom_type[con.geom1] == mjGEOM_SPHERE && m->geom_type[con.geom2] == mjGEOM_CYLINDER)
+            dist = sphere_cylinder_distance(m.get(), d.get(), con.geom1, con.geom2);
+          if (m->geom_type[con.geom2] == mjGEOM_SPHERE && m->geom_type[con.geom1] == mjGEOM_CYLINDER)
+            dist = sphere_cylinder_distance(m.get(), d.get(), con.geom2, con.geom1);
+          if ((other == object || other == mechanism) && dist < nearest) {
+            nearest = dist;
+            const char* n1 = mj_id2name(m.get(), mjOBJ_GEOM, con.geom1);
+            const char* n2 = mj_id2name(m.get(), mjOBJ_GEOM, con.geom2);
+            pair = std::string(n1 ? n1 : "geom " + std::to_string(con.geom1)) + " / " +
+                   (n2 ? n2 : "geom " + std::to_string(con.geom2)) + " (types " +
+                   std::to_string(m->geom_type[con.geom1]) + ", " +
+                   std::to_string(m->geom_type[con.geom2]) + ")";
+          }
         }
         EXPECT_LE(nearest, 1e-3) << leap_finger_name(finger) << " does not touch";
         EXPECT_GE(nearest, -problem.fingertip_penetration_m - 2.5e-3)
-            << leap_finger_name(finger) << " presses in too deep";
+            << leap_finger_name(finger) << " presses in too deep: " << pair;
       }
     }
   }

@@ -40,6 +40,30 @@ TEST(Reward, ADropZeroesTheReward) {
   EXPECT_FALSE(r.success);
 }
 
+TEST(Reward, AnEarlyActuationEarnsNoActuationBonusButStillCountsAsActuated) {
+  auto m = perfect();
+  m.passed_threshold = true;
+  m.press_start_time_s = 3.0;
+  m.actuation_time_s = 3.5;  // during the press: the stage is completed
+  const auto pressed = codex::primitive_reward(m);
+  EXPECT_FALSE(pressed.early_actuation);
+  EXPECT_NEAR(pressed.reward, codex::max_primitive_reward(), 1e-12);
+  // Without the function (so no success bonus either way), an early crossing, while the fingers
+  // closed, loses exactly the actuation bonus; the criterion still reports the mechanism moved.
+  m.T_world_object_at_actuation = m.T_world_object_goal;
+  codex::RewardParams p;
+  p.function.enabled = true;
+  p.function.p_tgt_world = Vector3(-10, 0, 0);  // behind the tool: never correct movement
+  m.actuation_time_s = 3.5;
+  const auto late = codex::primitive_reward(m, p);
+  m.actuation_time_s = 1.0;
+  const auto early = codex::primitive_reward(m, p);
+  EXPECT_TRUE(early.early_actuation);
+  EXPECT_TRUE(early.correct_actuation && early.actuated);
+  EXPECT_FALSE(early.success || late.success);
+  EXPECT_NEAR(late.reward - early.reward, p.bonus_actuated, 1e-12);
+}
+
 TEST(Reward, EachTermMovesTheRightWay) {
   const auto base = codex::primitive_reward(perfect());
   auto m = perfect();

@@ -67,6 +67,25 @@ TEST(TaskFile, FieldsLandInTheLibrarysStructs) {
                    codex::RewardParams{}.max_tilt_rad);
 }
 
+// Without fingers or a force-closure option the pipeline tries every finger and both options
+// (issue 21); a file that sets either restricts it.
+TEST(TaskFile, TheMethodsChoicesAreLeftToThePipelineUnlessTheFileRestrictsThem) {
+  auto j = minimal_task();
+  j["actuation"].erase("fingers");
+  const auto open = codex::io::parse_functional_task(j.dump(), "open.json");
+  EXPECT_EQ(open.actuation.allowed_fingers, codex::all_fingers<codex::LeapHand>());
+  EXPECT_EQ(open.force_closure_options, (std::vector<bool>{false, true}));
+  const auto three =
+      codex::io::parse_functional_task<codex::testing::ThreeFingerHand>(j.dump(), "t.json");
+  EXPECT_EQ(three.actuation.allowed_fingers.size(), 3u);
+  j["actuation"]["exclude_from_force_closure"] = false;
+  EXPECT_EQ(codex::io::parse_functional_task(j.dump(), "set.json").force_closure_options,
+            (std::vector<bool>{false}));
+  j["actuation"]["exclude_from_force_closure"] = true;
+  EXPECT_EQ(codex::io::parse_functional_task(j.dump(), "set.json").force_closure_options,
+            (std::vector<bool>{true}));
+}
+
 TEST(TaskFile, FingerNamesAreTheHandsOwn) {
   auto j = minimal_task();
   const auto allegro = codex::io::parse_functional_task<codex::AllegroHand>(j.dump(), "a.json");

@@ -14,7 +14,9 @@
 // Pose format: {"position": [x, y, z], "quaternion_wxyz": [w, x, y, z]}.
 // Candidate format (codex-demo and codex-synthesize write it):
 //   {"T_object_palm": pose, "q_motor_order": [16 angles], "actuation_finger": "index"|...|"none",
-//    optional extra fields (l_star, l_bar, contacts, ...) that readers ignore}
+//    optional "holds_without_actuation_finger": true|false (the grasp was synthesised to hold
+//    without the acting finger; default false), optional extra fields (l_star, l_bar, contacts,
+//    ...) that readers ignore}
 #pragma once
 
 #include <codex/error.hpp>
@@ -131,6 +133,10 @@ class RunFileReader {
     if (x < lo || x > hi) fail(field, out_of(lo, hi, v.dump()));
     return x;
   }
+  bool boolean(const Json& v, const std::string& field) const {
+    if (!v.is_boolean()) fail(field, "must be true or false (it is " + type_name(v) + ")");
+    return v.get<bool>();
+  }
   std::string string(const Json& v, const std::string& field) const {
     if (!v.is_string()) fail(field, "must be a string (it is " + type_name(v) + ")");
     return v.get<std::string>();
@@ -225,7 +231,8 @@ inline Json pose_json(const Pose& T) {
 inline Json candidate_json(const PrimitiveCandidate& c) {
   return {{"T_object_palm", pose_json(c.T_object_palm)},
           {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
-          {"actuation_finger", c.actuation_finger ? leap_finger_name(*c.actuation_finger) : "none"}};
+          {"actuation_finger", c.actuation_finger ? leap_finger_name(*c.actuation_finger) : "none"},
+          {"holds_without_actuation_finger", c.holds_without_actuation_finger}};
 }
 
 // ---- The files ----
@@ -263,6 +270,11 @@ inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
                  detail::format_value(lo(j)) + ", " + detail::format_value(hi(j)) + "]");
   pc.actuation_finger =
       f.finger(f.member(c, field, "actuation_finger"), field + ".actuation_finger", true);
+  // Absent in files from before the pipeline chose the force-closure option (and in
+  // codex-synthesize's without hold_without_actuation_finger): the acting finger is in the grasp.
+  if (f.has(c, "holds_without_actuation_finger"))
+    pc.holds_without_actuation_finger = f.boolean(c["holds_without_actuation_finger"],
+                                                  field + ".holds_without_actuation_finger");
   return pc;
 }
 

@@ -4,7 +4,8 @@
 //
 //   {"object": TEXT, "hand": "leap"|"allegro",
 //    "candidates": [{"T_object_palm": {"position", "quaternion_wxyz"}, "q_motor_order": [...],
-//                    "actuation_finger": NAME|"none", "contacts": [{"finger", "p", "n"}, ...],
+//                    "actuation_finger": NAME|"none", "holds_without_actuation_finger": BOOL,
+//                    "contacts": [{"finger", "p", "n"}, ...],
 //                    "l_star", "l_bar", "worst_constraint", "solve_time_s", "attempt"}, ...],
 //    "stats": {"attempts", "solver_converged", "feasible", "duplicates", "failed_exact_check",
 //              "total_time_s"},
@@ -61,7 +62,8 @@ Json synthesis_candidate_json(const BasicGraspCandidate<typename Hand::Finger>& 
   Json j = {{"T_object_palm", pose_json(c.T_object_palm)},
             {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
             {"actuation_finger",
-             c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"}};
+             c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"},
+            {"holds_without_actuation_finger", c.holds_without_actuation_finger}};
   Json contacts = Json::array();
   for (std::size_t k = 0; k < c.contacts.size(); ++k)
     contacts.push_back(

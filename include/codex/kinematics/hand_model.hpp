@@ -159,6 +159,14 @@ constexpr typename H::Finger finger_at(int i) {
   return static_cast<typename H::Finger>(i);
 }
 
+// Every finger of the hand, in order.
+template <typename H>
+std::vector<typename H::Finger> all_fingers() {
+  std::vector<typename H::Finger> out;
+  for (int i = 0; i < H::kNumFingers; ++i) out.push_back(finger_at<H>(i));
+  return out;
+}
+
 // World position of finger f's contact point and its outward pad normal after forward kinematics.
 template <typename H>
 Vector3 fingertip_position(const H& hand, const KinematicState& s, typename H::Finger f) {

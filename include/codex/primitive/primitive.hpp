@@ -87,6 +87,10 @@ struct BasicPrimitiveCandidate {
   // Where stage 3 closes the fingers to before the policy's residual: past q so that they squeeze
   // (squeeze.hpp's with_squeeze sets it from the object); empty means q itself.
   Eigen::VectorXd q_squeeze;
+  // The grasp holds the object without the acting finger (it was synthesised with force closure
+  // over the other fingers): the squeeze may hold that finger off the mechanism until the press.
+  // Otherwise the acting finger is part of the grasp and rests at its contact.
+  bool holds_without_actuation_finger = false;
 };
 using PrimitiveCandidate = BasicPrimitiveCandidate<LeapHand>;
 

@@ -11,7 +11,10 @@
 //   alignment  the acting fingertip's distance to p_act and its pad normal's alignment with d_act
 //   force      the force along d_act relative to the required actuation force
 // Stage bonuses: grasped (object shift during closing below the drop threshold), lifted, at goal
-// (within tolerance of the searched pose T*), actuated.
+// (within tolerance of the searched pose T*), actuated (the mechanism passed its threshold, and not
+// before the press began: an early actuation, the closing hand or a collision pushing the
+// mechanism, completes no stage of the primitive, so it earns no bonus; issue 21 — two runs of
+// the six-task table settled on it while the bonus paid for it).
 //
 // Success criteria (what evaluation reports; issue 18):
 //   correct movement   the task's function is achieved, judged from the task and not from T*: at
@@ -224,12 +227,12 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
   } else {
     r.correct_movement = r.at_goal;
   }
+  r.early_actuation = m.passed_threshold && m.actuation_time_s < m.press_start_time_s;
   reward += p.bonus_grasped * r.grasped + p.bonus_lifted * r.lifted + p.bonus_at_goal * r.at_goal +
-            p.bonus_actuated * r.actuated;
+            p.bonus_actuated * (r.actuated && !r.early_actuation);
   r.reached_goal_pose = r.at_goal;
   r.stable = r.grasped && r.slip_m <= p.slip_translation_m && r.slip_rad <= p.slip_angle_rad;
   r.correct_actuation = r.actuated;
-  r.early_actuation = m.passed_threshold && m.actuation_time_s < m.press_start_time_s;
   r.success = r.correct_movement && r.correct_actuation && !r.dropped;
   if (r.success) reward += p.success_bonus;
   r.reward = r.dropped ? dropped_episode_reward(m, p) : reward;

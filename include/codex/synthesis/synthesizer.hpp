@@ -71,6 +71,9 @@ struct BasicGraspCandidate {
   std::vector<Contact> contacts;  // one per finger, in the hand's finger order
   double l_star = 0, l_bar = 0;   // over the force-closure contacts (see ActuationSpec)
   std::optional<Finger> actuation_finger;
+  // Synthesised with ActuationSpec::exclude_from_force_closure: the other fingers hold the object
+  // (l* over their contacts), so the acting finger may wait off the mechanism until the press.
+  bool holds_without_actuation_finger = false;
   ConstraintValues constraints;
   double solve_time_s = 0;
   int attempt = 0;
@@ -364,7 +367,10 @@ class FunctionalGraspSynthesizer {
     } else {
       describe(problem, values);
     }
-    if (actuation_) c.actuation_finger = act;
+    if (actuation_) {
+      c.actuation_finger = act;
+      c.holds_without_actuation_finger = actuation_->exclude_from_force_closure;
+    }
     c.solve_time_s =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     c.attempt = index;

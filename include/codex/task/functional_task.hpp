@@ -44,8 +44,17 @@ struct BasicFunctionalTask {
   std::vector<ShapePart> body_parts, mechanism_parts;
 
   // Where and how it is pressed; synthesis's p_act, d_act (inward normal), the fingers that may
-  // press and the force-closure option.
-  BasicActuationSpec<Finger> actuation{Vector3::Zero(), -Vector3::UnitX(), {Finger{}}, false};
+  // press (every finger of the hand unless the task file restricts them) and the force-closure
+  // option (set per option by synthesize_grasps, from force_closure_options).
+  BasicActuationSpec<Finger> actuation{Vector3::Zero(), -Vector3::UnitX(), all_fingers<Hand>(),
+                                       false};
+  // The ways of holding the tool the pipeline synthesises grasps for (task_grasps.hpp), each an
+  // ActuationSpec::exclude_from_force_closure: false, the acting finger is part of the grasp's
+  // force closure (the paper's Eq. 1); true, the other fingers hold the tool and the acting finger
+  // waits off the mechanism until the press. Both by default, and the candidates that do best in a
+  // short physical check are kept (issue 21: the pipeline chooses, not the task file); a task
+  // file's actuation.exclude_from_force_closure restricts it to one.
+  std::vector<bool> force_closure_options = {false, true};
   FunctionalFrame function;  // p_fnc, d_fnc: where and which way the function acts
   // The function needs the object upright within this (radians; infinity: not asked).
   double function_max_tilt_rad = std::numeric_limits<double>::infinity();

@@ -16,13 +16,14 @@
 //             a target's parts are primitives.
 //   object.mechanism.parts[]                          the moving part's shapes, at rest
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
-//              as actuated, in the mechanism joint's unit), fingers ["index", ...] (the hand's
-//              finger names; default the first finger); optional press_depth_m (the acting
+//              as actuated, in the mechanism joint's unit); optional fingers ["index", ...]
+//              (the hand's finger names; default every finger: the pipeline tries each and keeps
+//              what works, so a file needs it only to rule a finger out), press_depth_m (the acting
 //              fingertip's travel past its contact along d_act, default 0.012),
 //              press_start_fraction (when in the move the press begins, in [0, 1], default 1:
 //              after the move, during the hold at T*), press_hold_s (that hold, s, default 0.5) and
-//              exclude_from_force_closure (true: grasps must hold without the acting finger, for
-//              buttons pressed along the axis the object is held by; default false)
+//              exclude_from_force_closure (true: grasps must hold without the acting finger;
+//              false: with it; default: the pipeline tries both, see force_closure_options)
 //   function:  p_fnc, d_fnc                           where and which way the function acts
 //   target:    name, p_tgt (world), parts[] (world frame, static scenery)
 //   start:     pos (object origin, world), yaw_deg, position_noise_m, yaw_noise_deg
@@ -296,8 +297,11 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
       t.actuation.allowed_fingers.push_back(*finger);
     }
   }
-  t.actuation.exclude_from_force_closure = r.boolean(
-      act, "actuation", "exclude_from_force_closure", t.actuation.exclude_from_force_closure);
+  if (r.has(act, "exclude_from_force_closure")) {
+    t.actuation.exclude_from_force_closure =
+        r.boolean(act, "actuation", "exclude_from_force_closure", false);
+    t.force_closure_options = {t.actuation.exclude_from_force_closure};
+  }
   if (r.has(act, "press_depth_m"))
     t.geometry.press_depth_m = r.positive(act, "actuation", "press_depth_m");
   t.timing.press_start_fraction =
