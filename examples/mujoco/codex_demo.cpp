@@ -242,10 +242,6 @@ constexpr int kVideoFps = 30;
 constexpr int kValidationStarts = 10;  // the policy's grasp choice: validation starts per candidate
 // Dropped episodes earn a little once this many updates in a row returned exactly 0.
 constexpr long kZeroUpdatesBeforeCredit = 2;
-// The grasp screening (issue 21): start poses per synthesised candidate, and their seed's offset
-// from --seed (apart from the test starts' +7919 and the validation starts').
-constexpr int kScreeningStarts = 4;
-constexpr std::uint64_t kScreeningSeedOffset = 15485863;
 
 // What every stage of one task's run shares.
 struct TaskRun {
@@ -482,7 +478,6 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
     // --candidates are kept (codex/eval/grasp_screening.hpp).
     const auto t1 = Clock::now();
     GraspScreeningSettings ss;
-    ss.starts = kScreeningStarts;
     ss.keep = static_cast<std::size_t>(o.candidates);
     ss.seed = o.seed + kScreeningSeedOffset;
     ss.num_threads = r.threads;
@@ -608,8 +603,8 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   pc.target_kl = 0.05;
   pc.seed = o.seed;
   Ppo<float, Env> ppo(env, pc, g_ranks);
-  // Dropped episodes earn a little once two updates in a row returned exactly 0 (every rank
-  // decides alike: the returns are every rank's).
+  // Dropped episodes earn a little once kZeroUpdatesBeforeCredit updates in a row returned 0
+  // (every rank decides alike: the returns are every rank's).
   std::optional<CreditDropsWhenReturnsAreZero<Env>> drop_credit;
   if (o.drop_credit > 0) drop_credit.emplace(env, o.drop_credit, kZeroUpdatesBeforeCredit);
   std::optional<long> drop_credit_after_update;

@@ -80,7 +80,7 @@ class PythonPrimitiveEnv {
       synthesised = with_squeeze(task_, *primitive_, std::move(synthesised));
       GraspScreeningSettings ss;
       ss.keep = static_cast<std::size_t>(num_candidates);
-      ss.seed = static_cast<std::uint64_t>(seed) + 15485863;  // codex-demo's screening seed
+      ss.seed = static_cast<std::uint64_t>(seed) + kScreeningSeedOffset;
       ss.num_threads = threads;
       const auto screening =
           screen_grasps(mujoco::simulator_factory(model_, task_), task_, *primitive_, synthesised, T_goal_, ss);
