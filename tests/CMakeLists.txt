@@ -69,6 +69,7 @@ codex_add_test(rl gae)
 codex_add_test(rl gaussian_policy)
 codex_add_test(rl ppo)
 codex_add_test(rl training_log)
+codex_add_test(rl adaptive_budget)
 
 codex_add_test(distributed communicator)
 # Data-parallel PPO over MPI, under `mpirun -np 2` (label "mpi", not "unit": the sanitizer run leaves
