@@ -53,6 +53,14 @@ struct TaskSpec : FunctionalTask {
   SceneOptions simulation;
 };
 
+// How far the actuation point p_act moves over the mechanism's whole travel (0 to its upper
+// limit): the slide's travel, or the hinge's angle times p_act's distance from the hinge axis.
+inline double mechanism_travel_at_actuation_point(const TaskSpec& t) {
+  if (t.mechanism.slide) return t.mechanism.upper;
+  const Vector3 r = t.actuation.p_act_object - t.mechanism.position;
+  return t.mechanism.upper * t.mechanism.axis.normalized().cross(r).norm();
+}
+
 // Parses a task from JSON text; `source` names it in error messages.
 inline TaskSpec parse_task(const std::string& json_text, const std::string& source) {
   const nlohmann::json root = io::parse_task_json(json_text, source);
@@ -83,6 +91,9 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
   if (t.reward.actuation_threshold >= t.mechanism.upper)
     r.fail("actuation.threshold", "must be below the mechanism's upper travel " +
                                       codex::detail::format_value(t.mechanism.upper));
+  // The press goes as far as the mechanism travels at p_act (a file's press_depth_m decides).
+  if (!r.has(r.at(root, "", "actuation"), "press_depth_m"))
+    t.geometry.press_depth_m = press_depth_for_travel(mechanism_travel_at_actuation_point(t));
   if (r.has(root, "simulation")) {
     const auto& j = root["simulation"];
     SceneOptions& o = t.simulation;

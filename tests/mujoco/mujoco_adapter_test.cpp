@@ -560,15 +560,17 @@ TEST(Pipeline, TheTasksPressAndRewardSettingsAreUsed) {
   c.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
   c.actuation_finger = LeapFinger::kIndex;
   const Pose object = Pose::Identity();
-  const auto carry = primitive.carry(c, PrimitiveParameters{}, object, object, object,
-                                     Vector3::UnitX(), 0.0);
   auto st = hand.tree().make_state();
   hand.tree().forward_kinematics(c.q, Pose::Identity(), st);
   const Vector3 tip0 = hand.fingertip_position(st, LeapFinger::kIndex);
+  const auto carry = primitive.carry(c, PrimitiveParameters{}, object, object, object, tip0,
+                                     Vector3::UnitX(), 0.0);
   hand.tree().forward_kinematics(carry.back().q_target, Pose::Identity(), st);
   EXPECT_NEAR((hand.fingertip_position(st, LeapFinger::kIndex) - tip0).x(), 0.02, 1e-3);
-  // A task file without them keeps the primitive's defaults (the press after the move).
+  // A task file without them keeps the primitive's defaults (the press after the move), and the
+  // press depth is the default or the mechanism's whole travel at p_act where that is longer.
   const TaskSpec plain = load_task(spray_file());
+  EXPECT_EQ(plain.geometry.press_depth_m, PrimitiveGeometry{}.press_depth_m);
   EXPECT_EQ(make_primitive(hand, plain).timing().press_start_fraction, 1.0);
   EXPECT_EQ(make_primitive(hand, plain).timing().press_hold_s, 0.5);
 }
@@ -770,4 +772,39 @@ TEST(MujocoTasks, EachCandidateTouchesWithEveryFingertipAtItsSynthesisedConfigur
     }
   }
 }
+// The press depth a task gets without press_depth_m: the mechanism's whole travel at p_act where
+// that exceeds the default. Closed forms: a slide travels its range; a hinge its angle times
+// p_act's distance from the axis line (not from the joint's position).
+TEST(Pipeline, ThePressDepthFollowsTheMechanismsTravelAtTheActuationPoint) {
+  std::ifstream in(spray_file());
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto j = nlohmann::json::parse(buffer.str());
+  j["object"]["mechanism"]["type"] = "slide";
+  j["object"]["mechanism"]["range"] = {0.0, 0.02};
+  j["actuation"]["threshold"] = 0.01;
+  const TaskSpec slide = parse_task(j.dump(), "slide.json");
+  EXPECT_DOUBLE_EQ(mechanism_travel_at_actuation_point(slide), 0.02);
+  EXPECT_DOUBLE_EQ(slide.geometry.press_depth_m, 0.02);
+  j["object"]["mechanism"]["range"] = {0.0, 0.006};
+  j["actuation"]["threshold"] = 0.003;
+  EXPECT_DOUBLE_EQ(parse_task(j.dump(), "short.json").geometry.press_depth_m,
+                   PrimitiveGeometry{}.press_depth_m);
+  j["actuation"]["press_depth_m"] = 0.009;  // the file decides
+  EXPECT_DOUBLE_EQ(parse_task(j.dump(), "given.json").geometry.press_depth_m, 0.009);
+  auto h = nlohmann::json::parse(buffer.str());
+  h["object"]["mechanism"]["type"] = "hinge";
+  h["object"]["mechanism"]["axis"] = {0.0, 0.0, 1.0};
+  h["object"]["mechanism"]["pos"] = {0.0, 0.0, 0.0};
+  h["object"]["mechanism"]["range"] = {0.0, 0.5};
+  h["actuation"]["threshold"] = 0.2;
+  h["actuation"]["p_act"] = {0.03, 0.04, 0.09};  // 5 cm from the axis, 9 cm up it
+  const TaskSpec hinge = parse_task(h.dump(), "hinge.json");
+  EXPECT_NEAR(mechanism_travel_at_actuation_point(hinge), 0.5 * 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(hinge.geometry.press_depth_m, 0.025);
+  EXPECT_DOUBLE_EQ(press_depth_for_travel(0.004), PrimitiveGeometry{}.press_depth_m);
+  EXPECT_THROW(press_depth_for_travel(-0.001), Error);
+  EXPECT_THROW(press_depth_for_travel(0.01, 0.0), Error);
+}
+
 }  // namespace

@@ -24,7 +24,11 @@ struct Scene {
     candidate.actuation_finger = codex::LeapFinger::kIndex;
     task.T_world_object_goal = codex::make_pose<double>(
         codex::Matrix3(Eigen::AngleAxisd(0.4, Vector3::UnitZ())), Vector3(0.45, 0.1, 0.25));
-    task.p_act_object = Vector3(0.03, 0, 0.06);
+    // The actuation point at the candidate's index contact (the kinematic double's mechanism
+    // moves with that tip along d_act).
+    auto st = hand.tree().make_state();
+    hand.tree().forward_kinematics(candidate.q, candidate.T_object_palm, st);
+    task.p_act_object = hand.fingertip_position(st, codex::LeapFinger::kIndex);
     task.d_act_object = Vector3(-1, 0, 0);
   }
 };
@@ -78,12 +82,18 @@ Vector3 index_tip(const codex::LeapHand& hand, const Eigen::VectorXd& q) {
   return hand.fingertip_position(st, codex::LeapFinger::kIndex);
 }
 
+// The candidate's index contact (object frame): where these tests put the actuation point.
+Vector3 contact_in_object(const Scene& s, const codex::PrimitiveCandidate& c) {
+  return c.T_object_palm * index_tip(s.hand, c.q);
+}
+
 TEST(Primitive, StageFourCarriesToTheGoalThenPressesAlongDactWhileHolding) {
   Scene s;
   const codex::GraspMoveActuatePrimitive prim(s.hand);
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
   const auto carry = prim.carry(s.candidate, codex::PrimitiveParameters{}, s.T_world_object, palm,
-                                s.task.T_world_object_goal, s.task.d_act_object, 2.0);
+                                s.task.T_world_object_goal, contact_in_object(s, s.candidate),
+                                s.task.d_act_object, 2.0);
   const Pose T_object_palm = codex::inverse(s.T_world_object) * palm;
   ASSERT_EQ(carry.size(), 50u);  // 2 s of move and 0.5 s of hold at 0.05 s
   EXPECT_NEAR(carry[39].time_s, 4.0, 1e-12);
@@ -121,13 +131,16 @@ TEST(Primitive, TheActingFingersResidualAppliesToThePressOnly) {
       s.hand.tree().clamp_to_limits(held.q_squeeze + params.delta_j_grasp).tail<12>(), 1e-12));
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
   const auto carry = prim.carry(held, params, s.T_world_object, palm, s.task.T_world_object_goal,
-                                s.task.d_act_object, 0.0);
+                                contact_in_object(s, s.candidate), s.task.d_act_object, 0.0);
   for (std::size_t k = 0; k < 40; ++k) EXPECT_EQ(carry[k].q_target, closed) << k;
   Eigen::VectorXd q_res = s.candidate.q;
   q_res.head<4>() += params.delta_j_grasp.head<4>();
   const Vector3 d_palm = s.candidate.T_object_palm.linear().transpose() * s.task.d_act_object;
   const Vector3 end = index_tip(s.hand, q_res) + 0.012 * d_palm;
-  EXPECT_TRUE(prim.press_end_tip(held, params, d_palm).isApprox(end, 1e-12));
+  EXPECT_TRUE(prim.press_path(held, params, s.candidate.T_object_palm,
+                              contact_in_object(s, s.candidate), s.task.d_act_object,
+                              index_tip(s.hand, closed))
+                  .end.isApprox(end, 1e-12));
   EXPECT_LT((index_tip(s.hand, carry.back().q_target) - end).norm(), 1e-3);
   // The other fingers keep their squeeze plus residual to the end.
   EXPECT_TRUE(carry.back().q_target.tail<12>().isApprox(closed.tail<12>(), 1e-12));
@@ -140,7 +153,8 @@ TEST(Primitive, APressStartedWithinTheMoveHoldsTheFingerUntilItsStartThenPresses
   const codex::GraspMoveActuatePrimitive prim(s.hand, timing);
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
   const auto carry = prim.carry(s.candidate, codex::PrimitiveParameters{}, s.T_world_object, palm,
-                                s.task.T_world_object_goal, s.task.d_act_object, 2.0);
+                                s.task.T_world_object_goal, contact_in_object(s, s.candidate),
+                                s.task.d_act_object, 2.0);
   ASSERT_EQ(carry.size(), 50u);
   // Through the first half of the move the acting finger's targets stay at the grasp.
   for (std::size_t k = 0; k < 20; ++k) EXPECT_EQ(carry[k].q_target, s.candidate.q) << k;
@@ -155,6 +169,65 @@ TEST(Primitive, APressStartedWithinTheMoveHoldsTheFingerUntilItsStartThenPresses
   EXPECT_DOUBLE_EQ(prim.press_fraction(0.7), 0.5);
   EXPECT_DOUBLE_EQ(prim.press_fraction(1.0), 1.0);
   EXPECT_DOUBLE_EQ(prim.press_start_s(), 1.0);
+}
+
+// The press aims at p_act where the measured in-hand pose puts it, not at the synthesised contact
+// (synthesis allows that contact within 1 cm of p_act, on any face): the path goes from the tip to
+// press_approach_m behind p_act on the line along d_act, then press_depth_m past p_act.
+TEST(Primitive, ThePressPathAimsAtTheActuationPointSeenFromTheMeasuredPalm) {
+  Scene s;
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  const Vector3 contact = contact_in_object(s, s.candidate);
+  const Vector3 p_act = contact + Vector3(0, 0.006, 0.004);  // 7 mm off the synthesised contact
+  const Vector3 d_act(-1, 0, 0);
+  // The object sits 3 mm further along the palm's y and turned 2 degrees in the hand than planned.
+  const Pose T_object_palm_measured =
+      s.candidate.T_object_palm *
+      codex::make_pose<double>(codex::Matrix3(Eigen::AngleAxisd(0.035, Vector3::UnitZ())),
+                               Vector3(0, 0.003, 0));
+  const Pose T_palm_object = codex::inverse(T_object_palm_measured);
+  const Vector3 a = T_palm_object * p_act, d = T_palm_object.linear() * d_act;
+  const Vector3 tip_now = index_tip(s.hand, s.candidate.q);
+  const auto path = prim.press_path(s.candidate, codex::PrimitiveParameters{},
+                                    T_object_palm_measured, p_act, d_act, tip_now);
+  const double behind = std::min((tip_now - a).dot(d), -0.005);
+  EXPECT_TRUE(path.tip_now.isApprox(tip_now, 1e-12));
+  EXPECT_TRUE(path.start.isApprox(a + behind * d, 1e-12));
+  EXPECT_TRUE(path.end.isApprox(a + 0.012 * d, 1e-12));
+  // Along the two segments by length: the start, the corner, the end.
+  const double first = (path.start - tip_now).norm(), second = (path.end - path.start).norm();
+  EXPECT_TRUE(path.at(0.0).isApprox(tip_now, 1e-12));
+  EXPECT_TRUE(path.at(first / (first + second)).isApprox(path.start, 1e-12));
+  EXPECT_TRUE(path.at(1.0).isApprox(path.end, 1e-12));
+  EXPECT_TRUE(path.at(0.5 * first / (first + second))
+                  .isApprox(0.5 * (tip_now + path.start), 1e-12));
+  // A tip already further back than press_approach_m starts from its own distance behind.
+  const Vector3 far_back = a - 0.02 * d + 0.003 * d.unitOrthogonal();
+  const auto from_back = prim.press_path(s.candidate, codex::PrimitiveParameters{},
+                                         T_object_palm_measured, p_act, d_act, far_back);
+  EXPECT_TRUE(from_back.start.isApprox(a - 0.02 * d, 1e-12));
+  // The policy's residual on the acting finger moves the line by the tip's shift it causes.
+  codex::PrimitiveParameters params;
+  params.delta_j_grasp = Eigen::VectorXd::Zero(16);
+  params.delta_j_grasp.head<4>() = Eigen::Vector4d(0.05, -0.05, 0.05, 0.0);
+  Eigen::VectorXd q_res = s.candidate.q;
+  q_res.head<4>() += params.delta_j_grasp.head<4>();
+  const Vector3 shift = index_tip(s.hand, q_res) - tip_now;
+  EXPECT_TRUE(prim.press_path(s.candidate, params, T_object_palm_measured, p_act, d_act, tip_now)
+                  .end.isApprox(a + shift + 0.012 * d, 1e-12));
+  // The carried targets follow it: by the end the tip's target is at the path's end.
+  const Pose T_world_palm = s.T_world_object * T_object_palm_measured;
+  const auto carry = prim.carry(s.candidate, codex::PrimitiveParameters{}, s.T_world_object,
+                                T_world_palm, s.task.T_world_object_goal, p_act, d_act, 0.0);
+  EXPECT_LT((index_tip(s.hand, carry.back().q_target) - path.end).norm(), 1e-3);
+  // No actuation finger, or a zero pressing direction, is refused by name.
+  codex::PrimitiveCandidate none = s.candidate;
+  none.actuation_finger.reset();
+  EXPECT_THROW(prim.press_path(none, params, T_object_palm_measured, p_act, d_act, tip_now),
+               codex::Error);
+  EXPECT_THROW(prim.carry(s.candidate, params, s.T_world_object, T_world_palm,
+                          s.task.T_world_object_goal, p_act, Vector3::Zero(), 0.0),
+               codex::Error);
 }
 
 TEST(Primitive, PressTimingOutsideItsRangeIsRefusedByName) {
@@ -211,7 +284,8 @@ TEST(Primitive, LinearProfileMovesAtConstantSpeed) {
   codex::PrimitiveCandidate no_press = s.candidate;
   no_press.actuation_finger.reset();
   const auto carry = prim.carry(no_press, codex::PrimitiveParameters{}, s.T_world_object, palm,
-                                s.task.T_world_object_goal, s.task.d_act_object, 0.0);
+                                s.task.T_world_object_goal, s.task.p_act_object,
+                                s.task.d_act_object, 0.0);
   ASSERT_GE(carry.size(), 3u);
   // The carried object's position advances by equal steps (the palm also turns with the object).
   const Pose T_palm_object = codex::inverse(palm) * s.T_world_object;

@@ -120,7 +120,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     m.grasp_centre_palm = grasp_centre_palm(hand, backend);
     m.press_start_time_s = clock + primitive.press_start_s();
     const auto carry = primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
-                                       task.T_world_object_goal, task.d_act_object, clock);
+                                       task.T_world_object_goal, task.p_act_object, task.d_act_object, clock);
     // How long the grasp held: the first target of stage 4 at which the object's in-hand shift
     // (the reward's drop measure) passed the drop threshold.
     const double carry_start_s = clock;

@@ -13,10 +13,17 @@
 //                     T(s) interpolating from the measured object pose to T*, with
 //                     T_object_palm_measured the object-to-hand transform measured at the end of
 //                     stage 3, for move_s; then the palm holds there for press_hold_s while the acting
-//                     fingertip presses: from wherever it is to its candidate contact point plus
-//                     press_depth along d_act (damped least squares on that finger's own joints,
-//                     the tip target moving along the straight line). By default the press starts
-//                     when the move ends (PrimitiveTiming::press_start_fraction = 1).
+//                     fingertip presses the actuation point p_act where the measured transform puts
+//                     it: from wherever the tip is to press_approach_m behind p_act on the line
+//                     through p_act along d_act (or less far, if the tip is already further back),
+//                     then along that line to press_depth_m past p_act (damped least squares on that
+//                     finger's own joints, the tip target moving along the two straight segments).
+//                     By default the press starts when the move ends
+//                     (PrimitiveTiming::press_start_fraction = 1).
+// The press aims at p_act, not at the synthesised contact: synthesis lets that contact lie within
+// actuation_distance (1 cm) of p_act on any surface, and on a small actuator that is another face
+// (cut_box's slider: the tip on its top face pushed forward and passed over it; issue 21). The
+// measured transform corrects for the object's shift in the hand during the close.
 // The acting finger is held off the mechanism until the press: the policy's residual does not move
 // its joints before then (it is blended in over the press, so the policy still chooses where the
 // press ends), and the candidate's q_squeeze holds it press_clearance_m back from the mechanism
@@ -71,7 +78,8 @@ struct PrimitiveTiming {
 
 struct PrimitiveGeometry {
   double backoff_m = 0.06;       // stage 1 distance behind the grasp pose along the approach
-  double press_depth_m = 0.012;  // how far past its candidate contact the acting tip presses
+  double press_depth_m = 0.012;    // how far past p_act the acting tip presses, along d_act
+  double press_approach_m = 0.005;  // how far behind p_act (along -d_act) the press line starts
   // The fingers' open posture, one value per hand joint; empty means every joint at 0.
   Eigen::VectorXd q_open;
 };
@@ -177,19 +185,41 @@ class BasicGraspMoveActuatePrimitive {
     return hand_->tree().clamp_to_limits(base + residual);
   }
 
-  // Where the acting fingertip's press ends (palm frame): its contact point at q_cand plus the
-  // policy's residual on that finger's joints, press_depth_m further along d_act (palm frame).
-  Vector3 press_end_tip(const Candidate& candidate, const Parameters& params,
-                        const Vector3& d_act_palm) const {
+  // The acting fingertip's press path (palm frame): from `tip_now` to `start`, press_approach_m
+  // behind the actuation point on the line through it along d_act (or tip_now's own distance
+  // behind, if larger), then along d_act to `end`, press_depth_m past it. The actuation point is
+  // p_act (object frame) seen from the palm at T_object_palm (measured), moved by the policy's
+  // residual on that finger's joints (the tip's shift from q_cand to q_cand + residual).
+  struct PressPath {
+    Vector3 tip_now = Vector3::Zero(), start = Vector3::Zero(), end = Vector3::Zero();
+    // The point a fraction f in [0, 1] of the way along the two segments, by length.
+    Vector3 at(double f) const {
+      const double a = (start - tip_now).norm(), b = (end - start).norm();
+      const double s = std::clamp(f, 0.0, 1.0) * (a + b);
+      if (a + b == 0.0) return end;
+      if (s <= a) return a > 0.0 ? Vector3(tip_now + (s / a) * (start - tip_now)) : start;
+      return start + ((s - a) / b) * (end - start);
+    }
+  };
+  PressPath press_path(const Candidate& candidate, const Parameters& params,
+                       const Pose& T_object_palm, const Vector3& p_act_object,
+                       const Vector3& d_act_object, const Vector3& tip_now) const {
     if (!candidate.actuation_finger)
-      detail::throw_bad_argument("press_end_tip: the candidate", "no actuation finger",
+      detail::throw_bad_argument("press_path: the candidate", "no actuation finger",
                                  "must have one to press with");
-    Eigen::VectorXd q = candidate.q;
-    for (int j : finger_joints(*candidate.actuation_finger)) q(j) += params.delta_j_grasp(j);
+    const Finger finger = *candidate.actuation_finger;
     auto s = hand_->tree().make_state();
+    Eigen::VectorXd q = candidate.q;
     hand_->tree().forward_kinematics(hand_->tree().clamp_to_limits(q), Pose::Identity(), s);
-    return fingertip_position(*hand_, s, *candidate.actuation_finger) +
-           geometry_.press_depth_m * d_act_palm;
+    const Vector3 tip_cand = fingertip_position(*hand_, s, finger);
+    for (int j : finger_joints(finger)) q(j) += params.delta_j_grasp(j);
+    hand_->tree().forward_kinematics(hand_->tree().clamp_to_limits(q), Pose::Identity(), s);
+    const Vector3 shift = fingertip_position(*hand_, s, finger) - tip_cand;
+    const Pose T_palm_object = inverse(T_object_palm);
+    const Vector3 d = (T_palm_object.linear() * d_act_object).normalized();
+    const Vector3 a = T_palm_object * p_act_object + shift;
+    const double behind = std::min((tip_now - a).dot(d), -geometry_.press_approach_m);
+    return {tip_now, a + behind * d, a + geometry_.press_depth_m * d};
   }
 
   // Stages 1-3 from the palm's current pose.
@@ -216,12 +246,13 @@ class BasicGraspMoveActuatePrimitive {
   }
 
   // Stage 4 from the state measured at the end of stage 3; times continue from start_time_s. The
-  // fingers start at grasp_target(candidate, params); d_act_object is the pressing direction.
+  // fingers start at grasp_target(candidate, params); p_act_object and d_act_object are the
+  // actuation point and the pressing direction (object frame).
   std::vector<PrimitiveTarget> carry(const Candidate& candidate, const Parameters& params,
                                      const Pose& T_world_object_measured,
                                      const Pose& T_world_palm_measured,
-                                     const Pose& T_world_object_goal, const Vector3& d_act_object,
-                                     double start_time_s) const {
+                                     const Pose& T_world_object_goal, const Vector3& p_act_object,
+                                     const Vector3& d_act_object, double start_time_s) const {
     require_rigid("T_world_object_goal", T_world_object_goal);
     require_rigid("T_world_object_measured", T_world_object_measured);
     require_rigid("T_world_palm_measured", T_world_palm_measured);
@@ -230,13 +261,16 @@ class BasicGraspMoveActuatePrimitive {
     const int n_move = std::max(1, static_cast<int>(std::ceil(timing_.move_s / timing_.period_s)));
     const int n_hold = static_cast<int>(std::ceil(timing_.press_hold_s / timing_.period_s));
     Eigen::VectorXd q = grasp_target(candidate, params);
-    Vector3 tip_start = Vector3::Zero(), tip_end = Vector3::Zero();
+    PressPath press{};
     if (candidate.actuation_finger) {
+      detail::require_finite("p_act_object", p_act_object);
+      if (!(d_act_object.allFinite() && d_act_object.norm() > 0.0))
+        detail::throw_bad_argument("d_act_object", detail::format_value(d_act_object),
+                                   "must be a finite non-zero direction");
       auto st = hand_->tree().make_state();
       hand_->tree().forward_kinematics(q, Pose::Identity(), st);
-      tip_start = fingertip_position(*hand_, st, *candidate.actuation_finger);
-      const Vector3 d_palm = (T_object_palm.linear().transpose() * d_act_object).normalized();
-      tip_end = press_end_tip(candidate, params, d_palm);
+      press = press_path(candidate, params, T_object_palm, p_act_object, d_act_object,
+                         fingertip_position(*hand_, st, *candidate.actuation_finger));
     }
     const double total_s = timing_.move_s + timing_.press_hold_s;
     for (int k = 1; k <= n_move + n_hold; ++k) {
@@ -249,11 +283,10 @@ class BasicGraspMoveActuatePrimitive {
       t.stage = PrimitiveStage::kMoveAndActuate;
       t.T_world_palm = T_object * T_object_palm;
       if (candidate.actuation_finger) {
-        // Press: the tip target moves along the line to its end (fixed in the object frame, so in
-        // the palm frame too); each step corrects towards it from the previous joint target.
+        // Press: the tip target moves along the press path (fixed in the object frame, so in the
+        // palm frame too); each step corrects towards it from the previous joint target.
         const double f = press_fraction(t_rel / total_s);
-        const Vector3 target = tip_start + f * (tip_end - tip_start);
-        if (f > 0.0) q = press_towards(q, *candidate.actuation_finger, target, 2);
+        if (f > 0.0) q = press_towards(q, *candidate.actuation_finger, press.at(f), 2);
       }
       t.q_target = q;
       out.push_back(t);

@@ -18,6 +18,8 @@
 #include <codex/synthesis/functional_grasp_problem.hpp>
 #include <codex/task/object_shape.hpp>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 #include <vector>
@@ -30,6 +32,19 @@ inline GeometricScorerParams task_goal_search_defaults() {
   GeometricScorerParams p;
   p.min_height_m = 0.05;
   return p;
+}
+
+// The press depth for a mechanism whose actuation point travels `full_travel_m` from rest to the
+// end of its range: the primitive's default depth, or that travel where it is longer, so that the
+// press can take the mechanism all the way (cut_box's slider travels 20 mm and needs 10 mm to
+// trigger; the default 12 mm past the actuation point moved it 7-10 mm, issue 21).
+inline double press_depth_for_travel(double full_travel_m,
+                                     double default_depth_m = PrimitiveGeometry{}.press_depth_m) {
+  detail::require_positive("press_depth_for_travel: default_depth_m", default_depth_m);
+  if (!(full_travel_m >= 0.0) || !std::isfinite(full_travel_m))
+    detail::throw_bad_argument("press_depth_for_travel: full_travel_m",
+                               detail::format_value(full_travel_m), "must be finite and >= 0");
+  return std::max(default_depth_m, full_travel_m);
 }
 
 template <HandModel Hand>
