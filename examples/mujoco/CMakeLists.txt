@@ -46,7 +46,7 @@ if(CODEX_BUILD_TESTS)
   # evaluation, report.
   add_test(NAME examples.mujoco.demo_smoke
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
-            "-DARGS=--task;spray_plant;--budget;64;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DARGS=--task;spray_plant;--budget;64;--fixed-budget;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
             "-DEXPECT=report.md" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   # A task whose bottle is a mesh file: loaded, repaired and signed, decomposed into convex pieces
@@ -85,7 +85,7 @@ if(CODEX_BUILD_TESTS)
   # training from its checkpoint.
   add_test(NAME examples.mujoco.demo_resume
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
-            "-DARGS=--task;spray_plant;--budget;128;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DARGS=--task;spray_plant;--budget;128;--fixed-budget;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
             "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   if(TARGET codex-synthesize)
@@ -115,6 +115,9 @@ if(CODEX_BUILD_TESTS)
   endif()
   codex_add_cli_test(NAME examples.mujoco.demo_help PROGRAM codex-demo ARGS --help
                      EXPECT "usage: codex-demo")
+  codex_add_cli_test(NAME examples.mujoco.demo_budget_limit_below_budget PROGRAM codex-demo
+                     ARGS --task spray_plant --budget 600 --budget-limit 300
+                     EXPECT_ERR "--budget-limit 300 is below --budget 600" EXPECT_RC 2 NO_STDOUT)
   codex_add_cli_test(NAME examples.mujoco.demo_fractional_budget PROGRAM codex-demo
                      ARGS --task spray_plant --budget 2.9 EXPECT_ERR "--budget needs an integer"
                      EXPECT_RC 2 NO_STDOUT)

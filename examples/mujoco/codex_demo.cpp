@@ -47,6 +47,7 @@
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/io/utf8.hpp>
+#include <codex/rl/adaptive_budget.hpp>
 #include <codex/rl/ppo.hpp>
 #include <codex/rl/training_log.hpp>
 
@@ -83,7 +84,11 @@ constexpr const char* kUsage =
     "Runs the whole CoDex pipeline on a task in MuJoCo: goal-pose search, grasp synthesis, the\n"
     "Analytical baseline, PPO training, evaluation and a report in DIR/<task>/.\n"
     "  --task NAME|FILE  a task of --tasks-dir by name, or a task file; --all runs every task there\n"
-    "  --budget N        training episodes (default 6000)      --trials N  test starts (50)\n"
+    "  --budget N        planned training episodes (default 6000); training stops earlier when\n"
+    "                    validation success has plateaued (not before N/2) and goes on while it\n"
+    "                    still rises, up to --budget-limit (codex/rl/adaptive_budget.hpp)\n"
+    "  --budget-limit N  the most episodes training may take (default 2 x --budget)\n"
+    "  --fixed-budget    train exactly --budget episodes       --trials N  test starts (50)\n"
     "  --seed S          seed (1)  --threads T  threads (all cores)  --envs N  environments (16)\n"
     "  --candidates N|FILE  grasp candidates to synthesise (5), or a file of them (for example\n"
     "                    codex-synthesize's output for the task's object and actuator)\n"
@@ -117,6 +122,8 @@ struct Options {
   std::string task;
   bool all = false, resume = false, render = true;
   long budget = 6000;  // training episodes (primitive executions), all environments together
+  long budget_limit = 0;      // the adaptive budget's limit; 0: twice the budget
+  bool fixed_budget = false;  // train exactly `budget` (no adaptive budget)
   int trials = 50, envs = 16, candidates = 5, threads = 0;
   int video = 1;  // successful and failed trials filmed per kind (policy, best Analytical)
   std::uint64_t seed = 1;
@@ -235,6 +242,11 @@ struct TaskReport {
   // after which update it was set (nothing: never, or in a run before a resume that did not say).
   double drop_credit = 0;
   std::optional<long> drop_credit_after_update;
+  // The training budget: adaptive or fixed, the planned and limit episodes, and how it ended
+  // (budget_outcome_name, "fixed" for a fixed budget), with the report's sentence.
+  bool adaptive_budget = true;
+  long planned_episodes = 0, limit_episodes = 0;
+  std::string budget_outcome, budget_sentence;
   bool interrupted = false;
 };
 
@@ -572,6 +584,29 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
 
 // 4: PPO training of the residual primitive parameters (resumed from the checkpoint on --resume);
 // returns the trained policy's deterministic action per candidate, or nothing when interrupted.
+// The training budget as the records and the report state it.
+json budget_json(const AdaptiveBudget& b, bool adaptive) {
+  const auto& s = b.settings();
+  return {{"adaptive", adaptive},
+          {"planned_episodes", s.planned_episodes},
+          {"limit_episodes", adaptive ? s.limit_episodes : s.planned_episodes},
+          {"min_episodes", s.min_episodes},
+          {"patience_validations", s.patience},
+          {"min_rise", s.min_rise},
+          {"outcome", adaptive ? budget_outcome_name(b.outcome()) : "fixed"},
+          {"best_validation_success", b.best()}};
+}
+
+std::string budget_sentence(const AdaptiveBudget& b, bool adaptive, long episodes) {
+  if (!adaptive)
+    return "a fixed budget of " + std::to_string(b.settings().planned_episodes) +
+           " episodes (--fixed-budget); " + std::to_string(episodes) + " trained";
+  if (b.outcome() == BudgetOutcome::kRunning)  // the ranks stopped for another reason
+    return "stopped at " + std::to_string(episodes) + " episodes before the budget decided (" +
+           b.describe() + ")";
+  return b.describe();
+}
+
 std::optional<std::vector<Eigen::VectorXd>> train_policy(
     TaskRun& r, const GraspMoveActuatePrimitive& primitive,
     const std::vector<PrimitiveCandidate>& candidates, const Pose& T_goal, TaskReport& out) {
@@ -637,6 +672,17 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   }
   const long batch = ppo.batch_size();  // every rank's environments
   const long planned = std::max(1L, o.budget / batch);
+  // The adaptive budget (codex/rl/adaptive_budget.hpp), in whole updates: planned as a fixed run,
+  // at least half of it before a plateau stops training, at most the limit while validation
+  // success still rises. --fixed-budget trains the planned updates.
+  const long limit = o.fixed_budget ? planned
+                                    : std::max(planned, (o.budget_limit > 0 ? o.budget_limit
+                                                                            : 2 * o.budget) /
+                                                            batch);
+  AdaptiveBudgetSettings budget_settings;
+  budget_settings.planned_episodes = planned * batch;
+  budget_settings.limit_episodes = limit * batch;
+  budget_settings.min_episodes = (planned / 2) * batch;
   // The learning curve, one row per update (training.csv); a resumed run continues its file from
   // the checkpoint's update.
   const auto curve_file = dir / "training.csv";
@@ -668,15 +714,19 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   if (!root) {
     // Another rank: the same updates (the library's loop keeps the ranks in step and stops them
     // together); rank 0 writes the checkpoint with this rank's part, the curve and the record.
+    // (rank 0 alone validates and decides when the adaptive budget ends; the ranks stop together)
     if (drop_credit) drop_credit->on_begin(ppo);
-    ppo.train(planned * batch, StopWhen(g_interrupted), credit_drops,
+    ppo.train(limit * batch, StopWhen(g_interrupted), credit_drops,
               CheckpointEvery(checkpoint, 1));
     return std::nullopt;
   }
   {
     // The library's training loop with the callback protocol: stop on Ctrl-C (after the update in
     // flight), log the curve, checkpoint and record after every update, show progress.
-    ProgressBar bar("PPO training       ", planned);
+    ProgressBar bar("PPO training       ", limit);
+    // A resumed run replays its curve, so the budget decides as an uninterrupted run would have.
+    AdaptiveBudget budget(curve, budget_settings);
+    budget.replay();
     double recent = curve.empty() ? 0 : curve.rows().back().mean_return;
     const auto t0 = Clock::now();
     const double trained_before = trained_s;
@@ -703,13 +753,20 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
                                {"environments_per_rank", o.envs},
                                {"communication_per_update", communication_json()},
                                {"drop_credit", env.reward_params().drop_credit},
+                               {"budget", budget_json(budget, !o.fixed_budget)},
                                {"drop_credit_after_update",
                                 drop_credit_after_update ? json(*drop_credit_after_update)
                                                          : json(nullptr)},
                                {"last_mean_return", recent}});
     };
     if (drop_credit) drop_credit->on_begin(ppo);
-    ppo.train(planned * batch, StopWhen(g_interrupted), credit_drops,
+    // A run resumed after its budget had already ended trains no further.
+    const long train_to = budget.outcome() == BudgetOutcome::kRunning ? limit * batch
+                                                                      : ppo.global_step();
+    const auto adapt = [&](const PpoUpdateStats& stats) {
+      return !o.fixed_budget && budget.on_step(ppo, stats);
+    };
+    ppo.train(train_to, StopWhen(g_interrupted), credit_drops,
               [&](const PpoUpdateStats& stats) {
                 recent = stats.mean_finished_return();
                 trained_s = training_seconds();
@@ -718,11 +775,17 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
               },
               LogTrainingCurve(curve, curve_file, training_seconds, validate,
                                std::max(1L, planned / 10)),
-              CheckpointEvery(checkpoint, 1, write_record), OnProgress([&](StepProgress p) {
+              adapt, CheckpointEvery(checkpoint, 1, write_record), OnProgress([&](StepProgress p) {
                 bar.show(p.done, "mean return " + format(recent) + ", " +
                                      std::to_string(ppo.global_step()) + " episodes");
               }));
     bar.finish("mean return " + format(recent) + ", " + format(trained_s) + " s");
+    out.adaptive_budget = !o.fixed_budget;
+    out.planned_episodes = budget_settings.planned_episodes;
+    out.limit_episodes = budget_settings.limit_episodes;
+    out.budget_outcome = budget_json(budget, !o.fixed_budget).at("outcome").get<std::string>();
+    out.budget_sentence = budget_sentence(budget, !o.fixed_budget, ppo.global_step());
+    if (!g_interrupted) std::cerr << "  training budget: " << out.budget_sentence << "\n";
   }
   // A run resumed after its last update from a folder without the curve still gets the file.
   if (!std::filesystem::exists(curve_file)) curve.write_csv(curve_file);
@@ -822,7 +885,12 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
                         {"drop_credit", out.drop_credit},
                         {"drop_credit_after_update", out.drop_credit_after_update
                                                          ? json(*out.drop_credit_after_update)
-                                                         : json(nullptr)}};
+                                                         : json(nullptr)},
+                        {"budget", {{"adaptive", out.adaptive_budget},
+                                    {"planned_episodes", out.planned_episodes},
+                                    {"limit_episodes", out.limit_episodes},
+                                    {"outcome", out.budget_outcome},
+                                    {"sentence", out.budget_sentence}}}};
   return trials;
 }
 
@@ -1008,6 +1076,8 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          ". The policy's grasp is the candidate whose action did best on " +
          std::to_string(kValidationStarts) +
          " validation starts, drawn apart from the test starts." +
+         (out.budget_sentence.empty() ? std::string()
+                                      : " Training budget: " + out.budget_sentence + ".") +
          (out.drop_credit > 0
               ? " Every episode of " + std::to_string(kZeroUpdatesBeforeCredit) +
                     " updates in a row dropped the object (return 0), so from " +
@@ -1306,6 +1376,10 @@ int main(int argc, char** argv) {
       o.all = true;
     else if (a == "--budget")
       o.budget = static_cast<long>(integer(1, 1LL << 40));
+    else if (a == "--budget-limit")
+      o.budget_limit = static_cast<long>(integer(1, 1LL << 40));
+    else if (a == "--fixed-budget")
+      o.fixed_budget = true;
     else if (a == "--trials")
       o.trials = static_cast<int>(integer(1, 1 << 20));
     else if (a == "--seed")
@@ -1371,6 +1445,11 @@ int main(int argc, char** argv) {
       usage("unknown argument '" + a + "'");
   }
   if (o.all == !o.task.empty()) usage("give exactly one of --task and --all");
+  if (o.budget_limit > 0 && o.budget_limit < o.budget)
+    usage("--budget-limit " + std::to_string(o.budget_limit) + " is below --budget " +
+          std::to_string(o.budget) + ": the limit is the most training may take");
+  if (o.budget_limit > 0 && o.fixed_budget)
+    usage("--budget-limit has no effect with --fixed-budget: give one of them");
   if (o.scorer != "geometric" && o.scorer != "vlm") usage("--scorer must be geometric or vlm");
   if (o.proposer != "cem" && o.proposer != "vlm" && o.proposer != "pivot")
     usage("--proposer must be cem, pivot or vlm");

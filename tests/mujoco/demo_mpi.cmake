@@ -5,7 +5,7 @@ cmake_minimum_required(VERSION 3.20)
 # Inputs: MPIRUN (the launcher and its flags, separated by |), DEMO, WORK_DIR.
 string(REPLACE "|" ";" MPIRUN "${MPIRUN}")
 file(REMOVE_RECURSE "${WORK_DIR}")
-set(common --task spray_plant --trials 2 --envs 4 --candidates 1 --no-render --out ${WORK_DIR})
+set(common --task spray_plant --fixed-budget --trials 2 --envs 4 --candidates 1 --no-render --out ${WORK_DIR})
 execute_process(COMMAND ${MPIRUN} ${DEMO} ${common} --budget 32
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)

@@ -68,6 +68,18 @@ enum class BudgetOutcome {
   kLimit,                 // reached the limit
 };
 
+// A stable name for records (training.json, report.json).
+inline const char* budget_outcome_name(BudgetOutcome o) {
+  switch (o) {
+    case BudgetOutcome::kPlateauBeforePlanned: return "plateau_before_planned";
+    case BudgetOutcome::kPlanned: return "planned";
+    case BudgetOutcome::kPlateauAfterExtension: return "plateau_after_extension";
+    case BudgetOutcome::kLimit: return "limit";
+    case BudgetOutcome::kRunning: break;
+  }
+  return "running";
+}
+
 class AdaptiveBudget {
  public:
   explicit AdaptiveBudget(TrainingLog& curve, AdaptiveBudgetSettings s = {})
