@@ -86,7 +86,7 @@ if(CODEX_BUILD_TESTS)
   add_test(NAME examples.mujoco.demo_resume
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
             "-DARGS=--task;spray_plant;--budget;128;--fixed-budget;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
-            "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes" -DEXPECT_RC=0
+            "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes.*the policy tested is the one after update" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   if(TARGET codex-synthesize)
     add_test(NAME examples.mujoco.demo_given_candidates

@@ -244,6 +244,11 @@ struct TaskReport {
   std::optional<long> drop_credit_after_update;
   // The training budget: adaptive or fixed, the planned and limit episodes, and how it ended
   // (budget_outcome_name, "fixed" for a fixed budget), with the report's sentence.
+  // The policy returned: the best-validated one (update 0 is the policy before training), with
+  // its validation success, and the last update trained.
+  long best_validation_update = -1, last_update = 0;
+  double best_validation_success = -1;
+  std::vector<Eigen::VectorXd> best_actions;
   bool adaptive_budget = true;
   long planned_episodes = 0, limit_episodes = 0;
   std::string budget_outcome, budget_sentence;
@@ -697,17 +702,41 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
   // is not counted as training time.
   const auto validation_starts = trial_start_poses(task, kValidationStarts, o.seed + 104729);
   double validation_s = 0;
+  // The best-validated policy (its action for each candidate: the policy's observation is the
+  // candidate): training returns it, not the last one, when a later validation was lower (ties
+  // go to the later). Update 0 is the policy before training. Kept in best_validation.json so
+  // that a resumed run keeps it.
+  const auto best_file = dir / "best_validation.json";
+  const auto current_actions = [&] {
+    std::vector<Eigen::VectorXd> a;
+    for (const auto& c : candidates) a.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
+    return a;
+  };
   const auto validate = [&] {
     const auto t = Clock::now();
+    const std::vector<Eigen::VectorXd> actions = current_actions();
     std::vector<Trial> trials;
     for (std::size_t i = 0; i < validation_starts.size(); ++i) {
       const std::size_t c = i % candidates.size();
-      trials.push_back({validation_starts[i], c,
-                        ppo.act_deterministic(primitive_observation(candidates[c])).col(0)});
+      trials.push_back({validation_starts[i], c, actions[c]});
     }
     const double success = summarise(evaluate(simulator_factory(model, task), task, primitive,
                                               candidates, T_goal, trials, threads))
                                .success;
+    if (success >= out.best_validation_success) {
+      out.best_validation_success = success;
+      out.best_validation_update = ppo.updates_done();
+      out.best_actions = actions;
+      json list = json::array();
+      for (std::size_t c = 0; c < actions.size(); ++c)
+        list.push_back({{"candidate", c},
+                        {"action", std::vector<double>(actions[c].data(),
+                                                       actions[c].data() + actions[c].size())}});
+      write_json(best_file, {{"update", out.best_validation_update},
+                             {"validation_success", success},
+                             {"actions", list},
+                             {"task", task_record}});
+    }
     validation_s += seconds_since(t);
     return success;
   };
@@ -727,6 +756,19 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     // A resumed run replays its curve, so the budget decides as an uninterrupted run would have.
     AdaptiveBudget budget(curve, budget_settings);
     budget.replay();
+    // The best validation so far: a resumed run's from its file, a new run's before training.
+    if (resume_training && std::filesystem::exists(best_file)) {
+      const io::RunFileReader f(best_file);
+      out.best_actions = io::read_policy_file(f, candidates.size()).actions;
+      out.best_validation_update = static_cast<long>(
+          f.integer(f.member(f.root(), "", "update"), "update", 0, ppo.updates_done()));
+      out.best_validation_success =
+          f.number(f.member(f.root(), "", "validation_success"), "validation_success");
+      if (!(out.best_validation_success >= 0 && out.best_validation_success <= 1))
+        f.fail("validation_success", "must be a fraction in [0, 1]");
+    } else if (ppo.updates_done() == 0) {
+      validate();
+    }
     double recent = curve.empty() ? 0 : curve.rows().back().mean_return;
     const auto t0 = Clock::now();
     const double trained_before = trained_s;
@@ -800,10 +842,15 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     std::cerr << "codex-demo: interrupted; the checkpoint is saved. Continue with --resume.\n";
     return std::nullopt;
   }
-  std::vector<Eigen::VectorXd> actions;
-  for (const auto& c : candidates)
-    actions.push_back(ppo.act_deterministic(primitive_observation(c)).col(0));
-  return actions;
+  out.last_update = ppo.updates_done();
+  if (!out.best_actions.empty()) {
+    std::cerr << "  training: the policy tested is the one after update "
+              << out.best_validation_update << " (validation success "
+              << percent(out.best_validation_success) << ", the best; the last update is "
+              << out.last_update << ")\n";
+    return out.best_actions;
+  }
+  return current_actions();
 }
 
 // 5: the trained policy: its grasp choice on validation starts, saved for the robot, then tested
@@ -886,6 +933,12 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
                         {"drop_credit_after_update", out.drop_credit_after_update
                                                          ? json(*out.drop_credit_after_update)
                                                          : json(nullptr)},
+                        {"policy_from_update", out.best_validation_update >= 0
+                                                   ? json(out.best_validation_update)
+                                                   : json(nullptr)},
+                        {"policy_validation_success", out.best_validation_update >= 0
+                                                          ? json(out.best_validation_success)
+                                                          : json(nullptr)},
                         {"budget", {{"adaptive", out.adaptive_budget},
                                     {"planned_episodes", out.planned_episodes},
                                     {"limit_episodes", out.limit_episodes},
@@ -1078,6 +1131,14 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          " validation starts, drawn apart from the test starts." +
          (out.budget_sentence.empty() ? std::string()
                                       : " Training budget: " + out.budget_sentence + ".") +
+         (out.best_validation_update < 0
+              ? std::string()
+              : " The policy tested is the best-validated one: " +
+                    (out.best_validation_update == 0
+                         ? std::string("the policy before training (no update validated higher)")
+                         : "after update " + std::to_string(out.best_validation_update) + " of " +
+                               std::to_string(out.last_update)) +
+                    ", validation success " + percent(out.best_validation_success) + ".") +
          (out.drop_credit > 0
               ? " Every episode of " + std::to_string(kZeroUpdatesBeforeCredit) +
                     " updates in a row dropped the object (return 0), so from " +

@@ -95,8 +95,8 @@ TEST(AdaptiveBudget, APlateauReachedAtThePlannedBudgetEndsThere) {
   }
   EXPECT_EQ(stopped, 1050);
   EXPECT_EQ(b.outcome(), codex::BudgetOutcome::kPlanned);
-  EXPECT_NE(b.describe().find("ran the planned 1000 episodes: validation success had plateaued "
-                              "at 50 %"),
+  EXPECT_NE(b.describe().find("ran the planned 1000 episodes (to the validation at 1050 "
+                              "episodes): validation success had plateaued at 50 %"),
             std::string::npos)
       << b.describe();
 }

@@ -152,12 +152,16 @@ class AdaptiveBudget {
       case BudgetOutcome::kPlateauBeforePlanned:
         return "stopped early at " + at + " (planned " + planned +
                "): validation success had plateaued at " + pct(best_);
-      case BudgetOutcome::kPlanned:
-        return best_ > 0 ? "ran the planned " + planned + " episodes: validation success had "
-                                                          "plateaued at " + pct(best_)
-                         : "ran the planned " + planned +
-                               " episodes: validation success never rose above 0 %, so the "
-                               "budget was not extended";
+      case BudgetOutcome::kPlanned: {
+        // (training ends at the first validation at or past the planned budget)
+        const std::string to = episodes_ > s_.planned_episodes ? " (to the validation at " + at + ")"
+                                                               : std::string();
+        return best_ > 0 ? "ran the planned " + planned + " episodes" + to +
+                               ": validation success had plateaued at " + pct(best_)
+                         : "ran the planned " + planned + " episodes" + to +
+                               ": validation success never rose above 0 %, so the budget was not "
+                               "extended";
+      }
       case BudgetOutcome::kPlateauAfterExtension:
         return "extended past the planned " + planned + " episodes while validation success "
                "rose, and stopped at " + at + " on a plateau at " + pct(best_);
