@@ -32,7 +32,11 @@ struct Fixture {
         codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.1));
     config.task.T_world_object_goal =
         codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0.1, 0.3));
-    config.task.p_act_object = Vector3(0.03, 0, 0.06);
+    // The actuation point at the candidate's index contact (the kinematic double's mechanism
+    // moves with that tip along d_act, and the press aims at p_act).
+    auto st = hand.tree().make_state();
+    hand.tree().forward_kinematics(candidate.q, candidate.T_object_palm, st);
+    config.task.p_act_object = hand.fingertip_position(st, codex::LeapFinger::kIndex);
     config.task.d_act_object = Vector3(-1, 0, 0);
   }
   Env make(int n, int threads) {

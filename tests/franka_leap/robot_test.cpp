@@ -91,7 +91,10 @@ struct PrimitiveSetup {
     candidate.q = Eigen::VectorXd::Constant(16, 0.3);
     candidate.actuation_finger = LeapFinger::kIndex;
     task.T_world_object_goal = make_pose<double>(Matrix3::Identity(), Vector3(0.05, 0.1, 0.15));
-    task.p_act_object = Vector3(0.03, 0, 0.06);
+    // The actuation point at the candidate's index contact (the press aims at p_act).
+    auto st = hand.tree().make_state();
+    hand.tree().forward_kinematics(candidate.q, candidate.T_object_palm, st);
+    task.p_act_object = hand.fingertip_position(st, LeapFinger::kIndex);
     task.d_act_object = Vector3(-1, 0, 0);
   }
 };
