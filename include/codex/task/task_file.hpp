@@ -18,8 +18,9 @@
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
 //              as actuated, in the mechanism joint's unit); optional fingers ["index", ...]
 //              (the hand's finger names; default every finger: the pipeline tries each and keeps
-//              what works, so a file needs it only to rule a finger out), press_depth_m (the acting
-//              fingertip's travel past its contact along d_act, default 0.012),
+//              what works, so a file needs it only to rule a finger out), press_depth_m (how far past
+//              p_act along d_act the acting fingertip presses; default 0.012, or in the MuJoCo
+//              adapter the mechanism's whole travel at p_act where longer),
 //              press_start_fraction (when in the move the press begins, in [0, 1], default 1:
 //              after the move, during the hold at T*), press_hold_s (that hold, s, default 0.5) and
 //              exclude_from_force_closure (true: grasps must hold without the acting finger;
