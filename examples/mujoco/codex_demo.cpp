@@ -590,6 +590,17 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
 // 4: PPO training of the residual primitive parameters (resumed from the checkpoint on --resume);
 // returns the trained policy's deterministic action per candidate, or nothing when interrupted.
 // The training budget as the records and the report state it.
+// The policy's action for each candidate, in order, as policy.json and best_validation.json hold
+// them (io::read_policy_file reads both).
+json actions_json(const std::vector<Eigen::VectorXd>& actions) {
+  json list = json::array();
+  for (std::size_t c = 0; c < actions.size(); ++c)
+    list.push_back({{"candidate", c},
+                    {"action", std::vector<double>(actions[c].data(),
+                                                   actions[c].data() + actions[c].size())}});
+  return list;
+}
+
 json budget_json(const AdaptiveBudget& b, bool adaptive) {
   const auto& s = b.settings();
   return {{"adaptive", adaptive},
@@ -727,14 +738,9 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
       out.best_validation_success = success;
       out.best_validation_update = ppo.updates_done();
       out.best_actions = actions;
-      json list = json::array();
-      for (std::size_t c = 0; c < actions.size(); ++c)
-        list.push_back({{"candidate", c},
-                        {"action", std::vector<double>(actions[c].data(),
-                                                       actions[c].data() + actions[c].size())}});
       write_json(best_file, {{"update", out.best_validation_update},
                              {"validation_success", success},
-                             {"actions", list},
+                             {"actions", actions_json(actions)},
                              {"task", task_record}});
     }
     validation_s += seconds_since(t);
@@ -825,7 +831,7 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
     out.adaptive_budget = !o.fixed_budget;
     out.planned_episodes = budget_settings.planned_episodes;
     out.limit_episodes = budget_settings.limit_episodes;
-    out.budget_outcome = budget_json(budget, !o.fixed_budget).at("outcome").get<std::string>();
+    out.budget_outcome = o.fixed_budget ? "fixed" : budget_outcome_name(budget.outcome());
     out.budget_sentence = budget_sentence(budget, !o.fixed_budget, ppo.global_step());
     if (!g_interrupted) std::cerr << "  training budget: " << out.budget_sentence << "\n";
   }
@@ -883,12 +889,9 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   }
   // Saved for running on the robot (codex-run-policy), with the chosen candidate.
   {
-    json list = json::array();
+    json list = actions_json(actions);
     for (std::size_t c = 0; c < candidates.size(); ++c)
-      list.push_back({{"candidate", c},
-                      {"action", std::vector<double>(actions[c].data(),
-                                                     actions[c].data() + actions[c].size())},
-                      {"validation", summary_json(choice.validation[c])}});
+      list[c]["validation"] = summary_json(choice.validation[c]);
     write_json(dir / "policy.json", {{"actions", list},
                                      {"task", task_record},
                                      {"chosen_candidate", choice.chosen},
