@@ -42,7 +42,7 @@
 #include <codex/distributed/mpi_communicator.hpp>
 #endif
 #include <codex/env/learning_signal.hpp>
-#include <codex/eval/grasp_screening.hpp>
+#include <codex/eval/grasp_selection.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
@@ -57,6 +57,7 @@
 #include <csignal>
 #include <iostream>
 #include <map>
+#include <optional>
 
 namespace {
 
@@ -474,85 +475,128 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
                            {"source", o.candidates_file.string()},
                            {"rejected_at_goal", rejected}});
   } else {
+    // Synthesis for every force-closure option and the pipeline's choice among the candidates
+    // (issue 21): each executed as the Analytical baseline executes it from a few screening
+    // starts of its own, in rounds until one holds the tool; the best --candidates are kept
+    // (codex/eval/grasp_selection.hpp).
     const auto t0 = Clock::now();
-    GraspSettings gs;
-    gs.candidates_wanted = o.candidates;  // for each force-closure option
-    gs.num_threads = r.threads;
-    gs.seed = o.seed;
+    GraspSelectionSettings sel;
+    sel.synthesis.candidates_wanted = o.candidates;  // for each force-closure option, per round
+    sel.synthesis.num_threads = r.threads;
+    sel.synthesis.seed = o.seed;
+    sel.screening.keep = static_cast<std::size_t>(o.candidates);
+    sel.screening.seed = o.seed + kScreeningSeedOffset;
+    sel.screening.num_threads = r.threads;
     const int n_options = static_cast<int>(task.force_closure_options.size());
-    ProgressBar bar("grasp synthesis    ", 2L * o.candidates * n_options);
-    const auto grasps =
-        synthesize_grasps(task, hand, T_goal, gs, [&](int found, int) { bar.show(found, ""); });
-    const double dt = seconds_since(t0);
-    bar.finish(std::to_string(grasps.grasps.size()) + " candidates from " +
-               std::to_string(grasps.stats.attempts) + " restarts, " + format(dt) + " s");
-    if (grasps.grasps.empty())
-      throw Error("task " + task.name + ": no grasp candidates: " + grasps.reason);
-    std::vector<PrimitiveCandidate> synthesised;
-    for (const auto& g : grasps.grasps) synthesised.push_back(to_primitive_candidate(g));
-    // The pipeline's choice among the options' candidates (issue 21): each executed as the
-    // Analytical baseline executes it from a few screening starts of its own; the best
-    // --candidates are kept (codex/eval/grasp_screening.hpp).
-    const auto t1 = Clock::now();
-    GraspScreeningSettings ss;
-    ss.keep = static_cast<std::size_t>(o.candidates);
-    ss.seed = o.seed + kScreeningSeedOffset;
-    ss.num_threads = r.threads;
+    std::optional<ProgressBar> bar;
+    int bar_round = -1;
     const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
-    const GraspScreening screening =
-        screen_grasps(simulator_factory(r.model, task), task, primitive,
-                      with_squeeze(task, primitive, synthesised), T_goal, ss);
-    const double screening_s = seconds_since(t1);
-    std::vector<bool> kept(synthesised.size(), false);
+    const GraspSelection selection = select_grasps(
+        simulator_factory(r.model, task), task, hand, primitive, T_goal, sel,
+        [&](int round, int found, int) {
+          if (round != bar_round) {
+            if (bar) bar->finish("none held the tool in screening; synthesising again");
+            bar.emplace(round == 0 ? std::string("grasp synthesis    ")
+                                   : "grasp synthesis r" + std::to_string(round + 1) + " ",
+                        2L * o.candidates * n_options);
+            bar_round = round;
+          }
+          bar->show(found, "");
+        });
+    const double dt = seconds_since(t0);
+    const SynthesisStats stats = selection.stats();
+    if (bar)
+      bar->finish(std::to_string(selection.grasps.size()) + " candidates from " +
+                  std::to_string(stats.attempts) + " restarts in " +
+                  std::to_string(selection.rounds.size()) + " round" +
+                  (selection.rounds.size() == 1 ? "" : "s") + ", " + format(dt) + " s");
+    if (selection.grasps.empty())
+      throw Error("task " + task.name + ": no grasp candidates: " + selection.reason);
+    const GraspScreening& screening = selection.screening;
+    std::vector<bool> kept(selection.grasps.size(), false);
     for (std::size_t k : screening.kept) kept[k] = true;
     json screened = json::array();
-    for (std::size_t i = 0; i < synthesised.size(); ++i)
+    for (std::size_t i = 0; i < selection.grasps.size(); ++i) {
+      const auto& g = selection.grasps[i];
       screened.push_back(
-          {{"actuation_finger", finger_name(synthesised[i].actuation_finger)},
-           {"holds_without_actuation_finger", synthesised[i].holds_without_actuation_finger},
+          {{"actuation_finger", finger_name(g.actuation_finger)},
+           {"holds_without_actuation_finger", g.holds_without_actuation_finger},
+           {"round", selection.round_of[i]},
            {"score", screening.score[i]},
            {"summary", summary_json(screening.per_candidate[i])},
+           {"held", holds_in_screening(screening.per_candidate[i], sel.hold_fraction)},
            {"kept", kept[i]}});
+    }
     json list = json::array();
     for (std::size_t k : screening.kept) {
-      const auto& g = grasps.grasps[k];
-      candidates.push_back(synthesised[k]);
+      const auto& g = selection.grasps[k];
+      candidates.push_back(to_primitive_candidate(g));
       json c = io::candidate_json(candidates.back());
       c["l_star"] = g.l_star;
       c["l_bar"] = g.l_bar;
       c["worst_constraint"] = g.constraints.worst();
       c["solve_time_s"] = g.solve_time_s;
       c["screening_score"] = screening.score[k];
+      c["synthesis_round"] = selection.round_of[k];
       list.push_back(c);
     }
+    // Per force-closure option, summed over the rounds.
     json options = json::array();
-    for (const auto& option : grasps.options) {
-      int kept_of_option = 0;
-      for (std::size_t k : screening.kept)
-        kept_of_option += synthesised[k].holds_without_actuation_finger ==
-                          option.exclude_from_force_closure;
-      options.push_back({{"exclude_from_force_closure", option.exclude_from_force_closure},
-                         {"synthesised", option.kept},
+    for (int k = 0; k < n_options; ++k) {
+      const bool exclude = task.force_closure_options[static_cast<std::size_t>(k)];
+      int synthesised = 0, restarts = 0, feasible = 0, rejected = 0, kept_of_option = 0;
+      std::string reason;
+      for (const auto& round : selection.rounds) {
+        const auto& option = round.options[static_cast<std::size_t>(k)];
+        synthesised += option.kept;
+        restarts += option.stats.attempts;
+        feasible += option.stats.feasible;
+        rejected += option.rejected_at_goal;
+        if (!option.reason.empty()) reason = option.reason;
+      }
+      for (std::size_t i : screening.kept)
+        kept_of_option += selection.grasps[i].holds_without_actuation_finger == exclude;
+      options.push_back({{"exclude_from_force_closure", exclude},
+                         {"synthesised", synthesised},
                          {"kept_after_screening", kept_of_option},
-                         {"restarts", option.stats.attempts},
-                         {"feasible", option.stats.feasible},
-                         {"rejected_at_goal", option.rejected_at_goal},
-                         {"reason", option.reason}});
+                         {"restarts", restarts},
+                         {"feasible", feasible},
+                         {"rejected_at_goal", rejected},
+                         {"reason", reason}});
+    }
+    json rounds = json::array();
+    for (std::size_t k = 0; k < selection.rounds.size(); ++k) {
+      int held = 0, n = 0;
+      for (std::size_t i = 0; i < selection.grasps.size(); ++i)
+        if (selection.round_of[i] == static_cast<int>(k)) {
+          ++n;
+          held += holds_in_screening(screening.per_candidate[i], sel.hold_fraction);
+        }
+      rounds.push_back({{"seed", sel.synthesis.seed + kGraspRoundSeed * k},
+                        {"synthesised", n},
+                        {"held", held},
+                        {"restarts", selection.rounds[k].stats.attempts}});
     }
     std::cerr << "  grasp screening: kept " << screening.kept.size() << " of "
-              << synthesised.size() << " (" << ss.starts << " starts each, "
-              << format(screening_s) << " s)\n";
+              << selection.grasps.size() << "; " << selection.holding << " held the tool ("
+              << sel.screening.starts << " starts each)\n";
+    int rejected_at_goal = 0;
+    for (const auto& round : selection.rounds) rejected_at_goal += round.rejected_at_goal;
     write_json(cand_file, {{"candidates", list},
                            {"task", task_record},
-                           {"restarts", grasps.stats.attempts},
-                           {"feasible", grasps.stats.feasible},
-                           {"rejected_at_goal", grasps.rejected_at_goal},
+                           {"restarts", stats.attempts},
+                           {"feasible", stats.feasible},
+                           {"rejected_at_goal", rejected_at_goal},
                            {"seconds", dt},
                            {"force_closure_options", options},
-                           {"screening", {{"starts", ss.starts},
-                                          {"seed", ss.seed},
-                                          {"drop_credit", ss.drop_credit},
-                                          {"seconds", screening_s},
+                           {"synthesis_rounds", {{"rounds", rounds},
+                                                 {"max_rounds", sel.max_rounds},
+                                                 {"holding_wanted", sel.holding_wanted},
+                                                 {"hold_fraction", sel.hold_fraction},
+                                                 {"held", selection.holding}}},
+                           {"screening", {{"starts", sel.screening.starts},
+                                          {"seed", sel.screening.seed},
+                                          {"drop_credit", sel.screening.drop_credit},
                                           {"screened", screened}}}});
   }
   return candidates;
@@ -1175,11 +1219,25 @@ std::string grasp_sentence(const json& candidates) {
   std::string pressing;
   for (const auto& [name, n] : fingers)
     pressing += std::string(pressing.empty() ? "" : ", ") + name + " " + std::to_string(n);
+  std::string rounds;
+  if (candidates.contains("synthesis_rounds")) {
+    const auto& sr = candidates.at("synthesis_rounds");
+    const auto n = sr.at("rounds").size();
+    const int held = sr.at("held").get<int>();
+    rounds = n == 1 ? " " + std::to_string(held) + " of them held the tool in screening."
+                    : " Synthesis ran " + std::to_string(n) + " rounds (of at most " +
+                          std::to_string(sr.at("max_rounds").get<int>()) +
+                          "): another with fresh restarts while no candidate held the tool in " +
+                          std::to_string(static_cast<int>(
+                              std::lround(100 * sr.at("hold_fraction").get<double>()))) +
+                          " % of its screening starts; " + std::to_string(held) + " held.";
+  }
   return s + "; the best " + std::to_string(candidates.at("candidates").size()) + " of " +
          std::to_string(screening.at("screened").size()) +
          " kept by a physical check (the Analytical execution from " +
          std::to_string(screening.at("starts").get<int>()) +
-         " screening starts each, drops graded). Pressing fingers of the kept: " + pressing + ".";
+         " screening starts each, drops graded)." + rounds + " Pressing fingers of the kept: " +
+         pressing + ".";
 }
 
 // The task's Markdown report.

@@ -1,8 +1,10 @@
 // The CoDex pipeline for one task on the MuJoCo adapter. The stages are the library's and work over
 // any simulator; what is MuJoCo's is only how a simulator for the task is made:
 //   1 search_goal_pose      T* by cross-entropy search on SE(3) (codex/task/goal_search.hpp)
-//   2 synthesize_grasps     functional grasp candidates (Eq. 1) that also clear the table at T*
-//                           (codex/task/task_grasps.hpp)
+//   2 select_grasps         functional grasp candidates (Eq. 1) that also clear the table at T*
+//                           (synthesize_grasps, codex/task/task_grasps.hpp), screened by a short
+//                           physical check in rounds until one holds the tool
+//                           (codex/eval/grasp_selection.hpp)
 //   3 evaluate              primitive episodes from randomised start poses, in parallel, one
 //                           simulator per thread, with any action rule (zero residual =
 //                           "Analytical"), and the policy's grasp choice (codex/eval/evaluation.hpp)
@@ -13,6 +15,7 @@
 
 #include <codex/env/primitive_env.hpp>
 #include <codex/eval/evaluation.hpp>
+#include <codex/eval/grasp_selection.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_grasps.hpp>
 

@@ -11,7 +11,7 @@
 #include "arrays.hpp"
 
 #include <codex/env/primitive_env.hpp>
-#include <codex/eval/grasp_screening.hpp>
+#include <codex/eval/grasp_selection.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_grasps.hpp>
@@ -60,31 +60,29 @@ class PythonPrimitiveEnv {
     primitive_ = std::make_unique<GraspMoveActuatePrimitive>(make_primitive(hand_, task_));
     // The candidates: read from a candidates file (codex-demo's or codex-synthesize's), or
     // synthesised for the task at the goal pose for each force-closure option and screened as
-    // codex-demo does (codex/eval/grasp_screening.hpp), keeping the best num_candidates. Either way
-    // squeezed past the synthesised contacts, as codex-demo executes them (the Analytical
-    // baseline is the zero action; the policy's residual is on top).
+    // codex-demo does, in rounds until one holds (codex/eval/grasp_selection.hpp), keeping the
+    // best num_candidates. Either way squeezed past the synthesised contacts, as codex-demo
+    // executes them (the Analytical baseline is the zero action; the policy's residual is on top).
     std::vector<PrimitiveCandidate> cands;
     if (candidates.is_none()) {
-      GraspSettings s;
-      s.candidates_wanted = num_candidates;
-      s.num_threads = threads;
-      s.seed = static_cast<std::uint64_t>(seed);
+      GraspSelectionSettings s;
+      s.synthesis.candidates_wanted = num_candidates;
+      s.synthesis.num_threads = threads;
+      s.synthesis.seed = static_cast<std::uint64_t>(seed);
+      s.screening.keep = static_cast<std::size_t>(num_candidates);
+      s.screening.seed = static_cast<std::uint64_t>(seed) + kScreeningSeedOffset;
+      s.screening.num_threads = threads;
       py::gil_scoped_release release;
-      const GraspOutcome grasps = synthesize_grasps(task_, hand_, T_goal_, s);
-      if (grasps.grasps.empty()) {
+      const GraspSelection selection = select_grasps(mujoco::simulator_factory(model_, task_),
+                                                     task_, hand_, *primitive_, T_goal_, s);
+      if (selection.grasps.empty()) {
         py::gil_scoped_acquire acquire;
-        throw py::value_error("task " + task_.name + ": no grasp candidates: " + grasps.reason);
+        throw py::value_error("task " + task_.name + ": no grasp candidates: " + selection.reason);
       }
-      std::vector<PrimitiveCandidate> synthesised;
-      for (const auto& g : grasps.grasps) synthesised.push_back(to_primitive_candidate(g));
-      synthesised = with_squeeze(task_, *primitive_, std::move(synthesised));
-      GraspScreeningSettings ss;
-      ss.keep = static_cast<std::size_t>(num_candidates);
-      ss.seed = static_cast<std::uint64_t>(seed) + kScreeningSeedOffset;
-      ss.num_threads = threads;
-      const auto screening =
-          screen_grasps(mujoco::simulator_factory(model_, task_), task_, *primitive_, synthesised, T_goal_, ss);
-      for (std::size_t k : screening.kept) cands.push_back(synthesised[k]);
+      std::vector<PrimitiveCandidate> kept;
+      for (std::size_t k : selection.screening.kept)
+        kept.push_back(to_primitive_candidate(selection.grasps[k]));
+      cands = with_squeeze(task_, *primitive_, std::move(kept));
     } else {
       cands = with_squeeze(
           task_, *primitive_,

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../support/kinematic_sim.hpp"
 #include "../support/simulator_conformance.hpp"
 
 namespace {
@@ -615,6 +616,104 @@ TEST(Pipeline, SynthesisMakesCandidatesForEachForceClosureOption) {
   j["actuation"]["exclude_from_force_closure"] = true;
   const auto one = io::parse_functional_task<LeapHand>(j.dump(), "pump_soap_set.json");
   EXPECT_EQ(one.force_closure_options, (std::vector<bool>{true}));
+}
+
+// The selection synthesises again, with fresh restarts, while no candidate holds the tool in
+// screening, up to max_rounds, and keeps the best over every round; when round 0 already holds it
+// is synthesis and screening run once. The kinematic double decides what holds: with no grasp
+// posture it never picks the tool up (every episode drops), with a tiny one it carries the tool
+// from the first closing command (every episode holds).
+TEST(Pipeline, GraspSelectionSynthesisesAgainUntilACandidateHolds) {
+  const TaskSpec task = load_task(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "pump_soap.json");
+  const LeapHand hand;
+  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+  // A goal 15 cm above the start: a tool left on the table shifts in the hand by that much.
+  const Pose goal = make_pose<double>(task.T_world_object_start.linear(),
+                                      task.T_world_object_start.translation() + Vector3(0, 0, 0.15));
+  const auto dropping = [&] {
+    return codex::testing::KinematicSim(hand, Eigen::VectorXd::Zero(16), LeapFinger::kIndex,
+                                 task.actuation.d_act_object);
+  };
+  const auto holding = [&] {
+    return codex::testing::KinematicSim(hand, Eigen::VectorXd::Constant(16, 1e-6), LeapFinger::kIndex,
+                                 task.actuation.d_act_object);
+  };
+  GraspSelectionSettings s;
+  s.synthesis.candidates_wanted = 1;
+  s.synthesis.num_threads = 2;
+  s.synthesis.seed = 3;
+  s.screening.starts = 2;
+  s.screening.keep = 3;
+  s.screening.num_threads = 2;
+  s.max_rounds = 3;
+
+  const GraspSelection none = select_grasps(dropping, task, hand, primitive, goal, s);
+  ASSERT_EQ(none.rounds.size(), 3u);
+  EXPECT_EQ(none.holding, 0u);
+  ASSERT_EQ(none.grasps.size(), none.round_of.size());
+  ASSERT_EQ(none.screening.score.size(), none.grasps.size());
+  EXPECT_EQ(none.round_of.front(), 0);
+  EXPECT_EQ(none.round_of.back(), 2);
+  EXPECT_EQ(none.stats().attempts, none.rounds[0].stats.attempts + none.rounds[1].stats.attempts +
+                                       none.rounds[2].stats.attempts);
+  for (const auto& summary : none.screening.per_candidate) {
+    EXPECT_EQ(summary.trials, 2);
+    EXPECT_DOUBLE_EQ(summary.dropped, 1.0);
+    EXPECT_FALSE(holds_in_screening(summary, s.hold_fraction));
+  }
+  // Fresh restarts: round 1's first candidate is not round 0's.
+  const auto first_of = [&](int round) {
+    return none.grasps[static_cast<std::size_t>(
+        std::find(none.round_of.begin(), none.round_of.end(), round) - none.round_of.begin())];
+  };
+  EXPECT_GT((first_of(1).q - first_of(0).q).norm(), 1e-6);
+  // The best three over every round, best first.
+  ASSERT_EQ(none.screening.kept.size(), 3u);
+  for (std::size_t i = 0; i < none.grasps.size(); ++i) {
+    if (std::find(none.screening.kept.begin(), none.screening.kept.end(), i) ==
+        none.screening.kept.end()) {
+      EXPECT_LE(none.screening.score[i], none.screening.score[none.screening.kept.back()]);
+    }
+  }
+  EXPECT_GE(none.screening.score[none.screening.kept[0]],
+            none.screening.score[none.screening.kept[1]]);
+
+  // Round 0 holds: one round, exactly synthesis and screening once.
+  const GraspSelection once = select_grasps(holding, task, hand, primitive, goal, s);
+  ASSERT_EQ(once.rounds.size(), 1u);
+  EXPECT_EQ(once.holding, once.grasps.size());
+  const GraspOutcome grasps = synthesize_grasps(task, hand, goal, s.synthesis);
+  std::vector<PrimitiveCandidate> candidates;
+  for (const auto& g : grasps.grasps) candidates.push_back(to_primitive_candidate(g));
+  const GraspScreening screened = screen_grasps(
+      holding, task, primitive, with_squeeze(task, primitive, candidates), goal, s.screening);
+  EXPECT_EQ(once.screening.kept, screened.kept);
+  EXPECT_EQ(once.screening.score, screened.score);
+  ASSERT_EQ(once.grasps.size(), grasps.grasps.size());
+  for (std::size_t i = 0; i < grasps.grasps.size(); ++i)
+    EXPECT_EQ(once.grasps[i].q, grasps.grasps[i].q);
+  // Wanting more holders than a round gives runs another round.
+  s.holding_wanted = once.grasps.size() + 1;
+  EXPECT_EQ(select_grasps(holding, task, hand, primitive, goal, s).rounds.size(), 2u);
+
+  // The hold rule in closed form, and bad settings named.
+  EvaluationSummary half;
+  half.trials = 4;
+  half.dropped = 0.5;
+  EXPECT_TRUE(holds_in_screening(half, 0.5));
+  EXPECT_FALSE(holds_in_screening(half, 0.75));
+  EXPECT_FALSE(holds_in_screening(EvaluationSummary{}, 0.5));
+  using Mutate = void (*)(GraspSelectionSettings&);
+  for (Mutate bad : std::initializer_list<Mutate>{
+           [](GraspSelectionSettings& b) { b.max_rounds = 0; },
+           [](GraspSelectionSettings& b) { b.holding_wanted = 0; },
+           [](GraspSelectionSettings& b) { b.hold_fraction = 0.0; },
+           [](GraspSelectionSettings& b) { b.hold_fraction = 1.5; },
+           [](GraspSelectionSettings& b) { b.screening.keep = 0; }}) {
+    GraspSelectionSettings b;
+    bad(b);
+    EXPECT_THROW(select_grasps(holding, task, hand, primitive, goal, b), Error);
+  }
 }
 
 TEST(Pipeline, TheChosenCandidateIsTheBestOnValidation) {
