@@ -16,10 +16,11 @@ The goal pose is searched with codex's geometric scorer and the grasp candidates
 the task unless given (goal: a 4x4 array or a goal.json; candidates: a candidates.json from
 codex-demo or codex-synthesize). Synthesised candidates are made for both force-closure options
 and screened as codex-demo screens them: the num_candidates that do best as the Analytical
-baseline executes them, from four screening starts each, are kept. With num_envs > 1 the environments step in parallel on `threads`
-cores, observations and actions gain a leading num_envs axis, and the autoreset is Gymnasium's
-same-step one: step() returns the next episodes' observations and info["final_observation"] the
-finished ones'.
+baseline executes them, from four screening starts each, are kept (synthesised again with fresh
+restarts, up to four rounds, while none holds the tool). With num_envs > 1 the environments step
+in parallel on `threads` cores, observations and actions gain a leading num_envs axis, and the
+autoreset is Gymnasium's same-step one: step() returns the next episodes' observations and
+info["final_observation"] the finished ones'.
 """
 
 import numpy as np
