@@ -1227,7 +1227,8 @@ std::string grasp_sentence(const json& candidates) {
     rounds = n == 1 ? " " + std::to_string(held) + " of them held the tool in screening."
                     : " Synthesis ran " + std::to_string(n) + " rounds (of at most " +
                           std::to_string(sr.at("max_rounds").get<int>()) +
-                          "): another with fresh restarts while no candidate held the tool in at least " +
+                          "): another with fresh restarts while no candidate held the tool " +
+                          "in at least " +
                           std::to_string(static_cast<int>(
                               std::lround(100 * sr.at("hold_fraction").get<double>()))) +
                           " % of its screening starts; " + std::to_string(held) + " held.";
