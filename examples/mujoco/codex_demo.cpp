@@ -524,7 +524,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
            {"round", selection.round_of[i]},
            {"score", screening.score[i]},
            {"summary", summary_json(screening.per_candidate[i])},
-           {"held", holds_in_screening(screening.per_candidate[i], sel.hold_fraction)},
+           {"held", static_cast<bool>(selection.held[i])},
            {"kept", kept[i]}});
     }
     json list = json::array();
@@ -570,7 +570,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
       for (std::size_t i = 0; i < selection.grasps.size(); ++i)
         if (selection.round_of[i] == static_cast<int>(k)) {
           ++n;
-          held += holds_in_screening(screening.per_candidate[i], sel.hold_fraction);
+          held += selection.held[i];
         }
       rounds.push_back({{"seed", sel.synthesis.seed + kGraspRoundSeed * k},
                         {"synthesised", n},
@@ -580,13 +580,11 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
     std::cerr << "  grasp screening: kept " << screening.kept.size() << " of "
               << selection.grasps.size() << "; " << selection.holding << " held the tool ("
               << sel.screening.starts << " starts each)\n";
-    int rejected_at_goal = 0;
-    for (const auto& round : selection.rounds) rejected_at_goal += round.rejected_at_goal;
     write_json(cand_file, {{"candidates", list},
                            {"task", task_record},
                            {"restarts", stats.attempts},
                            {"feasible", stats.feasible},
-                           {"rejected_at_goal", rejected_at_goal},
+                           {"rejected_at_goal", selection.rejected_at_goal()},
                            {"seconds", dt},
                            {"force_closure_options", options},
                            {"synthesis_rounds", {{"rounds", rounds},

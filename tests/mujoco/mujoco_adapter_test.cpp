@@ -652,6 +652,7 @@ TEST(Pipeline, GraspSelectionSynthesisesAgainUntilACandidateHolds) {
   EXPECT_EQ(none.holding, 0u);
   ASSERT_EQ(none.grasps.size(), none.round_of.size());
   ASSERT_EQ(none.screening.score.size(), none.grasps.size());
+  ASSERT_EQ(none.held.size(), none.grasps.size());
   EXPECT_EQ(none.round_of.front(), 0);
   EXPECT_EQ(none.round_of.back(), 2);
   EXPECT_EQ(none.stats().attempts, none.rounds[0].stats.attempts + none.rounds[1].stats.attempts +

@@ -55,21 +55,20 @@ struct BasicGraspSelection {
   // Per grasp, the screening's score and summary; kept: indices into grasps, best first.
   GraspScreening screening;
   std::vector<BasicGraspOutcome<Hand>> rounds;  // what synthesis gave, round by round
-  std::size_t holding = 0;  // grasps that held (holds_in_screening) over every round
-  std::string reason;       // why there are no grasps, if there are none
+  std::vector<bool> held;    // per grasp: whether it held (holds_in_screening)
+  std::size_t holding = 0;   // how many held, over every round
+  std::string reason;        // why there are no grasps, if there are none
 
   // Synthesis's counts summed over the rounds.
   SynthesisStats stats() const {
     SynthesisStats s;
-    for (const auto& r : rounds) {
-      s.attempts += r.stats.attempts;
-      s.solver_converged += r.stats.solver_converged;
-      s.feasible += r.stats.feasible;
-      s.duplicates += r.stats.duplicates;
-      s.failed_exact_check += r.stats.failed_exact_check;
-      s.total_time_s += r.stats.total_time_s;
-    }
+    for (const auto& r : rounds) s += r.stats;
     return s;
+  }
+  int rejected_at_goal() const {
+    int n = 0;
+    for (const auto& r : rounds) n += r.rejected_at_goal;
+    return n;
   }
 };
 using GraspSelection = BasicGraspSelection<LeapHand>;
@@ -123,7 +122,8 @@ BasicGraspSelection<Hand> select_grasps(
         out.round_of.push_back(round);
         out.screening.score.push_back(screened.score[i]);
         out.screening.per_candidate.push_back(screened.per_candidate[i]);
-        out.holding += holds_in_screening(screened.per_candidate[i], s.hold_fraction);
+        out.held.push_back(holds_in_screening(screened.per_candidate[i], s.hold_fraction));
+        out.holding += out.held.back();
       }
     } else {
       out.reason += std::string(out.reason.empty() ? "" : "; ") + "round " +

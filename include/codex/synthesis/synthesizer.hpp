@@ -83,6 +83,16 @@ struct SynthesisStats {
   int attempts = 0, solver_converged = 0, feasible = 0, duplicates = 0;
   int failed_exact_check = 0;  // solutions on the approximate field the exact one refused
   double total_time_s = 0;
+  // Counts of several runs (options, rounds) summed.
+  SynthesisStats& operator+=(const SynthesisStats& o) {
+    attempts += o.attempts;
+    solver_converged += o.solver_converged;
+    feasible += o.feasible;
+    duplicates += o.duplicates;
+    failed_exact_check += o.failed_exact_check;
+    total_time_s += o.total_time_s;
+    return *this;
+  }
 };
 
 // What synthesis callbacks see after each batch of restarts (codex/callbacks.hpp).

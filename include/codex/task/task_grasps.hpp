@@ -113,12 +113,7 @@ BasicGraspOutcome<Hand> synthesize_grasps(
       option.reason = std::to_string(option.rejected_at_goal) +
                       " candidates were found, but with the object at the goal pose each would "
                       "put the hand into the table";
-    out.stats.attempts += result.stats.attempts;
-    out.stats.solver_converged += result.stats.solver_converged;
-    out.stats.feasible += result.stats.feasible;
-    out.stats.duplicates += result.stats.duplicates;
-    out.stats.failed_exact_check += result.stats.failed_exact_check;
-    out.stats.total_time_s += result.stats.total_time_s;
+    out.stats += result.stats;
     out.rejected_at_goal += option.rejected_at_goal;
     out.options.push_back(option);
   }
