@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
     franka_leap::RobotOptions options;
     if (base) options.ik.T_world_base.translation() = *base;
     // A comfortable start: elbow up, the palm above the table.
-    franka_leap::Vector7 q_ready;
+    Vector7 q_ready;
     q_ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
 
     const auto with_hand = [&](auto& arm) -> int {

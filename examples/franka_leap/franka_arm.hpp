@@ -2,8 +2,7 @@
 // torque control at 1 kHz towards a target that JointMotionShaper moves within the velocity,
 // acceleration and jerk limits, started at the measured state with zero velocity.
 //
-//   tau = k (q_d - q) - d dq + coriolis      k = {600,600,600,600,250,150,50}, d =
-//   {50,50,50,50,30,25,15}
+//   tau = k (q_d - q) - d dq + coriolis      (JointImpedance::panda(), codex/kinematics/arm_motion.hpp)
 // then franka::limitRate on the torque rate (the robot compensates gravity itself). A
 // ControlException (a reflex, a limit violation) ends the motion, is recorded with its message,
 // and is followed by automaticErrorRecovery(); ready() then reports it, and the executor stops.
@@ -16,7 +15,7 @@
 #error "franka_arm.hpp needs libfranka 0.9.x (find_package(Franka) defines CODEX_HAS_LIBFRANKA)"
 #endif
 
-#include "arm_motion.hpp"
+#include <codex/kinematics/arm_motion.hpp>
 
 #include <franka/exception.h>
 #include <franka/model.h>
@@ -66,8 +65,7 @@ class FrankaArm {
 
  private:
   void run() {
-    static constexpr std::array<double, 7> k = {600, 600, 600, 600, 250, 150, 50};
-    static constexpr std::array<double, 7> d = {50, 50, 50, 50, 30, 25, 15};
+    const JointImpedance gains = JointImpedance::panda();
     try {
       robot_.control([this](const franka::RobotState& state,
                             franka::Duration period) -> franka::Torques {
@@ -80,8 +78,10 @@ class FrankaArm {
         }
         const std::array<double, 7> coriolis = model_.coriolis(state);
         std::array<double, 7> tau{};
-        for (int i = 0; i < 7; ++i)
-          tau[i] = k[i] * (q_d(i) - state.q[i]) - d[i] * state.dq[i] + coriolis[i];
+        const Vector7 tau_impedance =
+            gains.torque(q_d, Eigen::Map<const Vector7>(state.q.data()),
+                         Eigen::Map<const Vector7>(state.dq.data()));
+        for (int i = 0; i < 7; ++i) tau[i] = tau_impedance(i) + coriolis[i];
         const franka::Torques out(franka::limitRate(franka::kMaxTorqueRate, tau, state.tau_J_d));
         if (stop_requested_) return franka::MotionFinished(out);
         return out;

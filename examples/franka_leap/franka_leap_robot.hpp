@@ -13,7 +13,8 @@
 // Arm and Hand are parameters: FrankaArm (libfranka) or DryRunArm; LeapHandDriver or DryRunHand.
 #pragma once
 
-#include "arm_motion.hpp"
+#include <codex/kinematics/arm_motion.hpp>
+
 #include "leap_hand_driver.hpp"
 
 #include <functional>
@@ -113,7 +114,11 @@ class FrankaLeapRobot {
     require_rigid("T_world_palm", T_world_palm);
     if (q.size() != 16 || !q.allFinite())
       detail::throw_bad_argument("q_target", detail::format_value(q), "must be 16 finite angles");
-    q_arm_target_ = ik_.solve(T_world_palm, q_arm_target_);
+    // The one motion path (codex/kinematics/arm_motion.hpp, shared with the simulated arm): a
+    // target the arm cannot meet is refused with the reason and nothing is sent.
+    const PalmIkSolution arm = ik_.solve(T_world_palm, q_arm_target_);
+    if (!arm.ok()) throw HardwareError("franka", arm.message);
+    q_arm_target_ = arm.q;
     arm_->set_target(q_arm_target_);
     // Within the hand's joint limits whatever the caller asks (the hand clips again as it sends).
     q_hand_target_ = q.cwiseMax(hand_->lower_limits()).cwiseMin(hand_->upper_limits());

@@ -31,6 +31,7 @@
 #include <codex/io/arguments.hpp>
 #include <codex/io/utf8.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
+#include <codex/kinematics/arm_motion.hpp>
 #include <codex/kinematics/hand_collision.hpp>
 #include <codex/kinematics/hand_model.hpp>
 #include <codex/kinematics/kinematic_tree.hpp>

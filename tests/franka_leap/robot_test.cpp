@@ -1,5 +1,6 @@
-// The arm side without hardware (motion limits, IK continuity) and the Franka + LEAP Hardware type
-// running the primitive in dry-run and against the simulated Dynamixel bus.
+// The Franka + LEAP Hardware type running the primitive in dry-run and against the simulated
+// Dynamixel bus (the arm's motion path itself is tested with the library:
+// tests/kinematics/arm_motion_test.cpp).
 #include "../../examples/franka_leap/franka_leap_robot.hpp"
 #include "../../examples/franka_leap/leap_hand_driver.hpp"
 #include "virtual_dynamixel_bus.hpp"
@@ -23,60 +24,6 @@ Vector7 ready_pose() {
   Vector7 q;
   q << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
   return q;
-}
-
-TEST(JointMotionShaper, StaysWithinVelocityAccelerationAndJerkLimits) {
-  const MotionLimits limits = MotionLimits::panda(0.5);
-  JointMotionShaper shaper(limits);
-  shaper.reset(ready_pose());
-  EXPECT_EQ(shaper.velocity(), Vector7::Zero());  // starts at rest, at the measured state
-  Vector7 target = ready_pose() + Vector7::Constant(0.8);
-  target(3) = ready_pose()(3) - 0.8;
-  shaper.set_target(target);
-  Vector7 v_prev = Vector7::Zero(), a_prev = Vector7::Zero();
-  const double dt = 1e-3;
-  for (int k = 0; k < 6000; ++k) {
-    if (k == 1500) shaper.set_target(ready_pose());  // reverse mid-motion
-    if (k == 3000) shaper.set_target(target);
-    shaper.step(dt);
-    const Vector7 v = shaper.velocity(), a = shaper.acceleration();
-    for (int i = 0; i < 7; ++i) {
-      ASSERT_LE(std::abs(v(i)), limits.velocity(i) + 1e-9) << k;
-      ASSERT_LE(std::abs(a(i)), limits.acceleration(i) + 1e-9) << k;
-      ASSERT_LE(std::abs(a(i) - a_prev(i)) / dt, limits.jerk(i) + 1e-6) << k;
-      // The commanded velocity is the finite difference of the positions it integrates.
-      ASSERT_LE(std::abs(v(i) - v_prev(i)) / dt, limits.acceleration(i) + 1e-6) << k;
-    }
-    v_prev = v;
-    a_prev = a;
-  }
-  EXPECT_LT((shaper.position() - target).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_LT(shaper.velocity().cwiseAbs().maxCoeff(), 1e-2);
-}
-
-TEST(PalmIk, FollowsAPalmPathContinuouslyAndRefusesTheUnreachable) {
-  PalmIk ik;
-  const Vector7 q0 = ready_pose();
-  const Pose start = ik.palm_pose(q0);
-  Pose goal = start;
-  goal.translation() += Vector3(0.1, 0.15, -0.1);
-  goal.linear() = Eigen::AngleAxisd(0.4, Vector3::UnitZ()).toRotationMatrix() * start.linear();
-  Vector7 q = q0;
-  for (int k = 1; k <= 20; ++k) {
-    const Pose target = interpolate(start, goal, k / 20.0);
-    const Vector7 next = ik.solve(target, q);
-    EXPECT_LT((next - q).cwiseAbs().maxCoeff(), 0.3) << k;
-    EXPECT_LT(pose_distance(ik.palm_pose(next), target).translation, 2e-4);
-    q = next;
-  }
-  Pose far = start;
-  far.translation() += Vector3(2.0, 0, 0);
-  try {
-    ik.solve(far, q);
-    FAIL();
-  } catch (const HardwareError& e) {
-    EXPECT_EQ(e.device(), "franka");
-  }
 }
 
 struct PrimitiveSetup {
@@ -121,6 +68,27 @@ TEST(FrankaLeapRobot, DryRunLogsEveryCommandAndMovesNothingReal) {
   EXPECT_LT(pose_distance(robot.palm_pose(), result.targets.back().T_world_palm).translation, 0.01);
   EXPECT_TRUE(std::isnan(robot.mechanism_displacement()));  // not measured without a sensor
   EXPECT_FALSE(arm.stopped);
+}
+
+// A palm target the arm cannot meet is refused as a HardwareError naming the arm, and no arm
+// target is sent.
+TEST(FrankaLeapRobot, AnUnreachablePalmTargetIsRefusedAndNothingIsSent) {
+  std::ostringstream log;
+  DryRunArm arm(ready_pose(), &log);
+  DryRunHand hand;
+  hand.start();
+  FrankaLeapRobot robot(arm, hand);
+  Pose far = robot.palm_pose();
+  far.translation() += Vector3(2.0, 0, 0);
+  try {
+    robot.command(far, Eigen::VectorXd::Zero(16));
+    FAIL() << "accepted an unreachable palm target";
+  } catch (const HardwareError& e) {
+    EXPECT_EQ(e.device(), "franka");
+    EXPECT_NE(std::string(e.what()).find("reaches"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(robot.arm_target(), ready_pose());
+  EXPECT_EQ(log.str().find("arm target"), std::string::npos) << log.str();
 }
 
 TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost) {
