@@ -11,6 +11,9 @@
 //
 // Hand actuators are PD position servos: torque = kp (q_target - q) - kv dq, clipped to the LEAP
 // servos' 0.95 N·m (MuJoCo 2.2 form: <general gainprm="kp" biastype="affine" biasprm="0 -kp -kv">).
+// Friction: the hand's geoms carry the task's contact_friction (the mu synthesis's force closure
+// uses) at contact priority 1, so every contact of the hand has exactly that coefficient (MuJoCo
+// takes the higher-priority geom's friction; between equals, the larger).
 // Contact filtering: bit 1 = scenery (table, target), bit 2 = hand, bit 4 = object; the hand
 // touches object and scenery, the object touches hand and scenery, and neither collides with
 // itself.
@@ -155,8 +158,9 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     << "  <visual><global offwidth=\"" << o.offscreen_width << "\" offheight=\""
     << o.offscreen_height << "\"/><quality shadowsize=\"2048\"/></visual>\n"
     << "  <default>\n"
-    << "    <default class=\"hand\"><geom contype=\"2\" conaffinity=\"5\" condim=\"4\" friction=\""
-    << xml_numbers({o.fingertip_friction, o.torsional_friction, 0.001})
+    << "    <default class=\"hand\"><geom contype=\"2\" conaffinity=\"5\" condim=\"4\" "
+       "priority=\"1\" friction=\""
+    << xml_numbers({task.contact_friction, o.torsional_friction, 0.001})
     << "\" rgba=\"0.25 0.25 0.28 1\"/><joint damping=\"" << o.joint_damping << "\" armature=\""
     << o.joint_armature << "\"/></default>\n"
     << "    <default class=\"object\"><geom contype=\"4\" conaffinity=\"3\" condim=\"4\" "

@@ -34,7 +34,10 @@ struct SceneOptions {
   double kv = 0.08;          // N·m·s/rad
   double max_torque = 0.95;  // N·m, the LEAP servos' effort limit
   double joint_damping = 0.02, joint_armature = 0.002;
-  double fingertip_friction = 1.0, object_friction = 0.8, table_friction = 0.8;
+  // The hand's contacts use the task's contact_friction (object.friction: synthesis's mu too); these
+  // two are the object's and the table's own, which meet in object-table contacts (MuJoCo takes
+  // the larger of a pair's coefficients).
+  double object_friction = 0.8, table_friction = 0.8;
   double torsional_friction = 0.02;
   // MuJoCo's ratio of frictional to normal constraint impedance (elliptic cones). At its default
   // of 1 a held object creeps down through the fingertips under a sustained load (spray_plant's
@@ -104,7 +107,10 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
     optional_positive("kp", o.kp);
     optional_positive("kv", o.kv);
     optional_positive("max_torque", o.max_torque);
-    optional_positive("fingertip_friction", o.fingertip_friction);
+    if (r.has(j, "fingertip_friction"))
+      r.fail("simulation.fingertip_friction",
+             "is no longer read: the hand's friction is object.friction, which synthesis's force "
+             "closure uses too (one coefficient for both)");
     optional_positive("object_friction", o.object_friction);
     optional_positive("table_friction", o.table_friction);
     optional_positive("torsional_friction", o.torsional_friction);

@@ -228,6 +228,57 @@ TEST(MujocoTasks, TheSceneUsesTheTasksImpratio) {
   EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
 }
 
+// One friction coefficient (issue 19): every contact of the hand with the tool has exactly the
+// task's contact_friction, which is also the mu of synthesis's force-closure cones; a task file's
+// object.friction sets both, and the old simulator-only key is refused with the reason.
+TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
+  auto json = nlohmann::json::parse(io::read_text_file(spray_file(), "task file"));
+  for (const double mu : {0.5, 0.8}) {
+    if (mu != 0.5) json["object"]["friction"] = mu;
+    const TaskSpec t = parse_task(json.dump(), "edited");
+    EXPECT_EQ(t.contact_friction, mu);
+    EXPECT_EQ(grasp_synthesis_options(t, GraspSettings{}).problem.friction.mu, mu);
+    const LeapHand hand;
+    const auto model = MujocoModel::from_string(scene_mjcf(hand, t), t.mechanism.joint_name);
+    MujocoSim sim(model, make_sim_options(t));
+    // The hand closed around the bottle at its start: the palm at the bottle's side, fingers
+    // curled, so that fingertips and links overlap the body and the trigger.
+    const Pose T_obj = t.T_world_object_start;
+    int hand_object_contacts = 0;
+    const mjModel* m = model->get();
+    for (double dz : {0.0, 0.02, 0.04, 0.06, 0.08}) {
+      Eigen::VectorXd q = Eigen::VectorXd::Constant(16, 0.6);
+      const Pose T_palm = T_obj * make_pose<double>(Matrix3::Identity(), Vector3(-0.02, 0, dz));
+      sim.place(T_obj, T_palm, q);
+      const mjData* d = sim.data();
+      for (int i = 0; i < d->ncon; ++i) {
+        const mjContact& c = d->contact[i];
+        const int b1 = m->body_rootid[m->geom_bodyid[c.geom1]],
+                  b2 = m->body_rootid[m->geom_bodyid[c.geom2]];
+        const int hand_root = m->body_rootid[model->palm_body];
+        const int object_root = m->body_rootid[model->object_body];
+        const bool hand1 = b1 == hand_root, hand2 = b2 == hand_root;
+        if (hand1 == hand2) continue;  // not a hand contact
+        const int other = hand1 ? b2 : b1;
+        if (other == object_root) ++hand_object_contacts;
+        EXPECT_DOUBLE_EQ(c.friction[0], mu) << "contact " << i << " at palm height " << dz;
+        EXPECT_DOUBLE_EQ(c.friction[1], mu);
+      }
+    }
+    EXPECT_GT(hand_object_contacts, 0) << "the test placed no hand on the bottle";
+  }
+  json["simulation"] = {{"fingertip_friction", 1.0}};
+  try {
+    parse_task(json.dump(), "edited");
+    ADD_FAILURE() << "accepted simulation.fingertip_friction";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("object.friction"), std::string::npos) << e.what();
+  }
+  json = nlohmann::json::parse(io::read_text_file(spray_file(), "task file"));
+  json["object"]["friction"] = 0;
+  EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
+}
+
 // A task whose bottle is a mesh file: the scene collides it as the convex pieces of its
 // decomposition (mesh geoms; the lathed bottle is convex, so one piece), and the object rests on
 // the table on them, its weight balanced by the table, where it was put.

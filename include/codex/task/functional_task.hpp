@@ -57,6 +57,11 @@ struct BasicFunctionalTask {
 
   // The tool at rest, object frame: its rigid body and its moving (mechanism) parts.
   std::vector<ShapePart> body_parts, mechanism_parts;
+  // The Coulomb friction coefficient between the hand and the tool: the mu of synthesis's friction
+  // cones (FrictionModel::mu) and of a simulator's hand contacts alike, so that a grasp is
+  // force-closed under the friction it is executed with. The paper's 0.5 unless the task file
+  // gives object.friction.
+  double contact_friction = 0.5;
 
   // Where and how it is pressed; synthesis's p_act, d_act (inward normal), the fingers that may
   // press (every finger of the hand unless the task file restricts them) and the force-closure

@@ -15,6 +15,8 @@
 //             is repaired and signed as MeshObject does. Needs codex::assimp. Object parts only:
 //             a target's parts are primitives.
 //   object.mechanism.parts[]                          the moving part's shapes, at rest
+//   object.friction (optional)                        hand-tool Coulomb friction, default 0.5: the
+//              mu of synthesis's force closure and of the simulator's hand contacts
 //   actuation: p_act, d_act (inward normal, the pressing direction), threshold (travel that counts
 //              as actuated, in the mechanism joint's unit); optional fingers ["index", ...]
 //              (the hand's finger names; default every finger: the pipeline tries each and keeps
@@ -274,6 +276,7 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
   t.body_parts = r.parts(object, "object", false);
   const auto& mech = r.at(object, "object", "mechanism");
   t.mechanism_parts = r.parts(mech, "object.mechanism", false);
+  if (r.has(object, "friction")) t.contact_friction = r.positive(object, "object", "friction");
 
   const auto& act = r.at(root, "", "actuation");
   t.actuation.p_act_object = r.vector3(act, "actuation", "p_act");

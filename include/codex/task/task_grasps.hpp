@@ -58,6 +58,24 @@ double lowest_hand_point(const Hand& hand, const Pose& T_world_palm, const Eigen
   return lowest;
 }
 
+// The synthesis options synthesize_grasps uses for a task (before each option's seed): the
+// settings' budget, the table under the object at its start pose, the task's hand-tool friction
+// for the force-closure cones, and twice the candidates wanted (some fail the goal-pose check).
+template <HandModel Hand>
+SynthesisOptions grasp_synthesis_options(const BasicFunctionalTask<Hand>& task,
+                                         const GraspSettings& s) {
+  SynthesisOptions o;
+  o.max_attempts = s.max_attempts;
+  o.time_budget_s = s.time_budget_s;
+  o.num_threads = s.num_threads;
+  o.seed = s.seed;
+  // The table in the object frame at the (upright) start pose.
+  o.problem.table_height_m = -task.T_world_object_start.translation().z();
+  o.problem.friction.mu = task.contact_friction;
+  o.candidates_wanted = 2 * s.candidates_wanted;
+  return o;
+}
+
 // Candidates for each of the task's force-closure options (task.force_closure_options), every one
 // with the fingers the task allows (every finger unless its file restricts them; synthesis's
 // restarts take them in turn): up to candidates_wanted per option. The pipeline's choice among
@@ -72,14 +90,7 @@ BasicGraspOutcome<Hand> synthesize_grasps(
                                "must hold at least one option (false, true or both)");
   const Composite sdf = object_sdf(task);
   const auto bounds = bounds_of(part_corners(task.all_object_parts()));
-  SynthesisOptions o;
-  o.max_attempts = s.max_attempts;
-  o.time_budget_s = s.time_budget_s;
-  o.num_threads = s.num_threads;
-  // The table in the object frame at the (upright) start pose.
-  o.problem.table_height_m = -task.T_world_object_start.translation().z();
-  // Ask for more than wanted: some are dropped by the goal-pose check below.
-  o.candidates_wanted = 2 * s.candidates_wanted;
+  SynthesisOptions o = grasp_synthesis_options(task, s);
   const int n_options = static_cast<int>(task.force_closure_options.size());
   const int wanted_overall = n_options * o.candidates_wanted;
   BasicGraspOutcome<Hand> out;
