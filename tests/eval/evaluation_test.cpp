@@ -79,6 +79,72 @@ TEST(Evaluation, SummariesAreTheFractionsOfTheirEpisodes) {
   EXPECT_EQ(codex::summarise({}).trials, 0);
 }
 
+// Each failed trial has one reason, the first that applies: a robot fault before a drop, a drop
+// before a missing actuation, which comes before a function not achieved; the counts add up to
+// the trials, successes under kNone.
+TEST(Evaluation, EachFailedTrialHasTheFirstReasonThatApplies) {
+  using codex::RobotFault;
+  using codex::TrialFailure;
+  const auto reward = [](bool grasped, bool dropped, bool actuated, bool success, RobotFault f) {
+    codex::RewardBreakdown r;
+    r.grasped = grasped;
+    r.dropped = dropped;
+    r.correct_actuation = actuated;
+    r.success = success;
+    r.robot_fault = f;
+    return r;
+  };
+  EXPECT_EQ(codex::trial_failure(reward(true, false, true, true, RobotFault::kNone)),
+            TrialFailure::kNone);
+  EXPECT_EQ(codex::trial_failure(reward(false, true, false, false, RobotFault::kCollision)),
+            TrialFailure::kCollision);
+  EXPECT_EQ(codex::trial_failure(reward(true, false, true, false, RobotFault::kUnreachable)),
+            TrialFailure::kUnreachable);
+  EXPECT_EQ(codex::trial_failure(reward(true, false, false, false, RobotFault::kIk)),
+            TrialFailure::kIk);
+  EXPECT_EQ(codex::trial_failure(reward(false, false, true, false, RobotFault::kNone)),
+            TrialFailure::kDrop);
+  EXPECT_EQ(codex::trial_failure(reward(true, true, true, false, RobotFault::kNone)),
+            TrialFailure::kDrop);
+  EXPECT_EQ(codex::trial_failure(reward(true, false, false, false, RobotFault::kNone)),
+            TrialFailure::kNoActuation);
+  EXPECT_EQ(codex::trial_failure(reward(true, false, true, false, RobotFault::kNone)),
+            TrialFailure::kGoal);
+  std::vector<codex::EpisodeResult> e(5);
+  e[0].reward = reward(true, false, true, true, RobotFault::kNone);
+  e[1].reward = reward(true, false, true, false, RobotFault::kIk);
+  e[2].reward = reward(true, false, true, false, RobotFault::kIk);
+  e[3].reward = reward(true, true, false, false, RobotFault::kNone);
+  e[4].reward = reward(true, false, false, false, RobotFault::kNone);
+  const auto s = codex::summarise(e);
+  EXPECT_EQ(s.failed(TrialFailure::kNone), 1);
+  EXPECT_EQ(s.failed(TrialFailure::kIk), 2);
+  EXPECT_EQ(s.failed(TrialFailure::kDrop), 1);
+  EXPECT_EQ(s.failed(TrialFailure::kNoActuation), 1);
+  EXPECT_EQ(s.failed(TrialFailure::kGoal), 0);
+  int total = 0;
+  for (int n : s.failures) total += n;
+  EXPECT_EQ(total, s.trials);
+  EXPECT_STREQ(codex::trial_failure_name(TrialFailure::kNoActuation), "no_actuation");
+}
+
+// A robot fault makes the episode a failure that earns 0, whatever else was measured.
+TEST(Evaluation, ARobotFaultIsAFailureThatEarnsNothing) {
+  codex::EpisodeMeasurements m;
+  m.mechanism_displacement = 1.0;
+  m.passed_threshold = true;
+  m.max_height_gain_m = 0.2;
+  const codex::RewardParams p;
+  const auto fine = codex::primitive_reward(m, p);
+  EXPECT_GT(fine.reward, 0.0);
+  m.robot_fault = {codex::RobotFault::kCollision, "collision: panda_link5 touched table"};
+  const auto faulted = codex::primitive_reward(m, p);
+  EXPECT_EQ(faulted.reward, 0.0);
+  EXPECT_FALSE(faulted.success);
+  EXPECT_EQ(faulted.robot_fault, codex::RobotFault::kCollision);
+  EXPECT_EQ(codex::trial_failure(faulted), codex::TrialFailure::kCollision);
+}
+
 TEST(Evaluation, TheOracleTakesSuccessThenRewardAndTheFirstOnATie) {
   std::vector<codex::EvaluationSummary> s(4);
   s[0].success = 0.5, s[0].mean_reward = 1.0;

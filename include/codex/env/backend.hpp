@@ -13,6 +13,7 @@
 #pragma once
 
 #include <codex/kinematics/leap_hand.hpp>
+#include <codex/primitive/reward.hpp>
 
 #include <concepts>
 #include <cstdint>
@@ -57,6 +58,13 @@ concept HasFingertipForce = requires(const B& b, typename Hand::Finger f) {
 // Simulators reset to an initial object pose with a seed (for their own randomisation).
 template <typename S>
 concept HasReset = requires(S& s, const Pose& T, std::uint64_t seed) { s.reset(T, seed); };
+// Optional, for a backend whose robot can fail on its own (an arm: a target out of reach, no IK
+// solution, the arm touching the table): the first such fault since reset, kind kNone while there
+// is none. The executor ends the episode at a fault, a failure with its reason (RobotFault).
+template <typename B>
+concept ReportsRobotFault = requires(const B& b) {
+  { b.robot_fault() } -> std::convertible_to<RobotFaultReport>;
+};
 // Real robots: a ready check, a stop that always works, and the joint limits targets are clipped
 // to. Their errors throw HardwareError naming the device.
 template <typename H>

@@ -73,9 +73,17 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
   }
   EpisodeResult result;
   EpisodeMeasurements& m = result.measurements;
+  // A robot that faulted (ReportsRobotFault) is commanded no further: the episode ends there.
+  const auto faulted = [&] {
+    if constexpr (backend_requirements::ReportsRobotFault<B>)
+      return backend.robot_fault().any();
+    else
+      return false;
+  };
   const auto follow = [&](const std::vector<PrimitiveTarget>& targets, double& clock,
                           auto&& after_step) {
     for (const auto& t : targets) {
+      if (faulted()) return;
       Eigen::VectorXd q = t.q_target;
       if constexpr (Hardware<B, Hand>)
         q = q.cwiseMax(backend.joint_lower_limits()).cwiseMin(backend.joint_upper_limits());
@@ -160,6 +168,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
           backend.fingertip_force(*candidate.actuation_finger).dot(m.d_act_world);
     }
     m.mechanism_displacement = backend.mechanism_displacement();
+    if constexpr (backend_requirements::ReportsRobotFault<B>) m.robot_fault = backend.robot_fault();
     result.reward = primitive_reward(m, reward_params);
   };
   if constexpr (Hardware<B, Hand>) {

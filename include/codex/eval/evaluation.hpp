@@ -15,6 +15,7 @@
 #include <codex/task/functional_task.hpp>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <concepts>
@@ -74,8 +75,54 @@ inline double quantile(std::vector<double> v, double q) {
 }
 
 // Rates over the trials (fractions in [0, 1]); see reward.hpp for each criterion.
+// Why a trial failed: the first that applies, in the order the primitive meets them. A robot fault
+// (the arm: out of reach, no IK solution, a collision with the table) ended the episode; the
+// object was dropped (or pushed away while the fingers closed); the mechanism never passed its
+// threshold; or it did, but the function was not achieved (not aimed at the target from the
+// standoff and upright as the task asks: "goal").
+enum class TrialFailure { kNone, kUnreachable, kIk, kCollision, kDrop, kNoActuation, kGoal };
+inline constexpr int kTrialFailureKinds = 7;
+inline const char* trial_failure_name(TrialFailure f) {
+  switch (f) {
+    case TrialFailure::kNone:
+      return "none";
+    case TrialFailure::kUnreachable:
+      return "unreachable";
+    case TrialFailure::kIk:
+      return "ik";
+    case TrialFailure::kCollision:
+      return "collision";
+    case TrialFailure::kDrop:
+      return "drop";
+    case TrialFailure::kNoActuation:
+      return "no_actuation";
+    case TrialFailure::kGoal:
+      return "goal";
+  }
+  return "?";
+}
+inline TrialFailure trial_failure(const RewardBreakdown& r) {
+  if (r.success) return TrialFailure::kNone;
+  switch (r.robot_fault) {
+    case RobotFault::kUnreachable:
+      return TrialFailure::kUnreachable;
+    case RobotFault::kIk:
+      return TrialFailure::kIk;
+    case RobotFault::kCollision:
+      return TrialFailure::kCollision;
+    case RobotFault::kNone:
+      break;
+  }
+  if (!r.grasped || r.dropped) return TrialFailure::kDrop;
+  if (!r.correct_actuation) return TrialFailure::kNoActuation;
+  return TrialFailure::kGoal;
+}
+
 struct EvaluationSummary {
   int trials = 0;
+  // Trials by their failure (trial_failure), indexed by TrialFailure; [kNone] counts successes.
+  std::array<int, kTrialFailureKinds> failures{};
+  int failed(TrialFailure f) const { return failures[static_cast<std::size_t>(f)]; }
   double success = 0, correct_movement = 0, correct_actuation = 0, grasp_stability = 0;
   double reached_goal_pose = 0;  // within tolerance of T* at the end (secondary)
   // Movement only / actuation only: the paper's partial successes.
@@ -99,6 +146,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   std::vector<double> slip_m, slip_rad, approach;
   for (const auto& e : episodes) {
     const RewardBreakdown& r = e.reward;
+    ++s.failures[static_cast<std::size_t>(trial_failure(r))];
     s.success += r.success;
     s.correct_movement += r.correct_movement;
     s.correct_actuation += r.correct_actuation;

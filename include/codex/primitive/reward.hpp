@@ -1,7 +1,8 @@
 // The paper's unified, constraint-guided reward and its success criteria for one primitive episode.
 //
 // R = (sum_i w_i term_i) / (sum_i w_i) + sum_k bonus_k [stage k completed] + success_bonus
-// [success], and R = 0 when a drop (a significant grasp displacement) is detected (the paper).
+// [success], and R = 0 when a drop (a significant grasp displacement) is detected (the paper), or
+// when the robot itself failed (RobotFault: out of reach, no IK solution, the arm hit the table).
 // With drop_credit > 0 a dropped episode instead earns a little, graded by how long the grasp held
 // (issue 21's learning signal; see drop_credit below). Shaped terms,
 // each in [0, 1]:
@@ -40,11 +41,38 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <string>
 
 namespace codex {
 
 // What the reward needs from one episode, measured by the backend.
+// A failure of the robot itself that ends an episode (a backend with an arm reports it; see
+// ReportsRobotFault in codex/env/backend.hpp): a palm target beyond the arm's reach, one the arm's
+// IK cannot meet (or only by a jump between IK branches), or the arm touching the table or the
+// scenery. Such an episode is a failure and earns 0.
+enum class RobotFault { kNone, kUnreachable, kIk, kCollision };
+inline const char* robot_fault_name(RobotFault f) {
+  switch (f) {
+    case RobotFault::kNone:
+      return "none";
+    case RobotFault::kUnreachable:
+      return "unreachable";
+    case RobotFault::kIk:
+      return "ik";
+    case RobotFault::kCollision:
+      return "collision";
+  }
+  return "?";
+}
+struct RobotFaultReport {
+  RobotFault kind = RobotFault::kNone;
+  std::string detail;  // what happened, e.g. which link touched what
+  bool any() const { return kind != RobotFault::kNone; }
+};
+
 struct EpisodeMeasurements {
+  // The robot's fault that ended the episode early, if any (the rest is measured where it stopped).
+  RobotFaultReport robot_fault;
   Pose T_world_object_start = Pose::Identity();
   Pose T_world_object_end = Pose::Identity();
   Pose T_palm_object_after_grasp = Pose::Identity();  // end of stage 3
@@ -167,6 +195,7 @@ struct RewardBreakdown {
   bool reached_goal_pose = false;  // within tolerance of T* at the end (secondary to movement)
   bool stable = false;             // grasped, and slipped no more than the allowance
   bool early_actuation = false;    // the mechanism passed its threshold before the press began
+  RobotFault robot_fault = RobotFault::kNone;  // the robot's fault that ended the episode, if any
   // In-hand slip from the end of closing to the end: the translation at the grasp centre (the
   // object's origin if it was not measured) and the rotation.
   double slip_m = 0, slip_rad = 0;
@@ -233,9 +262,10 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
   r.reached_goal_pose = r.at_goal;
   r.stable = r.grasped && r.slip_m <= p.slip_translation_m && r.slip_rad <= p.slip_angle_rad;
   r.correct_actuation = r.actuated;
-  r.success = r.correct_movement && r.correct_actuation && !r.dropped;
+  r.robot_fault = m.robot_fault.kind;
+  r.success = r.correct_movement && r.correct_actuation && !r.dropped && !m.robot_fault.any();
   if (r.success) reward += p.success_bonus;
-  r.reward = r.dropped ? dropped_episode_reward(m, p) : reward;
+  r.reward = m.robot_fault.any() ? 0.0 : r.dropped ? dropped_episode_reward(m, p) : reward;
   return r;
 }
 
