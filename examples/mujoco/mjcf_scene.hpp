@@ -1,13 +1,15 @@
 // The MJCF scene of a task, written by codex from the same facts as its kinematic models: the LEAP
 // right hand (from LeapHand: the URDF joint tree, limits and masses, and the project's capsule
-// collision geometry), on a floating palm that a mocap body drags through a weld constraint; the
-// task's object (a free body with its sprung mechanism; a mesh part as the convex pieces of its
-// decomposition); the target scenery; and a table (the plane z = 0).
+// collision geometry), on a floating palm that a mocap body drags through a weld constraint, or
+// (SceneRobot::kPanda) at the flange of a Franka Panda (panda_scene.hpp); the task's object (a
+// free body with its sprung mechanism; a mesh part as the convex pieces of its decomposition); the
+// target scenery; and a table (the plane z = 0).
 //
-// Names the adapter relies on (SceneNames): the palm body "palm_lower" with free joint "palm_free",
-// the mocap body "palm_target", hand joints "leap_j<id>" and actuators "leap_a<id>" for motor id
-// 0..15, the fingertip bodies of LeapHand, the object body "object" with free joint "object_free",
-// the mechanism body "mechanism" with the task's joint.
+// Names the adapter relies on (SceneNames): the palm body "palm_lower" with (floating) free joint
+// "palm_free" and the mocap body "palm_target", or (Panda) the arm's names (panda_scene.hpp); hand
+// joints "leap_j<id>" and actuators "leap_a<id>" for motor id 0..15, the fingertip bodies of
+// LeapHand, the object body "object" with free joint "object_free", the mechanism body "mechanism"
+// with the task's joint.
 //
 // Hand actuators are PD position servos: torque = kp (q_target - q) - kv dq, clipped to the LEAP
 // servos' 0.95 N·m (MuJoCo 2.2 form: <general gainprm="kp" biastype="affine" biasprm="0 -kp -kv">).
@@ -19,6 +21,7 @@
 // itself.
 #pragma once
 
+#include "panda_scene.hpp"
 #include "task_spec.hpp"
 
 #include <codex/geometry/convex_decomposition.hpp>
@@ -139,8 +142,12 @@ inline double leap_link_mass(const std::string& link) {
 
 }  // namespace detail
 
-// The whole scene as MJCF text.
-inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
+// The whole scene as MJCF text: the hand on a floating palm, or on a Panda (panda_scene.hpp) whose
+// base and flange mount are `mount`'s.
+inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task,
+                              SceneRobot robot = SceneRobot::kFloatingHand,
+                              const PalmIkOptions& mount = {}) {
+  const bool arm = robot == SceneRobot::kPanda;
   const SceneOptions& o = task.simulation;
   using detail::xml_numbers;
   using detail::xml_vec;
@@ -150,8 +157,10 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   detail::add_mesh_assets(task.mechanism_parts, "mechanism_part", meshes);
   std::ostringstream x;
   x << std::setprecision(9);
+  // inertiafromgeom auto: the hand's and the object's bodies take their inertia from their geoms'
+  // masses; the arm's links have Menagerie's <inertial>.
   x << "<mujoco model=\"codex_" << task.name << "\">\n"
-    << "  <compiler angle=\"radian\" inertiafromgeom=\"true\"/>\n"
+    << "  <compiler angle=\"radian\" inertiafromgeom=\"auto\"/>\n"
     << "  <option timestep=\"" << o.timestep_s << "\" gravity=\"0 0 -9.81\" cone=\"elliptic\" impratio=\""
     << o.impratio << "\"/>\n"
     << "  <size nconmax=\"" << o.nconmax << "\" njmax=\"" << o.njmax << "\"/>\n"
@@ -168,6 +177,9 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     << xml_numbers({o.object_friction, o.torsional_friction, 0.001}) << "\"/></default>\n"
     << "    <default class=\"scene\"><geom contype=\"1\" conaffinity=\"6\" condim=\"3\" friction=\""
     << xml_numbers({o.table_friction, 0.005, 0.0001}) << "\"/></default>\n"
+    << "    <default class=\"arm\"><geom contype=\"8\" conaffinity=\"5\" condim=\"3\" friction=\""
+    << xml_numbers({o.table_friction, 0.005, 0.0001})
+    << "\" rgba=\"0.92 0.92 0.92 1\"/></default>\n"
     << "  </default>\n"
     << "  <asset>\n"
     << "    <texture name=\"grid\" type=\"2d\" builtin=\"checker\" rgb1=\"0.82 0.78 0.70\" "
@@ -187,14 +199,20 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
   x << "    <site name=\"p_tgt\" pos=\"" << xml_vec(task.p_tgt_world)
     << "\" size=\"0.006\" rgba=\"1 0.1 0.1 1\"/>\n";
 
-  // The palm's mocap target and the hand, both at the world origin in the model so that the weld's
-  // reference relative pose is the identity.
-  x << "    <body name=\"palm_target\" mocap=\"true\"/>\n";
+  // Floating: the palm's mocap target and the hand, both at the world origin in the model so that
+  // the weld's reference relative pose is the identity. Panda: the hand inside the flange body.
+  if (!arm) x << "    <body name=\"palm_target\" mocap=\"true\"/>\n";
+  std::ostringstream hand_xml;
+  hand_xml << std::setprecision(9);
+  const int hand_indent = arm ? 22 : 4;
   // Hand bodies, nested along the tree: children of each link in joint order.
   const std::function<void(int, int)> emit = [&](int link, int depth) {
-    const std::string pad(static_cast<std::size_t>(4 + 2 * depth), ' ');
+    std::ostringstream& x = hand_xml;
+    const std::string pad(static_cast<std::size_t>(hand_indent + 2 * depth), ' ');
     const std::string& name = tree.link_name(link);
-    if (link == 0) {
+    if (link == 0 && arm) {
+      x << pad << "<body name=\"palm_lower\" " << detail::xml_pose(mount.T_flange_palm) << ">\n";
+    } else if (link == 0) {
       x << pad << "<body name=\"palm_lower\">\n" << pad << "  <freejoint name=\"palm_free\"/>\n";
     } else {
       const JointSpec& j = tree.joint(tree.joint_of_link(link));
@@ -230,6 +248,7 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     x << pad << "</body>\n";
   };
   emit(0, 0);
+  x << (arm ? panda_arm_xml(mount, hand_xml.str()) : hand_xml.str());
 
   // The object: a free body whose parts share its mass, and the mechanism on its sprung joint.
   x << "    <body name=\"object\">\n      <freejoint name=\"object_free\"/>\n";
@@ -248,10 +267,12 @@ inline std::string scene_mjcf(const LeapHand& hand, const TaskSpec& task) {
     x << detail::part_geoms_xml(p, T_mech_object, "object", mech_mass, meshes, "        ");
   x << "      </body>\n    </body>\n  </worldbody>\n";
 
-  x << "  <equality>\n    <weld name=\"palm_follow\" body1=\"palm_target\" body2=\"palm_lower\" "
-       "solref=\""
-    << xml_numbers({o.weld_time_constant_s, 1.0}) << "\"/>\n  </equality>\n";
+  if (!arm)
+    x << "  <equality>\n    <weld name=\"palm_follow\" body1=\"palm_target\" body2=\"palm_lower\" "
+         "solref=\""
+      << xml_numbers({o.weld_time_constant_s, 1.0}) << "\"/>\n  </equality>\n";
   x << "  <actuator>\n";
+  if (arm) x << panda_actuators_xml();
   for (int id = 0; id < LeapHand::kNumJoints; ++id) {
     const int dof = id;  // LeapHand's coordinates are motor ids
     const double lo = tree.lower_limits()(dof), hi = tree.upper_limits()(dof);

@@ -7,8 +7,17 @@
 // itself (mjWARN_BADQACC); MujocoSim counts that and reports it through unstable_steps().
 //
 // Following targets: command(T, q) sets a new palm pose and joint targets; advance(dt) steps for dt
-// seconds while the mocap pose and the servo targets move linearly from the previous command to the
-// new one, so that the 20 Hz target stream of the primitive does not jerk the 500 Hz simulation.
+// seconds while the hand's servo targets move linearly from the previous command to the new one,
+// so that the 20 Hz target stream of the primitive does not jerk the 500 Hz simulation. The palm:
+//   floating hand  the mocap pose moves linearly from the previous palm target to the new one
+//   Panda          the palm target goes through the arm's motion path, as on the real arm
+//                  (codex/kinematics/arm_motion.hpp): PalmIk (continuous IK from the previous
+//                  solution) -> JointMotionShaper (the Panda's velocity, acceleration and jerk
+//                  limits, x0.5) -> JointImpedance (libfranka's example gains) plus the gravity and
+//                  Coriolis compensation the robot does itself, computed every physics step (the
+//                  real loop runs at 1 kHz, this one at the physics rate). A target the arm cannot
+//                  meet, or an arm link touching the table or the scenery, is a RobotFault: the arm
+//                  stops, robot_fault() reports it, and the executor ends the episode there.
 #pragma once
 
 #include "mjcf_scene.hpp"
@@ -103,7 +112,16 @@ class MujocoModel {
     return i;
   }
 
-  int palm_body = -1, palm_qpos = -1, palm_dof = -1, mocap = -1;
+  int palm_body = -1, palm_qpos = -1, palm_dof = -1, mocap = -1;  // qpos, dof, mocap: floating
+  // The Panda, when the scene has one (panda_scene.hpp): its joints, actuators and link bodies, and
+  // its base pose and flange mount as the model has them (what the IK must use).
+  bool has_arm = false;
+  std::array<int, 7> arm_qpos{}, arm_dof{}, arm_actuator{};
+  std::array<int, 9> arm_body{};  // panda_link0 .. panda_link8
+  PalmIkOptions arm_mount;
+  bool is_arm_body(int b) const {
+    return has_arm && b >= arm_body[0] && b <= arm_body[8];
+  }
   int object_body = -1, mechanism_body = -1, object_qpos = -1, object_dof = -1;
   int mechanism_qpos = -1, mechanism_dof = -1;
   std::array<int, 16> joint_qpos{}, joint_dof{}, actuator{};
@@ -112,12 +130,40 @@ class MujocoModel {
  private:
   MujocoModel(mjModel* m, const std::string& mechanism_joint) : model_(m) {
     palm_body = id(mjOBJ_BODY, "palm_lower");
-    const int palm_joint = id(mjOBJ_JOINT, "palm_free");
-    palm_qpos = model_->jnt_qposadr[palm_joint];
-    palm_dof = model_->jnt_dofadr[palm_joint];
-    const int mocap_body = id(mjOBJ_BODY, "palm_target");
-    mocap = model_->body_mocapid[mocap_body];
-    if (mocap < 0) throw Error("MuJoCo model: body 'palm_target' must be a mocap body");
+    has_arm = mj_name2id(model_.get(), mjOBJ_JOINT, "panda_joint1") >= 0;
+    if (has_arm) {
+      for (int i = 0; i < 7; ++i) {
+        const int j = id(mjOBJ_JOINT, "panda_joint" + std::to_string(i + 1));
+        arm_qpos[i] = model_->jnt_qposadr[j];
+        arm_dof[i] = model_->jnt_dofadr[j];
+        arm_actuator[i] = id(mjOBJ_ACTUATOR, "panda_a" + std::to_string(i + 1));
+      }
+      for (int i = 0; i < 9; ++i) {
+        arm_body[i] = id(mjOBJ_BODY, "panda_link" + std::to_string(i));
+        // The arm's bodies are one nested chain, so their ids are consecutive (is_arm_body).
+        if (i > 0 && arm_body[i] != arm_body[i - 1] + 1)
+          throw Error("MuJoCo model: the Panda's links are not one nested chain");
+      }
+      const auto body_pose = [&](int b) {
+        const mjtNum* p = model_->body_pos + 3 * b;
+        const mjtNum* q = model_->body_quat + 4 * b;
+        return make_pose<double>(
+            Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
+            Vector3(p[0], p[1], p[2]));
+      };
+      if (model_->body_parentid[arm_body[0]] != 0 ||
+          model_->body_parentid[palm_body] != arm_body[8])
+        throw Error("MuJoCo model: the Panda's base must be in the world, the palm in panda_link8");
+      arm_mount.T_world_base = body_pose(arm_body[0]);
+      arm_mount.T_flange_palm = body_pose(palm_body);
+    } else {
+      const int palm_joint = id(mjOBJ_JOINT, "palm_free");
+      palm_qpos = model_->jnt_qposadr[palm_joint];
+      palm_dof = model_->jnt_dofadr[palm_joint];
+      const int mocap_body = id(mjOBJ_BODY, "palm_target");
+      mocap = model_->body_mocapid[mocap_body];
+      if (mocap < 0) throw Error("MuJoCo model: body 'palm_target' must be a mocap body");
+    }
     object_body = id(mjOBJ_BODY, "object");
     mechanism_body = id(mjOBJ_BODY, "mechanism");
     const int object_joint = id(mjOBJ_JOINT, "object_free");
@@ -159,6 +205,9 @@ struct MujocoSimOptions {
   Pose T_world_palm_home = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.3));
   Eigen::VectorXd q_home = Eigen::VectorXd::Zero(16);
   double home_joint_noise_rad = 0.01;  // reset(T, seed) perturbs the hand's start joints by this
+  // The Panda (scenes that have one): how its joints move and are held.
+  MotionLimits arm_limits = MotionLimits::panda(0.5);
+  JointImpedance arm_gains = JointImpedance::panda();
 };
 
 class MujocoSim {
@@ -179,6 +228,14 @@ class MujocoSim {
     }
     data_.reset(mj_makeData(m()));
     if (!data_) throw Error("MuJoCo could not allocate mjData");
+    if (model_->has_arm) {
+      ik_ = PalmIk(model_->arm_mount);
+      shaper_ = JointMotionShaper(options_.arm_limits);
+      // The arm's home: the palm at its home pose, solved once from the Panda's ready pose.
+      Vector7 ready;
+      ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
+      q_arm_home_ = solve_arm(options_.T_world_palm_home, ready, "the palm's home pose");
+    }
     reset(Pose::Identity() * make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.1)), 0);
   }
   MujocoSim(MujocoSim&&) noexcept = default;
@@ -195,7 +252,10 @@ class MujocoSim {
     require_rigid("T_world_object", T_world_object);
     mjData* d = data_.get();
     mj_resetData(m(), d);
-    set_free_pose(model_->palm_qpos, options_.T_world_palm_home);
+    if (model_->has_arm)
+      set_arm(q_arm_home_);
+    else
+      set_free_pose(model_->palm_qpos, options_.T_world_palm_home);
     set_free_pose(model_->object_qpos, T_world_object);
     std::mt19937_64 gen(seed);
     std::uniform_real_distribution<double> u(-options_.home_joint_noise_rad,
@@ -209,6 +269,7 @@ class MujocoSim {
     set_targets(palm_to_, q_to_);
     unstable_steps_ = 0;
     time_ = 0;
+    fault_ = {};
     mj_forward(m(), d);
   }
 
@@ -222,7 +283,10 @@ class MujocoSim {
                                         "must be 16 finite joint positions");
     reset(T_world_object, 0);
     mjData* d = data_.get();
-    set_free_pose(model_->palm_qpos, T_world_palm);
+    if (model_->has_arm)
+      set_arm(solve_arm(T_world_palm, q_arm_home_, "the palm pose to place"));
+    else
+      set_free_pose(model_->palm_qpos, T_world_palm);
     const Eigen::VectorXd q_clamped = q.cwiseMax(lower()).cwiseMin(upper());
     for (int k = 0; k < 16; ++k) d->qpos[model_->joint_qpos[k]] = q_clamped(k);
     palm_from_ = palm_to_ = T_world_palm;
@@ -240,6 +304,17 @@ class MujocoSim {
     q_from_ = q_to_;
     palm_to_ = T_world_palm;
     q_to_ = q_target.cwiseMax(lower()).cwiseMin(upper());
+    if (model_->has_arm && !fault_.any()) {
+      const PalmIkSolution arm = ik_.solve(T_world_palm, shaper_.target());
+      if (arm.ok()) {
+        shaper_.set_target(arm.q);
+      } else {
+        fault_ = {arm.failure == ArmTargetFailure::kUnreachable ? RobotFault::kUnreachable
+                                                                : RobotFault::kIk,
+                  std::string(arm_target_failure_name(arm.failure)) + ": " + arm.message};
+        shaper_.set_target(shaper_.position());  // the arm stops where it is
+      }
+    }
   }
 
   void advance(double dt) {
@@ -251,7 +326,14 @@ class MujocoSim {
       const double u = static_cast<double>(s) / steps;
       set_targets(interpolate(palm_from_, palm_to_, u), q_from_ + u * (q_to_ - q_from_));
       const int bad_before = d->warning[mjWARN_BADQACC].number;
-      mj_step(m(), d);
+      if (model_->has_arm) {
+        mj_step1(m(), d);  // positions and velocities: the bias forces of the current state
+        drive_arm(model_->timestep());
+        mj_step2(m(), d);
+        check_arm_contacts();
+      } else {
+        mj_step(m(), d);
+      }
       if (d->warning[mjWARN_BADQACC].number != bad_before) ++unstable_steps_;
       if (step_observer_) step_observer_(time_ + s * model_->timestep());
     }
@@ -260,7 +342,27 @@ class MujocoSim {
     time_ += steps * model_->timestep();
   }
 
-  Pose palm_pose() const { return free_pose(model_->palm_qpos); }
+  Pose palm_pose() const {
+    if (!model_->has_arm) return free_pose(model_->palm_qpos);
+    const int b = model_->palm_body;
+    const mjtNum* p = data_->xpos + 3 * b;
+    const mjtNum* q = data_->xquat + 4 * b;
+    return make_pose<double>(
+        Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized().toRotationMatrix(),
+        Vector3(p[0], p[1], p[2]));
+  }
+  bool has_arm() const { return model_->has_arm; }
+  // The Panda's joint positions (zero without an arm) and the target its motion shaper follows.
+  Vector7 arm_joint_positions() const {
+    Vector7 q = Vector7::Zero();
+    if (model_->has_arm)
+      for (int i = 0; i < 7; ++i) q(i) = data_->qpos[model_->arm_qpos[i]];
+    return q;
+  }
+  Vector7 arm_target() const { return model_->has_arm ? shaper_.target() : Vector7::Zero(); }
+  // The first robot fault since reset (ReportsRobotFault): out of reach, no IK, a collision.
+  const RobotFaultReport& robot_fault() const { return fault_; }
+  const PalmIk& arm_ik() const { return ik_; }
   Pose object_pose() const { return free_pose(model_->object_qpos); }
   Eigen::VectorXd joint_positions() const {
     Eigen::VectorXd q(16);
@@ -321,17 +423,75 @@ class MujocoSim {
     for (int k = 0; k < 3; ++k) out += f[k] * Vector3(R[3 * k], R[3 * k + 1], R[3 * k + 2]);
     return out;
   }
+  // IK with random restarts (for the home and placed poses, not the target stream); throws naming
+  // `what` when the arm cannot put the palm there.
+  Vector7 solve_arm(const Pose& T_world_palm, const Vector7& seed, const std::string& what) const {
+    std::mt19937_64 gen(7);
+    IkOptions o;
+    o.restarts = 16;
+    const IkResult r = ik_.arm().inverse_kinematics(
+        inverse(model_->arm_mount.T_world_base) * T_world_palm, seed, gen, o);
+    if (!r.success)
+      throw Error("the Panda cannot put the palm at " + what + " " +
+                  codex::detail::format_value(Vector3(T_world_palm.translation())) +
+                  " (IK position error " + codex::detail::format_value(r.position_error_m) +
+                  " m): move it within the arm's reach");
+    return r.q;
+  }
+  void set_arm(const Vector7& q) {
+    for (int i = 0; i < 7; ++i) {
+      data_->qpos[model_->arm_qpos[i]] = q(i);
+      data_->qvel[model_->arm_dof[i]] = 0;
+    }
+    shaper_.reset(q);
+  }
+  // Joint impedance towards the shaped motion, plus the gravity and Coriolis compensation (the
+  // Panda compensates gravity itself; libfranka's example adds the Coriolis torque).
+  void drive_arm(double dt) {
+    mjData* d = data_.get();
+    Vector7 q, dq, bias;
+    for (int i = 0; i < 7; ++i) {
+      q(i) = d->qpos[model_->arm_qpos[i]];
+      dq(i) = d->qvel[model_->arm_dof[i]];
+      bias(i) = d->qfrc_bias[model_->arm_dof[i]];
+    }
+    const Vector7& q_d = shaper_.step(dt);
+    const Vector7 tau = options_.arm_gains.torque(q_d, q, dq) + bias;
+    for (int i = 0; i < 7; ++i) d->ctrl[model_->arm_actuator[i]] = tau(i);
+  }
+  // An arm link touching the table or the scenery (the world body's geoms) is a collision fault.
+  void check_arm_contacts() {
+    if (fault_.any()) return;
+    for (int i = 0; i < data_->ncon; ++i) {
+      const mjContact& c = data_->contact[i];
+      const int b1 = m()->geom_bodyid[c.geom1], b2 = m()->geom_bodyid[c.geom2];
+      const int arm_body = model_->is_arm_body(b1) ? b1 : model_->is_arm_body(b2) ? b2 : -1;
+      const int other = arm_body == b1 ? b2 : b1;
+      if (arm_body < 0 || other != 0 || c.dist > 0) continue;
+      const char* link = mj_id2name(m(), mjOBJ_BODY, arm_body);
+      const int g = arm_body == b1 ? c.geom2 : c.geom1;
+      const char* what = mj_id2name(m(), mjOBJ_GEOM, g);
+      fault_ = {RobotFault::kCollision,
+                std::string("collision: ") + (link ? link : "an arm link") + " touched " +
+                    (what ? what : "the scenery") + " at t = " +
+                    codex::detail::format_value(time_) + " s"};
+      shaper_.set_target(shaper_.position());
+      return;
+    }
+  }
   const Eigen::VectorXd& lower() const { return lower_; }
   const Eigen::VectorXd& upper() const { return upper_; }
   void set_targets(const Pose& T_palm, const Eigen::VectorXd& q) {
     mjData* d = data_.get();
-    const int mc = model_->mocap;
-    for (int k = 0; k < 3; ++k) d->mocap_pos[3 * mc + k] = T_palm.translation()(k);
-    const Eigen::Quaterniond quat(T_palm.linear());
-    d->mocap_quat[4 * mc] = quat.w();
-    d->mocap_quat[4 * mc + 1] = quat.x();
-    d->mocap_quat[4 * mc + 2] = quat.y();
-    d->mocap_quat[4 * mc + 3] = quat.z();
+    if (!model_->has_arm) {
+      const int mc = model_->mocap;
+      for (int k = 0; k < 3; ++k) d->mocap_pos[3 * mc + k] = T_palm.translation()(k);
+      const Eigen::Quaterniond quat(T_palm.linear());
+      d->mocap_quat[4 * mc] = quat.w();
+      d->mocap_quat[4 * mc + 1] = quat.x();
+      d->mocap_quat[4 * mc + 2] = quat.y();
+      d->mocap_quat[4 * mc + 3] = quat.z();
+    }
     for (int k = 0; k < 16; ++k) d->ctrl[model_->actuator[k]] = q(k);
   }
   void set_free_pose(int qpos, const Pose& T) {
@@ -358,8 +518,14 @@ class MujocoSim {
   int unstable_steps_ = 0;
   double time_ = 0;
   std::function<void(double)> step_observer_;
+  // The Panda's motion path (scenes with an arm).
+  PalmIk ik_;
+  JointMotionShaper shaper_;
+  Vector7 q_arm_home_ = Vector7::Zero();
+  RobotFaultReport fault_;
 };
 
 static_assert(check_simulator<MujocoSim>());
+static_assert(backend_requirements::ReportsRobotFault<MujocoSim>);
 
 }  // namespace codex::mujoco

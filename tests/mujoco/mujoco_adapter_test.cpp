@@ -38,10 +38,18 @@ struct Scene {
   TaskSpec task;
   LeapHand hand;
   std::shared_ptr<const MujocoModel> model;
-  explicit Scene(const std::filesystem::path& file) : task(load_task(file)) {
-    model = MujocoModel::from_string(scene_mjcf(hand, task), task.mechanism.joint_name);
+  explicit Scene(const std::filesystem::path& file, SceneRobot robot = SceneRobot::kFloatingHand)
+      : task(load_task(file)) {
+    model = MujocoModel::from_string(scene_mjcf(hand, task, robot), task.mechanism.joint_name);
   }
 };
+
+}  // namespace
+// The simulator with the hand on the Panda, as its own type for the conformance suite.
+struct MujocoPandaSim : codex::mujoco::MujocoSim {
+  using MujocoSim::MujocoSim;
+};
+namespace {
 
 // An offscreen renderer, or null with the reason (a machine without EGL skips the render tests).
 std::unique_ptr<OffscreenRenderer> make_renderer(const Scene& s, std::string& why) {
@@ -277,6 +285,184 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
   json = nlohmann::json::parse(io::read_text_file(spray_file(), "task file"));
   json["object"]["friction"] = 0;
   EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
+}
+
+// Issue 19's scene: every task's scene with --robot panda has the seven Panda joints (the Panda's
+// limits) and the sixteen LEAP joints, all actuated; the model's base and mount are the ones asked
+// for; and the model's kinematics are the library's: the simulated palm is where PandaArm's forward
+// kinematics puts it, for random arm configurations.
+TEST(MujocoArm, EveryTasksSceneHasTheSevenPandaAndSixteenLeapJointsActuated) {
+  const LeapHand hand;
+  auto files = task_files();
+  const auto held = held_out_task_files();
+  files.insert(files.end(), held.begin(), held.end());
+  for (const auto& file : files) {
+    const TaskSpec t = load_task(file);
+    const auto model =
+        MujocoModel::from_string(scene_mjcf(hand, t, SceneRobot::kPanda), t.mechanism.joint_name);
+    const mjModel* m = model->get();
+    ASSERT_TRUE(model->has_arm) << file;
+    EXPECT_EQ(m->nu, 7 + 16) << file;
+    for (int i = 0; i < 7; ++i) {
+      const int j = model->id(mjOBJ_JOINT, "panda_joint" + std::to_string(i + 1));
+      EXPECT_EQ(m->jnt_type[j], mjJNT_HINGE);
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * j], PandaLimits::kQMin[static_cast<std::size_t>(i)]);
+      EXPECT_DOUBLE_EQ(m->jnt_range[2 * j + 1], PandaLimits::kQMax[static_cast<std::size_t>(i)]);
+      EXPECT_EQ(m->actuator_trnid[2 * model->arm_actuator[static_cast<std::size_t>(i)]], j);
+    }
+    for (int k = 0; k < 16; ++k)
+      EXPECT_EQ(m->actuator_trnid[2 * model->actuator[static_cast<std::size_t>(k)]],
+                model->id(mjOBJ_JOINT, "leap_j" + std::to_string(k)));
+    EXPECT_LT(pose_distance(model->arm_mount.T_world_base, PalmIkOptions{}.T_world_base).translation,
+              1e-9);
+    EXPECT_LT(pose_distance(model->arm_mount.T_flange_palm, leap_palm_on_panda_flange()).angle,
+              1e-9);
+    // The floating scene of the same task has no arm.
+    EXPECT_FALSE(MujocoModel::from_string(scene_mjcf(hand, t), t.mechanism.joint_name)->has_arm);
+  }
+  // MuJoCo's kinematics of the generated arm equal PandaArm's.
+  Scene s(spray_file(), SceneRobot::kPanda);
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  mjData* d = sim.data();
+  for (int trial = 0; trial < 5; ++trial) {
+    Vector7 q;
+    for (int i = 0; i < 7; ++i)
+      q(i) = PandaLimits::kQMin[static_cast<std::size_t>(i)] +
+             u(gen) * (PandaLimits::kQMax[static_cast<std::size_t>(i)] -
+                       PandaLimits::kQMin[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < 7; ++i) d->qpos[s.model->arm_qpos[static_cast<std::size_t>(i)]] = q(i);
+    mj_forward(s.model->get(), d);
+    const PoseDistance e = pose_distance(sim.palm_pose(), sim.arm_ik().palm_pose(q));
+    EXPECT_LT(e.translation, 1e-9) << trial;
+    EXPECT_LT(e.angle, 1e-9) << trial;
+  }
+}
+
+// The arm holds still at home (impedance plus the gravity compensation the Panda does itself), and
+// a palm path streamed at 20 Hz is followed through IK and the jerk-limited motion: the palm ends
+// at the last target, the arm within its limits, with no fault.
+TEST(MujocoArm, FollowsAPalmPathThroughTheArmsMotionPath) {
+  Scene s(spray_file(), SceneRobot::kPanda);
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 1);
+  const Pose home = sim.palm_pose();
+  EXPECT_LT(pose_distance(home, make_sim_options(s.task).T_world_palm_home).translation, 1e-3);
+  const Eigen::VectorXd q_hand = sim.joint_positions();
+  for (int k = 0; k < 20; ++k) {
+    sim.command(home, q_hand);
+    sim.advance(0.05);
+  }
+  EXPECT_LT(pose_distance(sim.palm_pose(), home).translation, 2e-3);
+  Pose goal = home;
+  goal.translation() += Vector3(0.08, -0.10, -0.06);
+  goal.linear() = Eigen::AngleAxisd(0.5, Vector3::UnitZ()).toRotationMatrix() * home.linear();
+  for (int k = 1; k <= 40; ++k) {
+    sim.command(interpolate(home, goal, std::min(1.0, k / 30.0)), q_hand);
+    sim.advance(0.05);
+  }
+  // The wrist's joint impedance (50 N·m/rad, 15 N·m·s/rad) settles with a 0.3 s time constant.
+  for (int k = 0; k < 20; ++k) {
+    sim.command(goal, q_hand);
+    sim.advance(0.05);
+  }
+  EXPECT_FALSE(sim.robot_fault().any()) << sim.robot_fault().detail;
+  EXPECT_LT(pose_distance(sim.palm_pose(), goal).translation, 5e-3);
+  EXPECT_LT(pose_distance(sim.palm_pose(), goal).angle, 0.03);
+  const Vector7 q = sim.arm_joint_positions();
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_GE(q(i), PandaLimits::kQMin[static_cast<std::size_t>(i)] - 1e-3);
+    EXPECT_LE(q(i), PandaLimits::kQMax[static_cast<std::size_t>(i)] + 1e-3);
+  }
+  EXPECT_EQ(sim.unstable_steps(), 0);
+}
+
+// A target beyond the arm's reach, and the arm driven into the table, each end the episode as a
+// robot fault with its reason; reset clears it; the executor stops commanding at the fault and the
+// episode is a failure that earns 0.
+TEST(MujocoArm, UnreachableTargetsAndTableCollisionsAreFaultsWithTheirReason) {
+  Scene s(spray_file(), SceneRobot::kPanda);
+  MujocoSim sim(s.model, make_sim_options(s.task));
+  sim.reset(s.task.T_world_object_start, 1);
+  const Eigen::VectorXd q_hand = sim.joint_positions();
+  Pose far = sim.palm_pose();
+  far.translation() += Vector3(1.5, 0, 0);
+  sim.command(far, q_hand);
+  sim.advance(0.05);
+  EXPECT_EQ(sim.robot_fault().kind, RobotFault::kUnreachable);
+  EXPECT_NE(sim.robot_fault().detail.find("reaches"), std::string::npos) << sim.robot_fault().detail;
+
+  sim.reset(s.task.T_world_object_start, 1);
+  EXPECT_FALSE(sim.robot_fault().any());
+  // An arm configuration with a link in the table (the first of a seeded search): the next step
+  // reports the collision, naming the link and the table.
+  std::mt19937_64 gen(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  const mjModel* m = s.model->get();
+  mjData* d = sim.data();
+  bool found = false;
+  for (int trial = 0; trial < 2000 && !found; ++trial) {
+    for (int i = 0; i < 7; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      d->qpos[s.model->arm_qpos[k]] =
+          PandaLimits::kQMin[k] + u(gen) * (PandaLimits::kQMax[k] - PandaLimits::kQMin[k]);
+    }
+    mj_forward(m, d);
+    for (int c = 0; c < d->ncon && !found; ++c) {
+      const int b1 = m->geom_bodyid[d->contact[c].geom1], b2 = m->geom_bodyid[d->contact[c].geom2];
+      found = (s.model->is_arm_body(b1) && b2 == 0) || (s.model->is_arm_body(b2) && b1 == 0);
+    }
+  }
+  ASSERT_TRUE(found);
+  EXPECT_FALSE(sim.robot_fault().any());
+  sim.advance(0.002);
+  ASSERT_EQ(sim.robot_fault().kind, RobotFault::kCollision) << sim.robot_fault().detail;
+  EXPECT_NE(sim.robot_fault().detail.find("panda_link"), std::string::npos)
+      << sim.robot_fault().detail;
+  EXPECT_NE(sim.robot_fault().detail.find("table"), std::string::npos) << sim.robot_fault().detail;
+  // The hand on the table is not a fault: the palm lowered until the fingers rest on it.
+  sim.reset(s.task.T_world_object_start, 1);
+  const Pose above = sim.palm_pose();
+  Pose beside = above;
+  beside.translation() += Vector3(0, -0.15, -0.27);  // fingertips 2-3 cm into the table
+  const Eigen::VectorXd q_open = sim.joint_positions();
+  for (int k = 1; k <= 50; ++k) {
+    sim.command(interpolate(above, beside, std::min(1.0, k / 40.0)), q_open);
+    sim.advance(0.05);
+  }
+  EXPECT_FALSE(sim.robot_fault().any()) << sim.robot_fault().detail;
+  EXPECT_LT(sim.palm_pose().translation().z(), 0.06);
+
+  // An episode whose goal is out of reach: the executor stops at the fault.
+  const LeapHand hand;
+  const auto primitive = make_primitive(hand, s.task);
+  PrimitiveCandidate c;
+  c.T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.25));
+  c.q = Eigen::VectorXd::Zero(16);
+  PrimitiveTask task;
+  task.T_world_object_goal = make_pose<double>(Matrix3::Identity(), Vector3(1.5, 0, 0.3));
+  sim.reset(s.task.T_world_object_start, 1);
+  const auto planned = primitive.plan(c, PrimitiveParameters{}, s.task.T_world_object_start,
+                                      sim.palm_pose(), sim.joint_positions());
+  const EpisodeResult r = execute_primitive(sim, primitive, c, PrimitiveParameters{}, task);
+  // Towards the edge of the workspace the stretched arm's IK fails first (near the singularity),
+  // or the target leaves the reach: either is the episode's reason.
+  EXPECT_TRUE(r.reward.robot_fault == RobotFault::kUnreachable ||
+              r.reward.robot_fault == RobotFault::kIk)
+      << robot_fault_name(r.reward.robot_fault) << ": " << r.measurements.robot_fault.detail;
+  EXPECT_EQ(r.reward.robot_fault, r.measurements.robot_fault.kind);
+  EXPECT_FALSE(r.reward.success);
+  EXPECT_EQ(r.reward.reward, 0.0);
+  EXPECT_GE(r.targets.size(), planned.size());  // the grasp ran; the carry stopped at the fault
+  EXPECT_LT(r.targets.size(), planned.size() + 40);
+  // The floating hand goes anywhere: no fault, whatever the target.
+  Scene floating(spray_file());
+  MujocoSim free_sim(floating.model, make_sim_options(floating.task));
+  free_sim.reset(floating.task.T_world_object_start, 1);
+  free_sim.command(far, q_hand);
+  free_sim.advance(0.05);
+  EXPECT_FALSE(free_sim.robot_fault().any());
 }
 
 // A task whose bottle is a mesh file: the scene collides it as the convex pieces of its
@@ -814,6 +1000,22 @@ struct SimulatorTraits<mujoco::MujocoSim> {
   static Pose start_pose() { return scene().task.T_world_object_start; }
 };
 INSTANTIATE_TYPED_TEST_SUITE_P(Mujoco, SimulatorConformance, ::testing::Types<mujoco::MujocoSim>);
+
+// The hand on the Panda (--robot panda) passes it too.
+template <>
+struct SimulatorTraits<MujocoPandaSim> {
+  using Hand = LeapHand;
+  static const LeapHand& hand() { return SimulatorTraits<mujoco::MujocoSim>::hand(); }
+  static const Scene& scene() {
+    static const Scene s(spray_file(), mujoco::SceneRobot::kPanda);
+    return s;
+  }
+  static MujocoPandaSim make() {
+    return MujocoPandaSim(scene().model, mujoco::make_sim_options(scene().task));
+  }
+  static Pose start_pose() { return scene().task.T_world_object_start; }
+};
+INSTANTIATE_TYPED_TEST_SUITE_P(MujocoPanda, SimulatorConformance, ::testing::Types<MujocoPandaSim>);
 }  // namespace codex::testing
 
 namespace {

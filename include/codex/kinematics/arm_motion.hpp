@@ -1,4 +1,5 @@
-// How a palm-pose target becomes arm motion, the same on the real Panda and in simulation (issue 19):
+// How a palm-pose target becomes arm motion, the same on the real Panda and in simulation (issue
+// 19):
 //   PalmIk             palm pose (world) -> Panda joint targets through PandaArm's IK, seeded from
 //                      the previous solution so the arm never jumps between IK branches; a target
 //                      it cannot meet is refused with the reason (out of reach, no IK solution,
@@ -111,11 +112,22 @@ struct JointImpedance {
   }
 };
 
+// The LEAP hand's palm frame (palm_lower) on the Panda flange for a flat adapter plate under the
+// back of the palm: the palm's front (its -z, the side the fingers close towards) along the
+// flange's z (out of the arm), the fingers (palm +x) along the flange's x, and the flange 2 cm
+// behind the palm frame under the palm's centre (-0.045, -0.02 in the palm frame). The paper's
+// mount is not published; this is codex's assumption, shared by the simulated arm and the real
+// one's default (measure your own and set PalmIkOptions::T_flange_palm).
+inline Pose leap_palm_on_panda_flange() {
+  const Matrix3 R = Vector3(1, -1, -1).asDiagonal();  // palm axes in the flange frame
+  return make_pose<double>(R, Vector3(0.045, -0.02, 0.02));
+}
+
 struct PalmIkOptions {
   // The arm's base in the world: on the table's edge, 0.55 m behind the world origin.
   Pose T_world_base = make_pose<double>(Matrix3::Identity(), Vector3(-0.55, 0.0, 0.0));
-  // Where the LEAP palm frame sits on the Panda flange: measure your own mount.
-  Pose T_flange_palm = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.06));
+  // Where the hand's palm frame sits on the Panda flange (leap_palm_on_panda_flange()).
+  Pose T_flange_palm = leap_palm_on_panda_flange();
   double max_joint_jump_rad = 0.5;  // between consecutive targets (20 Hz): more is a branch switch
 };
 
@@ -177,8 +189,9 @@ class PalmIk {
     if (distance > reach_m_) {
       out.failure = ArmTargetFailure::kUnreachable;
       out.message = "the palm at " + detail::format_value(Vector3(T_world_palm.translation())) +
-                    " is " + detail::format_value(distance) + " m from the shoulder; the arm reaches " +
-                    detail::format_value(reach_m_) + " m";
+                    " is " + detail::format_value(distance) +
+                    " m from the shoulder; the arm reaches " + detail::format_value(reach_m_) +
+                    " m";
       return out;
     }
     IkOptions o;
@@ -188,8 +201,8 @@ class PalmIk {
     if (!r.success) {
       out.failure = ArmTargetFailure::kNoIkSolution;
       out.message = "no IK solution for the palm at " +
-                    detail::format_value(Vector3(T_world_palm.translation())) + " (position error " +
-                    detail::format_value(r.position_error_m) + " m)";
+                    detail::format_value(Vector3(T_world_palm.translation())) +
+                    " (position error " + detail::format_value(r.position_error_m) + " m)";
       return out;
     }
     const Vector7 q = r.q;
