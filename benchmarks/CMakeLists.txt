@@ -58,3 +58,7 @@ if(TARGET codex::io)
   target_compile_definitions(goal_proposer_benchmark PRIVATE
     CODEX_BENCHMARK_TASKS_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/tasks")
 endif()
+# Simulation throughput of the MuJoCo adapter, floating hand and Panda (needs the MuJoCo example).
+if(TARGET codex::mujoco)
+  codex_add_benchmark(simulation_throughput_benchmark LIBS codex::mujoco)
+endif()

@@ -79,6 +79,7 @@ constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
     "                  [--resume] [--no-render] [--video N] [--tasks-dir DIR]\n"
+    "                  [--robot floating|panda]\n"
     "                  [--scorer geometric|vlm] [--proposer cem|pivot|vlm] [--vlm-url URL]\n"
     "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
     "\n"
@@ -94,6 +95,10 @@ constexpr const char* kUsage =
     "  --candidates N|FILE  grasp candidates to synthesise (5), or a file of them (for example\n"
     "                    codex-synthesize's output for the task's object and actuator)\n"
     "  --out DIR         output folder (codex-demo-out)\n"
+    "  --robot R         what carries the hand: floating (a floating palm, default) or panda (the\n"
+    "                    LEAP hand on a Franka Panda: the arm's IK, motion limits and joint\n"
+    "                    impedance as on the real robot; unreachable targets, IK failures and\n"
+    "                    arm-table collisions fail the trial, with the reason in the report)\n"
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
     "                    made for this version of the task file (otherwise they are recomputed)\n"
     "  --no-render       no rendering at all: no PNG renders, training plot or videos\n"
@@ -134,6 +139,7 @@ struct Options {
   double cem_covariance_momentum = GoalSearchSettings{}.cem_covariance_momentum;
   double drop_credit = 0.2;  // CreditDropsWhenReturnsAreZero's credit; 0: never
   std::filesystem::path candidates_file;  // given candidates instead of synthesis
+  SceneRobot robot = SceneRobot::kFloatingHand;
 #ifdef CODEX_DEMO_HAS_VLM
   std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
 #else
@@ -184,6 +190,15 @@ double seconds_since(Clock::time_point t) {
 
 json interval_json(const Interval& i) { return json::array({i.low, i.high}); }
 
+// Failed trials by their reason (trial_failure): unreachable, ik, collision, drop, no_actuation,
+// goal.
+json failures_json(const EvaluationSummary& s) {
+  json j = json::object();
+  for (int k = 1; k < kTrialFailureKinds; ++k)
+    j[trial_failure_name(static_cast<TrialFailure>(k))] = s.failures[static_cast<std::size_t>(k)];
+  return j;
+}
+
 json summary_json(const EvaluationSummary& s) {
   return {{"trials", s.trials},
           {"success", s.success},
@@ -208,7 +223,8 @@ json summary_json(const EvaluationSummary& s) {
           {"mean_reward", s.mean_reward},
           {"grasped", s.grasped},
           {"lifted", s.lifted},
-          {"dropped", s.dropped}};
+          {"dropped", s.dropped},
+          {"failures", failures_json(s)}};
 }
 
 // The paper's Q3 comparison: the policy's grasp stability and actuation success minus the average
@@ -1239,6 +1255,28 @@ std::string grasp_sentence(const json& candidates) {
          pressing + ".";
 }
 
+// The robot and why test trials failed: "The hand is carried by ... Failed test trials by reason:
+// CoDex policy 3 drop, 1 collision; Analytical best ...".
+std::string failures_sentence(const TaskRun& r, const TaskReport& out) {
+  std::string s = r.o.robot == SceneRobot::kPanda
+                      ? "Robot: the LEAP hand on a Franka Panda (the arm's IK, motion limits and "
+                        "joint impedance; an unreachable target, an IK failure or an arm-table "
+                        "collision fails the trial)."
+                      : "Robot: a floating LEAP hand (no reach, joint limits or arm collisions).";
+  s += " Failed test trials by reason:";
+  const auto list = [](const EvaluationSummary& e) {
+    std::string l;
+    for (int k = 1; k < kTrialFailureKinds; ++k)
+      if (const int n = e.failures[static_cast<std::size_t>(k)]; n > 0)
+        l += (l.empty() ? " " : ", ") + std::to_string(n) + " " +
+             trial_failure_name(static_cast<TrialFailure>(k));
+    return l.empty() ? std::string(" none") : l;
+  };
+  s += " CoDex policy" + list(out.policy) + "; Analytical, best candidate" +
+       list(out.analytic_oracle) + ".";
+  return s;
+}
+
 // The task's Markdown report.
 void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t n_candidates,
                            const json& renders) {
@@ -1263,6 +1301,7 @@ void write_markdown_report(const TaskRun& r, const TaskReport& out, std::size_t 
   md << "\n";
   for (const auto& [what, s] : q1_rows(out, n_candidates)) md_row(q1_cells(what, *s));
   md << "\n" << q3_sentence(report.at("q3")) << "\n";
+  md << "\n" << failures_sentence(r, out) << "\n";
   md << "\n" << training_sentence(r, out) << "\n\n";
   if (const std::string g = grasp_sentence(report.at("candidates")); !g.empty()) md << g << "\n\n";
   if (renders.contains("goal"))
@@ -1300,6 +1339,7 @@ void write_html_report(const TaskRun& r, const TaskReport& out, std::size_t n_ca
   }
   page.table(kQ1Header, rows);
   page.paragraph(q3_sentence(report.at("q3")));
+  page.paragraph(failures_sentence(r, out));
   page.paragraph(training_sentence(r, out));
   if (const std::string g = grasp_sentence(r.report.at("candidates")); !g.empty()) page.paragraph(g);
   if (renders.contains("goal")) {
@@ -1347,18 +1387,29 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
   std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
             << "  output in " << dir.string() << ", " << threads << " threads, seed " << o.seed
             << "\n";
-  const std::string xml = scene_mjcf(r.hand, task);
+  const std::string xml = scene_mjcf(r.hand, task, o.robot);
   write_file_atomically(dir / "scene.xml", xml);
   r.model = MujocoModel::from_string(xml, task.mechanism.joint_name);
   // Every run file records the task it was made for; on --resume, files made for another version
   // of the task file are not reused (the run says so and recomputes everything).
   const io::RunProvenance provenance{task.name, task.fingerprint};
   r.task_record = io::provenance_json(provenance);
+  // The robot the run was made with: candidates are screened and the policy trained in its
+  // scene, so a run of the other robot is not resumed.
+  r.task_record["robot"] = scene_robot_name(o.robot);
   if (r.resume) {
     for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"}) {
       if (!std::filesystem::exists(dir / name)) continue;
       try {
-        io::check_run_provenance(io::RunFileReader(dir / name), provenance);
+        const io::RunFileReader file(dir / name);
+        io::check_run_provenance(file, provenance);
+        const auto& t = file.root().at("task");
+        const std::string robot =
+            t.contains("robot") && t["robot"].is_string() ? t["robot"].get<std::string>()
+                                                           : "floating";
+        if (robot != scene_robot_name(o.robot))
+          file.fail("task.robot", "is " + robot + ": this run was made with the other robot than "
+                                  "--robot " + scene_robot_name(o.robot));
       } catch (const Error& e) {
         std::cerr << "codex-demo: not resuming: " << e.what()
                   << "\n  the goal pose, the candidates and the policy are recomputed\n";
@@ -1372,6 +1423,7 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
               {"description", task.description},
               {"task_file", task_file.string()},
               {"seed", o.seed},
+              {"robot", scene_robot_name(o.robot)},
               {"threads", threads}};
   return r;
 }
@@ -1404,7 +1456,8 @@ int run_training_worker(const Options& o) {
     const std::filesystem::path task_file = p.at("task_file").get<std::string>();
     TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}};
     r.dir = o.out / r.task.name;
-    r.model = MujocoModel::from_string(scene_mjcf(r.hand, r.task), r.task.mechanism.joint_name);
+    r.model = MujocoModel::from_string(scene_mjcf(r.hand, r.task, o.robot),
+                                       r.task.mechanism.joint_name);
     const Pose T_goal =
         io::read_goal_file(io::RunFileReader("goal.json (from rank 0)", p.at("goal").dump()))
             .T_world_object_goal;
@@ -1528,6 +1581,15 @@ int main(int argc, char** argv) {
       o.out = value();
     else if (a == "--tasks-dir")
       o.tasks_dir = value();
+    else if (a == "--robot") {
+      const std::string v = value();
+      if (v == "panda")
+        o.robot = SceneRobot::kPanda;
+      else if (v == "floating")
+        o.robot = SceneRobot::kFloatingHand;
+      else
+        usage("--robot must be floating or panda (got '" + v + "')");
+    }
     else if (a == "--resume")
       o.resume = true;
     else if (a == "--no-render")
