@@ -19,14 +19,13 @@ if(nlohmann_json_FOUND)
   install(TARGETS codex-run-policy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
   if(CODEX_BUILD_TESTS AND TARGET codex-demo)
     # The policy codex-demo's smoke run saved, on the robot in dry run: every command logged.
-    # Candidate 0: since the tip sphere (2026-12-18) the smoke run's candidate 1 has a palm path on
-    # which the arm's continuous IK stops 0.46 mm short of a target, and codex-run-policy refuses
-    # it ("no IK solution for the palm"); the floating-hand simulation does not check reach (#19).
-    # Candidate 1 of the smoke run: candidate 0 presses with the thumb, and the arm's IK does not
-    # reach its palm pose at T* (4 mm short; reach is issue 19's), which the program refuses.
+    # Candidate 0 of the smoke run: with codex's LEAP mount on the flange (2026-12-19,
+    # leap_palm_on_panda_flange) candidate 1's palm path asks the arm's continuous IK for a 0.59 rad
+    # joint jump between two 20 Hz targets, which codex-run-policy refuses as a branch switch. The
+    # smoke run uses the floating hand, which does not check reach (--robot panda would).
     add_test(NAME examples.franka_leap.run_policy_dry_run
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-run-policy> -DINPUT=
-              "-DARGS=--task;${PROJECT_SOURCE_DIR}/examples/mujoco/tasks/spray_plant.json;--run;${CMAKE_BINARY_DIR}/examples/mujoco/demo_smoke/spray_plant;--candidate;1;--dry-run"
+              "-DARGS=--task;${PROJECT_SOURCE_DIR}/examples/mujoco/tasks/spray_plant.json;--run;${CMAKE_BINARY_DIR}/examples/mujoco/demo_smoke/spray_plant;--candidate;0;--dry-run"
               "-DEXPECT=arm target" "-DEXPECT_ERR=targets followed" -DEXPECT_RC=0
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.franka_leap.run_policy_dry_run PROPERTIES
