@@ -33,8 +33,9 @@ struct PrimitiveSetup {
   PrimitiveTask task;
   Pose T_object = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.05));
   PrimitiveSetup() {
-    candidate.T_object_palm =
-        make_pose<double>(Matrix3(Eigen::AngleAxisd(M_PI, Vector3::UnitX())), Vector3(0, 0, 0.16));
+    // Palm down above the object, as the arm at its ready pose holds the hand on codex's mount
+    // (leap_palm_on_panda_flange): the approach needs no half turn of the wrist.
+    candidate.T_object_palm = make_pose<double>(Matrix3::Identity(), Vector3(0, 0, 0.16));
     candidate.q = Eigen::VectorXd::Constant(16, 0.3);
     candidate.actuation_finger = LeapFinger::kIndex;
     task.T_world_object_goal = make_pose<double>(Matrix3::Identity(), Vector3(0.05, 0.1, 0.15));
