@@ -67,8 +67,8 @@ class FrankaArm {
   void run() {
     const JointImpedance gains = JointImpedance::panda();
     try {
-      robot_.control([this](const franka::RobotState& state,
-                            franka::Duration period) -> franka::Torques {
+      robot_.control([this, gains](const franka::RobotState& state,
+                                   franka::Duration period) -> franka::Torques {
         Vector7 q_d;
         {
           std::lock_guard lock(mutex_);
