@@ -866,9 +866,11 @@ std::optional<std::vector<Eigen::VectorXd>> train_policy(
                                {"last_mean_return", recent}});
     };
     if (drop_credit) drop_credit->on_begin(ppo);
-    // A run resumed after its budget had already ended trains no further.
-    const long train_to = budget.outcome() == BudgetOutcome::kRunning ? limit * batch
-                                                                      : ppo.global_step();
+    // A run resumed after its adaptive budget had already ended trains no further. A fixed budget
+    // trains to its end whatever the replayed curve says (the other ranks always do: rank 0
+    // stopping short of them would leave them waiting in the next update's collectives).
+    const bool budget_ended = !o.fixed_budget && budget.outcome() != BudgetOutcome::kRunning;
+    const long train_to = budget_ended ? ppo.global_step() : limit * batch;
     const auto adapt = [&](const PpoUpdateStats& stats) {
       return !o.fixed_budget && budget.on_step(ppo, stats);
     };
