@@ -110,6 +110,8 @@ codex_add_test(geometry mesh_sdf)
 codex_add_test(geometry segment_distance)
 codex_add_test(geometry sdf_properties)
 
+codex_add_test(optim dual_active_set_qp)
+codex_add_test(optim sqp)
 codex_add_test(synthesis functional_grasp_problem)
 codex_add_test(synthesis synthesizer)
 

@@ -51,6 +51,8 @@
 #include <codex/kinematics/kinematic_tree.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/kinematics/panda.hpp>
+#include <codex/optim/dual_active_set_qp.hpp>
+#include <codex/optim/sqp.hpp>
 #include <codex/parallel.hpp>
 #include <codex/primitive/action.hpp>
 #include <codex/primitive/primitive.hpp>

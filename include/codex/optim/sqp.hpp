@@ -1,0 +1,389 @@
+// Sequential quadratic programming for smooth problems with inequality constraints and bounds,
+//
+//   minimise f(x)   s.t.  c(x) <= 0 (m constraints),   lo <= x <= hi,     x in R^N,
+//
+// after Kraft's SLSQP (D. Kraft, "A software package for sequential quadratic programming",
+// DFVLR-FB 88-28, 1988; the algorithm NLopt's NLOPT_LD_SLSQP runs), with its quadratic
+// subproblem solved by the dual active-set method (codex/optim/dual_active_set_qp.hpp) instead of
+// Kraft's least-squares route (LSQ -> LSEI -> LSI -> LDP -> NNLS over all constraint and bound
+// rows). The steps:
+//   1. the QP  min 1/2 d'Bd + g'd  s.t.  c + A d <= 0,  lo - x <= d <= hi - x  (A = dc/dx);
+//      when its linearisation is inconsistent, Kraft's augmented QP with one more variable
+//      delta in [0, 1] relaxing the violated rows, c + A d - delta max(c, 0) <= 0, at the cost
+//      rho delta^2 / 2 (rho = 100, times 10 up to five times);
+//   2. an L1 merit function f + sum mu_j max(c_j, 0) with Kraft's penalty update
+//      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
+//      search (accept when the merit falls by a tenth of its predicted decrease, else shrink by
+//      the minimiser of the quadratic model, at least to 0.1, at most ten times);
+//   3. a BFGS update of B with Powell's damping (B stays positive definite); B = I initially and
+//      after a search direction that is not a descent direction of the merit (up to five resets).
+// Stopping follows NLopt's SLSQP wrapper as codex used it: after every line search, when no
+// coordinate moved by more than xtol_rel times its magnitude; after max_evaluations evaluations;
+// or after time_limit_s. The point returned is the best one evaluated: the lowest objective among
+// the feasible ones (every c_j <= feasibility_tolerance), else the least infeasible (as NLopt's
+// SLSQP wrapper does since version 2.7; a run that converges to a feasible point returns it or
+// a better one it passed).
+//
+// The problem is evaluated through the same two calls NLopt's callbacks make,
+//   double objective(const double* x, double* grad /* may be null */);
+//   void constraints(const double* x, double* c, double* jac /* row-major m x N, may be null */);
+//   int num_constraints() const;
+// and the solver asks for gradients only where it uses them (the first point of every line
+// search, and the accepted point when the search took more than one step).
+//
+// Sizes: N is compile-time; the constraint rows are dynamic and kept between solves, so a solver
+// reused on problems of one shape allocates nothing. One solver per thread.
+#pragma once
+
+#include <codex/error.hpp>
+#include <codex/optim/dual_active_set_qp.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace codex {
+
+struct SqpOptions {
+  int max_evaluations = 1000;
+  double xtol_rel = 1e-6;
+  double time_limit_s = std::numeric_limits<double>::infinity();
+  double feasibility_tolerance = 1e-6;  // c_j <= this counts as satisfied
+  int max_hessian_resets = 5;           // Kraft's limit
+  int max_line_search_steps = 10;       // Kraft's limit
+};
+
+enum class SqpStatus {
+  kXtolReached,     // converged: the last step moved no coordinate by more than xtol_rel
+  kMaxEvaluations,  // stopped after SqpOptions::max_evaluations
+  kTimeLimit,       // stopped after SqpOptions::time_limit_s
+  kNoDescent,       // the search direction stayed uphill for the merit after every BFGS reset
+  kQpFailed,        // the quadratic subproblem failed again after every BFGS reset
+  kNonFinite,       // the problem returned a non-finite value or gradient
+};
+
+inline const char* to_string(SqpStatus s) {
+  switch (s) {
+    case SqpStatus::kXtolReached:
+      return "xtol_reached";
+    case SqpStatus::kMaxEvaluations:
+      return "max_evaluations";
+    case SqpStatus::kTimeLimit:
+      return "time_limit";
+    case SqpStatus::kNoDescent:
+      return "no_descent";
+    case SqpStatus::kQpFailed:
+      return "qp_failed";
+    case SqpStatus::kNonFinite:
+      return "non_finite";
+  }
+  return "?";
+}
+
+namespace detail {
+
+// The BFGS update B+ = B + yy'/(s'y) - Bs s'B/(s'Bs) of B = LL' applied to the lower-triangular
+// factor L in O(N^2), in the factored form of Dennis and Schnabel (Numerical Methods for
+// Unconstrained Optimization, 1983, sec. 9.2 and Alg. A9.4.2): with v = sqrt(s'y / s'Bs) L's and
+// u = (y - Lv) / (s'y), J = L + u v' satisfies JJ' = B+, and the QR factorisation J' = QR, updated
+// from L' by Givens rotations, gives B+ = R'R. Positive definite whenever s'y > 0 (no downdate, so
+// no cancellation); false, with L untouched, when s'y or s'Bs is not positive.
+template <int N>
+bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Matrix<double, N, 1>& s,
+                                 const Eigen::Matrix<double, N, 1>& y) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  const Vector Lts = L.transpose() * s;
+  const double sBs = Lts.squaredNorm(), sy = s.dot(y);
+  if (!(sBs > 0) || !(sy > 0) || !std::isfinite(sy) || !std::isfinite(sBs)) return false;
+  Vector v = std::sqrt(sy / sBs) * Lts;
+  const Vector u = (y - L * v) / sy;
+  Eigen::Matrix<double, N, N> R = L.transpose();
+  const auto rotate_rows = [&R](int i, int k, double c, double sn) {
+    for (int j = 0; j < N; ++j) {
+      const double a = R(i, j), b = R(k, j);
+      R(i, j) = c * a + sn * b;
+      R(k, j) = -sn * a + c * b;
+    }
+  };
+  // Rotate v into its first entry (R becomes upper Hessenberg), add the rank one, and rotate R
+  // back to triangular.
+  for (int k = N - 1; k > 0; --k) {
+    const double h = std::hypot(v(k - 1), v(k));
+    if (h == 0) continue;
+    const double c = v(k - 1) / h, sn = v(k) / h;
+    v(k - 1) = h;
+    v(k) = 0;
+    rotate_rows(k - 1, k, c, sn);
+  }
+  R.row(0) += v(0) * u.transpose();
+  for (int k = 0; k + 1 < N; ++k) {
+    const double h = std::hypot(R(k, k), R(k + 1, k));
+    if (h == 0) continue;
+    rotate_rows(k, k + 1, R(k, k) / h, R(k + 1, k) / h);
+    R(k + 1, k) = 0;
+  }
+  for (int i = 0; i < N; ++i)
+    if (R(i, i) < 0) R.row(i) *= -1;
+  if (!(R.diagonal().minCoeff() > 0) || !R.allFinite()) return false;
+  L = R.transpose();
+  return true;
+}
+
+}  // namespace detail
+
+template <int N>
+class SqpSolver {
+ public:
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+
+  struct Result {
+    SqpStatus status = SqpStatus::kMaxEvaluations;
+    double objective = std::numeric_limits<double>::infinity();
+    double max_violation = std::numeric_limits<double>::infinity();  // max(0, max_j c_j) at x
+    bool feasible = false;
+    int evaluations = 0, iterations = 0, hessian_resets = 0;
+    // A converged run (the step fell below xtol), as NLopt would report success.
+    bool converged() const { return status == SqpStatus::kXtolReached; }
+  };
+
+  explicit SqpSolver(SqpOptions options = {}) : options_(options) {
+    if (!(options_.max_evaluations >= 1))
+      detail::throw_bad_argument("SqpOptions::max_evaluations",
+                                 std::to_string(options_.max_evaluations), "must be >= 1");
+    if (!(options_.xtol_rel >= 0))
+      detail::throw_bad_argument("SqpOptions::xtol_rel", detail::format_value(options_.xtol_rel),
+                                 "must be >= 0");
+  }
+  const SqpOptions& options() const { return options_; }
+
+  // Minimises from x (clamped into the bounds first); x holds the best point on return.
+  template <typename Problem>
+  Result minimize(Problem& problem, Vector& x, const Vector& lo, const Vector& hi) {
+    const auto start = std::chrono::steady_clock::now();
+    const int m = problem.num_constraints();
+    resize(m);
+    Result result;
+    have_best_ = false;
+    for (int k = 0; k < N; ++k) {
+      if (!(lo(k) <= hi(k)))
+        detail::throw_bad_argument("SqpSolver bounds", "[" + detail::format_value(lo(k)) + ", " +
+                                                           detail::format_value(hi(k)) + "]",
+                                   "need lo <= hi for every variable");
+      x(k) = std::clamp(x(k), lo(k), hi(k));
+    }
+    // Current point (x, f, g, c, A) and the best one seen.
+    double f = 0;
+    if (!evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
+    consider_best(x, f, c_, result);
+    reset_hessian();
+    mu_.setZero();
+    while (true) {
+      // The search direction.
+      double relax = 0;  // delta of the augmented QP (0: the linearisation was consistent)
+      if (search_direction(lo - x, hi - x, relax) != QpStatus::kOptimal) {
+        // The subproblem failed (the augmented one is always feasible, so this is rounding: the
+        // quasi-Newton B has grown too ill-conditioned, as it does where constraint gradients
+        // jump). Start B again from I.
+        if (++result.hessian_resets > options_.max_hessian_resets) {
+          result.status = SqpStatus::kQpFailed;
+          return finish(result, x);
+        }
+        reset_hessian();
+        continue;
+      }
+      ++result.iterations;
+      // A QP step within xtol of zero from a consistent linearisation: x is a KKT point (the
+      // relaxed test Kraft and NLopt apply where the merit's slope vanishes).
+      if (relax == 0 && within_xtol(d_, x)) {
+        result.status = SqpStatus::kXtolReached;
+        return finish(result, x);
+      }
+      for (int j = 0; j < m; ++j) mu_(j) = std::max(lambda_(j), 0.5 * (mu_(j) + lambda_(j)));
+      const double penalty0 = penalty(c_);
+      // Predicted change of the merit along d (Kraft's h3), negative for a descent direction.
+      double predicted = g_.dot(d_) - penalty0 * (1 - relax);
+      if (!(predicted < 0)) {
+        if (++result.hessian_resets > options_.max_hessian_resets) {
+          result.status = SqpStatus::kNoDescent;
+          return finish(result, x);
+        }
+        reset_hessian();
+        continue;
+      }
+      // Line search on the L1 merit.
+      x0_ = x;
+      g0_ = g_;
+      A0_ = A_;
+      const double merit0 = f + penalty0;
+      Vector step = d_;
+      bool have_gradient = false;
+      for (int line = 1;; ++line) {
+        x = (x0_ + step).cwiseMax(lo).cwiseMin(hi);
+        const bool with_gradient = line == 1;
+        if (!evaluate(problem, x, f, with_gradient ? g_ : gt_, c_, with_gradient ? &A_ : nullptr,
+                      result))
+          return finish(result, x);
+        have_gradient = with_gradient;
+        consider_best(x, f, c_, result);
+        const double change = f + penalty(c_) - merit0;
+        if (change <= predicted / 10 || line >= options_.max_line_search_steps) break;
+        if (stop_early(result, start)) return finish(result, x);
+        const double alpha = std::max(predicted / (2 * (predicted - change)), 0.1);
+        step *= alpha;
+        predicted *= alpha;
+      }
+      if (!have_gradient && !evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
+      // Converged when no coordinate moved by more than xtol_rel of its size.
+      if (within_xtol(x - x0_, x)) {
+        result.status = SqpStatus::kXtolReached;
+        return finish(result, x);
+      }
+      if (stop_early(result, start)) return finish(result, x);
+      // Damped BFGS on the Lagrangian's gradient g + A' lambda.
+      const Vector s = x - x0_;
+      Vector y = (g_ - g0_) + (A_ - A0_).transpose() * lambda_;
+      const Vector Bs = L_ * (L_.transpose() * s);
+      double sy = s.dot(y);
+      const double sBs = s.dot(Bs);
+      if (!(sBs > 0)) continue;
+      if (sy < 0.2 * sBs) {
+        const double theta = 0.8 * sBs / (sBs - sy);
+        y = theta * y + (1 - theta) * Bs;
+        sy = 0.2 * sBs;
+      }
+      // B + yy'/sy - Bs Bs'/sBs, on the Cholesky factor.
+      if (!detail::bfgs_update_cholesky_factor(L_, s, y)) reset_hessian();
+    }
+  }
+
+ private:
+  using Rows = typename DualActiveSetQp<N>::Rows;
+  using AugRows = typename DualActiveSetQp<N + 1>::Rows;
+
+  void resize(int m) {
+    if (A_.rows() == m) return;
+    A_.resize(m, N);
+    A0_.resize(m, N);
+    C_.resize(m, N);
+    C_aug_.resize(m, N + 1);
+    c_.resize(m);
+    lambda_.resize(m);
+    mu_.resize(m);
+  }
+
+  template <typename Problem>
+  bool evaluate(Problem& problem, const Vector& x, double& f, Vector& g, Eigen::VectorXd& c,
+                Rows* A, Result& result) {
+    if (result.evaluations >= options_.max_evaluations) {
+      result.status = SqpStatus::kMaxEvaluations;
+      return false;
+    }
+    ++result.evaluations;
+    f = problem.objective(x.data(), A ? g.data() : nullptr);
+    problem.constraints(x.data(), c.data(), A ? A->data() : nullptr);
+    const bool finite =
+        std::isfinite(f) && c.allFinite() && (A == nullptr || (g.allFinite() && A->allFinite()));
+    if (!finite) result.status = SqpStatus::kNonFinite;
+    return finite;
+  }
+
+  bool within_xtol(const Vector& step, const Vector& x) const {
+    for (int k = 0; k < N; ++k)
+      if (std::abs(step(k)) > options_.xtol_rel * std::abs(x(k))) return false;
+    return true;
+  }
+
+  double penalty(const Eigen::VectorXd& c) const {
+    double p = 0;
+    for (int j = 0; j < c.size(); ++j) p += mu_(j) * std::max(c(j), 0.0);
+    return p;
+  }
+
+  void consider_best(const Vector& x, double f, const Eigen::VectorXd& c, Result& result) {
+    const double violation = c.size() ? std::max(0.0, c.maxCoeff()) : 0.0;
+    const bool feasible = violation <= options_.feasibility_tolerance;
+    const bool better = feasible ? (!result.feasible || f < result.objective)
+                                 : (!result.feasible && violation < result.max_violation);
+    if (have_best_ && !better) return;
+    have_best_ = true;
+    best_x_ = x;
+    result.objective = f;
+    result.max_violation = violation;
+    result.feasible = feasible;
+  }
+
+  bool stop_early(Result& result, std::chrono::steady_clock::time_point start) const {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+        options_.time_limit_s) {
+      result.status = SqpStatus::kTimeLimit;
+      return true;
+    }
+    return false;
+  }
+
+  // The QP for d (and lambda_); relax gets the augmented QP's delta when the plain one is
+  // inconsistent.
+  QpStatus search_direction(const Vector& dlo, const Vector& dhi, double& relax) {
+    const int m = static_cast<int>(c_.size());
+    C_ = -A_;  // c + A d <= 0  <=>  -A d >= c
+    const auto s = qp_.solve_factored(L_, g_, C_, c_, dlo, dhi);
+    if (s.status == QpStatus::kOptimal) {
+      d_ = s.x;
+      lambda_ = qp_.row_multipliers();
+      relax = 0;
+      return s.status;
+    }
+    if (s.status != QpStatus::kInfeasible) return s.status;
+    // Kraft's augmented problem: delta in [0, 1] relaxes every violated row.
+    // Its Hessian diag(B, rho) is given by its factor diag(L, sqrt(rho)).
+    typename DualActiveSetQp<N + 1>::Matrix G = DualActiveSetQp<N + 1>::Matrix::Zero();
+    G.template topLeftCorner<N, N>() = L_;
+    typename DualActiveSetQp<N + 1>::Vector a = DualActiveSetQp<N + 1>::Vector::Zero(), lo, hi;
+    a.template head<N>() = g_;
+    lo.template head<N>() = dlo;
+    hi.template head<N>() = dhi;
+    lo(N) = 0;
+    hi(N) = 1;
+    C_aug_.template leftCols<N>() = C_;
+    for (int j = 0; j < m; ++j) C_aug_(j, N) = std::max(c_(j), 0.0);
+    double rho = 100;
+    for (int attempt = 0; attempt < 6; ++attempt, rho *= 10) {
+      G(N, N) = std::sqrt(rho);
+      const auto t = qp_aug_.solve_factored(G, a, C_aug_, c_, lo, hi);
+      if (t.status != QpStatus::kOptimal) return t.status;
+      relax = t.x(N);
+      if (relax < 1 - 1e-12 || attempt == 5) {
+        d_ = t.x.template head<N>();
+        lambda_ = qp_aug_.row_multipliers();
+        return QpStatus::kOptimal;
+      }
+    }
+    return QpStatus::kIterationLimit;
+  }
+
+
+  Result& finish(Result& result, Vector& x) {
+    if (have_best_) x = best_x_;
+    return result;
+  }
+
+  SqpOptions options_;
+  bool have_best_ = false;
+  DualActiveSetQp<N> qp_;
+  DualActiveSetQp<N + 1> qp_aug_;
+  void reset_hessian() { L_.setIdentity(); }
+
+  Matrix L_ = Matrix::Identity();  // the quasi-Newton Hessian B = L L', kept as its factor
+  Rows A_, A0_, C_;
+  AugRows C_aug_;
+  Eigen::VectorXd c_, lambda_, mu_;
+  Vector g_ = Vector::Zero(), g0_ = Vector::Zero(), gt_ = Vector::Zero(), d_ = Vector::Zero(),
+         x0_ = Vector::Zero(), best_x_ = Vector::Zero();
+};
+
+}  // namespace codex

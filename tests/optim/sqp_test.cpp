@@ -1,0 +1,303 @@
+// The SQP solver: problems with known solutions (active nonlinear constraints, active bounds, an
+// inconsistent linearisation at the start), infeasible and non-finite problems, the evaluation
+// limit, bad input, the factored BFGS update against its dense formula, agreement with NLopt's
+// SLSQP from random starts, and no heap allocation on a second solve of one shape.
+#include "../support/allocation_counter.hpp"
+
+#include <codex/optim/sqp.hpp>
+
+#include <gtest/gtest.h>
+#include <nlopt.h>
+
+#include <random>
+#include <stdexcept>
+
+CODEX_DEFINE_COUNTING_OPERATOR_NEW()
+
+namespace {
+
+template <int N>
+using Vec = Eigen::Matrix<double, N, 1>;
+
+// min (x-2)^2 + (y-1)^2  s.t.  x^2 - y <= 0,  x + y - 2 <= 0: optimum (1, 1), both active, with
+// multipliers 2/3 each.
+struct TwoActiveConstraints {
+  int num_constraints() const { return 2; }
+  double objective(const double* x, double* g) {
+    if (g) {
+      g[0] = 2 * (x[0] - 2);
+      g[1] = 2 * (x[1] - 1);
+    }
+    return (x[0] - 2) * (x[0] - 2) + (x[1] - 1) * (x[1] - 1);
+  }
+  void constraints(const double* x, double* c, double* J) {
+    c[0] = x[0] * x[0] - x[1];
+    c[1] = x[0] + x[1] - 2;
+    if (J) {
+      J[0] = 2 * x[0];
+      J[1] = -1;
+      J[2] = 1;
+      J[3] = 1;
+    }
+  }
+};
+
+// Rosenbrock's function in N dimensions, inside the ball |x|^2 <= 2 and the half-space
+// sum(x) >= 0.5 (both written c <= 0).
+template <int N>
+struct BallRosenbrock {
+  int evaluations = 0;
+  int num_constraints() const { return 2; }
+  double objective(const double* x, double* g) {
+    ++evaluations;
+    double f = 0;
+    if (g) std::fill(g, g + N, 0.0);
+    for (int i = 0; i + 1 < N; ++i) {
+      const double a = x[i + 1] - x[i] * x[i], b = 1 - x[i];
+      f += 100 * a * a + b * b;
+      if (g) {
+        g[i] += -400 * a * x[i] - 2 * b;
+        g[i + 1] += 200 * a;
+      }
+    }
+    return f;
+  }
+  void constraints(const double* x, double* c, double* J) {
+    double r = 0, s = 0;
+    for (int i = 0; i < N; ++i) {
+      r += x[i] * x[i];
+      s += x[i];
+    }
+    c[0] = r - 2.0;
+    c[1] = 0.5 - s;
+    if (J)
+      for (int i = 0; i < N; ++i) {
+        J[i] = 2 * x[i];
+        J[N + i] = -1;
+      }
+  }
+};
+
+TEST(Sqp, TwoActiveNonlinearConstraints) {
+  TwoActiveConstraints p;
+  codex::SqpSolver<2> solver;
+  Vec<2> x(-1.5, 3.0);
+  const auto r = solver.minimize(p, x, Vec<2>::Constant(-10), Vec<2>::Constant(10));
+  EXPECT_TRUE(r.converged()) << codex::to_string(r.status) << " after " << r.evaluations
+                             << " evaluations";
+  EXPECT_TRUE(r.feasible);
+  EXPECT_LT((x - Vec<2>(1, 1)).norm(), 1e-6);
+  EXPECT_NEAR(r.objective, 1.0, 1e-6);
+}
+
+TEST(Sqp, ActiveBoundOnRosenbrock) {
+  // min 100 (y - x^2)^2 + (1 - x)^2 with x <= 0.5: y = x^2 and x at its bound, f = 0.25.
+  struct Bounded {
+    int num_constraints() const { return 0; }
+    double objective(const double* x, double* g) {
+      const double a = x[1] - x[0] * x[0], b = 1 - x[0];
+      if (g) {
+        g[0] = -400 * a * x[0] - 2 * b;
+        g[1] = 200 * a;
+      }
+      return 100 * a * a + b * b;
+    }
+    void constraints(const double*, double*, double*) {}
+  } p;
+  codex::SqpSolver<2> solver;
+  Vec<2> x(-1.2, 1.0);
+  const auto r = solver.minimize(p, x, Vec<2>(-5, -5), Vec<2>(0.5, 5));
+  EXPECT_TRUE(r.converged()) << codex::to_string(r.status) << " after " << r.evaluations
+                             << " evaluations at " << x.transpose() << ", f = " << r.objective;
+  EXPECT_NEAR(x(0), 0.5, 1e-6);
+  EXPECT_NEAR(x(1), 0.25, 1e-5);
+  EXPECT_NEAR(r.objective, 0.25, 1e-8);
+}
+
+TEST(Sqp, InconsistentLinearisationAtTheStart) {
+  // |x - 3| >= 1 written 1 - (x-3)^2 <= 0: at x = 3 the linearisation reads 1 <= 0, which only the
+  // augmented QP can handle. The objective pulls towards 3.5, so the solution is the boundary x = 4.
+  struct Annulus {
+    int num_constraints() const { return 1; }
+    double objective(const double* x, double* g) {
+      if (g) g[0] = 2 * (x[0] - 3.5);
+      return (x[0] - 3.5) * (x[0] - 3.5);
+    }
+    void constraints(const double* x, double* c, double* J) {
+      c[0] = 1 - (x[0] - 3) * (x[0] - 3);
+      if (J) J[0] = -2 * (x[0] - 3);
+    }
+  } p;
+  codex::SqpSolver<1> solver;
+  Vec<1> x(3.0);
+  const auto r = solver.minimize(p, x, Vec<1>(-10), Vec<1>(10));
+  EXPECT_TRUE(r.feasible);
+  EXPECT_NEAR(x(0), 4.0, 1e-6);
+  EXPECT_NEAR(r.objective, 0.25, 1e-6);
+}
+
+TEST(Sqp, InfeasibleProblemReturnsTheLeastInfeasiblePoint) {
+  // x^2 + 1 <= 0 never holds; the least violation is 1, at x = 0.
+  struct Impossible {
+    int num_constraints() const { return 1; }
+    double objective(const double* x, double* g) {
+      if (g) g[0] = 1;
+      return x[0];
+    }
+    void constraints(const double* x, double* c, double* J) {
+      c[0] = x[0] * x[0] + 1;
+      if (J) J[0] = 2 * x[0];
+    }
+  } p;
+  codex::SqpSolver<1> solver;
+  Vec<1> x(2.0);
+  const auto r = solver.minimize(p, x, Vec<1>(-5), Vec<1>(5));
+  EXPECT_FALSE(r.feasible);
+  EXPECT_GE(r.max_violation, 1.0 - 1e-12);
+  EXPECT_LT(r.max_violation, 5.0);  // better than the start's 5
+}
+
+TEST(Sqp, NonFiniteValuesStopTheRunWithoutThrowing) {
+  struct NotANumber {
+    int num_constraints() const { return 1; }
+    double objective(const double*, double* g) {
+      if (g) g[0] = 0;
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    void constraints(const double*, double* c, double* J) {
+      c[0] = 0;
+      if (J) J[0] = 0;
+    }
+  } p;
+  codex::SqpSolver<1> solver;
+  Vec<1> x(0.0);
+  const auto r = solver.minimize(p, x, Vec<1>(-1), Vec<1>(1));
+  EXPECT_EQ(r.status, codex::SqpStatus::kNonFinite);
+  EXPECT_FALSE(r.converged());
+}
+
+TEST(Sqp, ProblemExceptionsPropagate) {
+  struct Throws {
+    int num_constraints() const { return 0; }
+    double objective(const double*, double*) { throw std::runtime_error("model error"); }
+    void constraints(const double*, double*, double*) {}
+  } p;
+  codex::SqpSolver<1> solver;
+  Vec<1> x(0.0);
+  EXPECT_THROW(solver.minimize(p, x, Vec<1>(-1), Vec<1>(1)), std::runtime_error);
+}
+
+TEST(Sqp, EvaluationLimitIsExact) {
+  BallRosenbrock<6> p;
+  codex::SqpOptions o;
+  o.max_evaluations = 7;
+  codex::SqpSolver<6> solver(o);
+  Vec<6> x = Vec<6>::Constant(-0.8);
+  const auto r = solver.minimize(p, x, Vec<6>::Constant(-2), Vec<6>::Constant(2));
+  EXPECT_EQ(r.status, codex::SqpStatus::kMaxEvaluations);
+  EXPECT_EQ(r.evaluations, 7);
+  EXPECT_EQ(p.evaluations, 7);
+}
+
+TEST(Sqp, BadInputIsRefusedWithItsName) {
+  codex::SqpOptions o;
+  o.max_evaluations = 0;
+  EXPECT_THROW(codex::SqpSolver<2>{o}, codex::Error);
+  TwoActiveConstraints p;
+  codex::SqpSolver<2> solver;
+  Vec<2> x(0, 0);
+  try {
+    solver.minimize(p, x, Vec<2>(1, 0), Vec<2>(0, 1));
+    FAIL() << "lo > hi accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bounds"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Sqp, FactoredBfgsUpdateMatchesTheDenseFormula) {
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  constexpr int N = 9;
+  for (int trial = 0; trial < 50; ++trial) {
+    Eigen::Matrix<double, N, N> M;
+    for (int i = 0; i < N * N; ++i) M.data()[i] = g(gen);
+    const Eigen::Matrix<double, N, N> B =
+        M * M.transpose() + 0.01 * Eigen::Matrix<double, N, N>::Identity();
+    Eigen::Matrix<double, N, N> L = B.llt().matrixL();
+    Vec<N> s, y;
+    for (int i = 0; i < N; ++i) {
+      s(i) = g(gen);
+      y(i) = g(gen);
+    }
+    if (s.dot(y) < 0) y = -y;
+    const Vec<N> Bs = B * s;
+    const Eigen::Matrix<double, N, N> expected =
+        B + y * y.transpose() / s.dot(y) - Bs * Bs.transpose() / s.dot(Bs);
+    ASSERT_TRUE(codex::detail::bfgs_update_cholesky_factor(L, s, y));
+    const Eigen::Matrix<double, N, N> got = L * L.transpose();
+    EXPECT_LT((got - expected).norm(), 1e-10 * expected.norm());
+    EXPECT_LT((got * s - y).norm(), 1e-9 * (1 + y.norm()));  // the secant condition
+    EXPECT_GT(L.diagonal().minCoeff(), 0.0);
+    EXPECT_EQ(L.template triangularView<Eigen::StrictlyUpper>().toDenseMatrix().norm(), 0.0);
+  }
+  // Curvature s'y <= 0 is refused and leaves L as it was.
+  Eigen::Matrix<double, 2, 2> L = Eigen::Matrix<double, 2, 2>::Identity();
+  EXPECT_FALSE(codex::detail::bfgs_update_cholesky_factor<2>(L, Vec<2>(1, 0), Vec<2>(-1, 0)));
+  EXPECT_EQ(L, (Eigen::Matrix<double, 2, 2>::Identity()));
+}
+
+double nlopt_objective(unsigned, const double* x, double* g, void* data) {
+  return static_cast<BallRosenbrock<8>*>(data)->objective(x, g);
+}
+void nlopt_constraints(unsigned, double* c, unsigned, const double* x, double* g, void* data) {
+  static_cast<BallRosenbrock<8>*>(data)->constraints(x, c, g);
+}
+
+TEST(Sqp, AgreesWithNloptSlsqpFromRandomStarts) {
+  // The same iteration as NLopt's SLSQP, so from the same starts both end at the same local
+  // optimum (this problem has two) to the solvers' tolerance.
+  constexpr int N = 8;
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int agree = 0;
+  const int trials = 30;
+  for (int t = 0; t < trials; ++t) {
+    Vec<N> x0;
+    for (int i = 0; i < N; ++i) x0(i) = u(gen);
+    BallRosenbrock<N> a, b;
+    Vec<N> xa = x0;
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, N);
+    const Vec<N> lo = Vec<N>::Constant(-2), hi = Vec<N>::Constant(2);
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_min_objective(opt, nlopt_objective, &a);
+    const double tol[2] = {1e-8, 1e-8};
+    nlopt_add_inequality_mconstraint(opt, 2, nlopt_constraints, &a, tol);
+    nlopt_set_xtol_rel(opt, 1e-6);
+    nlopt_set_maxeval(opt, 1000);
+    double fa = 0;
+    nlopt_optimize(opt, xa.data(), &fa);
+    nlopt_destroy(opt);
+    codex::SqpSolver<N> solver;
+    Vec<N> xb = x0;
+    const auto r = solver.minimize(b, xb, lo, hi);
+    EXPECT_TRUE(r.feasible);
+    if (std::abs(r.objective - fa) < 1e-6 && (xa - xb).norm() < 1e-3) ++agree;
+  }
+  EXPECT_GE(agree, trials - 2);
+}
+
+TEST(Sqp, SolvingAgainAllocatesNothing) {
+  BallRosenbrock<8> p;
+  codex::SqpSolver<8> solver;
+  const Vec<8> lo = Vec<8>::Constant(-2), hi = Vec<8>::Constant(2);
+  Vec<8> x = Vec<8>::Constant(0.3);
+  solver.minimize(p, x, lo, hi);  // sizes the workspace
+  x = Vec<8>::Constant(-0.4);
+  codex::SqpSolver<8>::Result r;
+  const long n = codex::testing::count_allocations([&] { r = solver.minimize(p, x, lo, hi); });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(r.feasible);
+}
+
+}  // namespace
