@@ -3,6 +3,8 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
+// The LEAP objects run twice in the same process, once with each local solver (NLopt's SLSQP,
+// the default, and codex's SqpSolver), so the two are compared on the same machine state.
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
@@ -18,8 +20,10 @@
 
 namespace {
 
+codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
+
 struct Row {
-  std::string hand, name;
+  std::string hand, name, solver;
   double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
          time_to_5_2core_s = 0;
   int found_2core = 0, failed_exact_check_2core = 0;
@@ -36,8 +40,10 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   Row row;
   row.hand = Hand::kName;
   row.name = name;
+  row.solver = codex::to_string(g_solver);
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o;
+    o.solver = g_solver;
     o.num_threads = 1;
     o.candidates_wanted = 1000;
     o.max_attempts = 200;
@@ -51,6 +57,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   }
   {  // Both cores: time to five candidates (2 s budget).
     codex::SynthesisOptions o;
+    o.solver = g_solver;
     o.num_threads = 2;
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
@@ -124,7 +131,8 @@ void large_meshes() {
 
 }  // namespace
 
-int main() {
+// The eight LEAP objects with the current g_solver.
+std::vector<Row> leap_rows() {
   using codex::Vector3;
   std::vector<Row> rows;
   rows.push_back(measure("sphere r4.5cm", codex::Sphere(0.045),
@@ -170,6 +178,16 @@ int main() {
                              {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle}};
     rows.push_back(measure("mesh box + button", sdf, mesh.bounds(), act));
   }
+  return rows;
+}
+
+int main() {
+  using codex::Vector3;
+  std::vector<Row> rows = leap_rows();
+  g_solver = codex::SynthesisSolver::kCodexSqp;
+  const std::vector<Row> sqp_rows = leap_rows();
+  g_solver = codex::SynthesisSolver::kNloptSlsqp;
+  const codex::Box box(Vector3(0.03, 0.04, 0.06));
   // The Allegro hand on the objects without an actuator (its own rows; not in the LEAP medians).
   std::vector<Row> allegro;
   using codex::AllegroHand;
@@ -191,20 +209,29 @@ int main() {
         measure<AllegroHand>("mesh sphere 2.3k tris", sdf, mesh.bounds(), std::nullopt));
   }
   std::printf(
-      "| hand | object | time per feasible candidate, 1 core | restart success | candidates/s, 2 "
-      "cores | 5 candidates in (2 cores) | l_bar min / median / max |\n"
-      "|---|---|---|---|---|---|---|\n");
+      "| hand | solver | object | time per feasible candidate, 1 core | restart success | "
+      "candidates/s, 2 cores | 5 candidates in (2 cores) | l_bar min / median / max |\n"
+      "|---|---|---|---|---|---|---|---|\n");
   std::vector<double> per, all_l, per_allegro;
   for (const auto& r : allegro) per_allegro.push_back(r.per_candidate_1core_s);
   std::vector<Row> all_rows = rows;
+  all_rows.insert(all_rows.end(), sqp_rows.begin(), sqp_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
+  std::vector<double> per_sqp, all_l_sqp;
+  double success_sqp = 0, success_nlopt = 0;
+  for (const auto& r : sqp_rows) {
+    per_sqp.push_back(r.per_candidate_1core_s);
+    all_l_sqp.insert(all_l_sqp.end(), r.l_bars.begin(), r.l_bars.end());
+    success_sqp += r.success_rate / sqp_rows.size();
+  }
+  for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
   for (const auto& r : all_rows) {
-    if (r.hand == "leap") {
+    if (r.hand == "leap" && r.solver == codex::to_string(codex::SynthesisSolver::kNloptSlsqp)) {
       per.push_back(r.per_candidate_1core_s);
       all_l.insert(all_l.end(), r.l_bars.begin(), r.l_bars.end());
     }
-    std::printf("| %s | %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n",
-                r.hand.c_str(), r.name.c_str(),
+    std::printf("| %s | %s | %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n",
+                r.hand.c_str(), r.solver.c_str(), r.name.c_str(),
                 1e3 * r.per_candidate_1core_s, 100 * r.success_rate, r.candidates_per_s_2core,
                 r.found_2core >= 5
                     ? (std::to_string(int(1e3 * r.time_to_5_2core_s)) + " ms").c_str()
@@ -217,8 +244,15 @@ int main() {
       "\nLEAP over objects: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
       "core\n",
       1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9));
-  std::printf("l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu)\n",
-              percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size());
+  std::printf("l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart "
+              "success %.0f %%\n",
+              percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size(),
+              100 * success_nlopt);
+  std::printf(
+      "LEAP with codex_sqp: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
+      "core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart success %.0f %%\n",
+      1e3 * percentile(per_sqp, 0.5), 1e3 * percentile(per_sqp, 0.9), percentile(all_l_sqp, 0.1),
+      percentile(all_l_sqp, 0.5), percentile(all_l_sqp, 0.9), all_l_sqp.size(), 100 * success_sqp);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",

@@ -114,9 +114,11 @@ void synthesize_and_check(
     const Object& object, const Eigen::AlignedBox3d& bounds,
     const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
     std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act, const std::string& what,
-    std::uint64_t seed, bool finger_collision = false) {
+    std::uint64_t seed, bool finger_collision = false,
+    codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp) {
   const Hand hand;
   codex::SynthesisOptions o;
+  o.solver = solver;
   o.problem.finger_collision = finger_collision;
   o.candidates_wanted = 3;
   o.max_attempts = 120;
@@ -174,7 +176,9 @@ TEST(Synthesizer, BoxCandidatesPassAnIndependentCheck) {
   synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
                        one(codex::make_collision_geometry(b)), std::nullopt, "box", 2);
 }
-TEST(Synthesizer, CylinderWithActuationPassesAnIndependentCheck) {
+// A side button on a 3 x 8 cm cylinder, pressed by the index or the middle finger.
+void check_cylinder_side_button(const std::string& what, std::uint64_t seed,
+                                codex::SynthesisSolver solver) {
   const codex::Cylinder cyl(0.03, 0.08);
   codex::ActuationSpec act;
   act.p_act_object = Vector3(0.03, 0, 0.04);
@@ -182,7 +186,10 @@ TEST(Synthesizer, CylinderWithActuationPassesAnIndependentCheck) {
   act.allowed_fingers = {codex::LeapFinger::kIndex, codex::LeapFinger::kMiddle};
   synthesize_and_check(cyl,
                        Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
-                       one(codex::make_collision_geometry(cyl)), act, "cylinder", 3);
+                       one(codex::make_collision_geometry(cyl)), act, what, seed, false, solver);
+}
+TEST(Synthesizer, CylinderWithActuationPassesAnIndependentCheck) {
+  check_cylinder_side_button("cylinder", 3, codex::SynthesisSolver::kNloptSlsqp);
 }
 // A top button pressed along the cylinder's axis: the three other fingertips alone must hold.
 TEST(Synthesizer, TopButtonGraspsHoldWithoutTheActuationFinger) {
@@ -210,6 +217,22 @@ TEST(Synthesizer, SprayBottleTriggerIsPressedByTheIndexFinger) {
        codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.045, 0, 0.065))}};
   synthesize_and_check(tool, codex::testing::spray_bottle_bounds(), parts, act, "spray bottle", 4);
 }
+// codex's own SQP solver in place of NLopt's SLSQP: its candidates pass the same independent
+// check, on both hands, with and without an actuator.
+TEST(Synthesizer, CodexSqpCandidatesPassTheSameIndependentCheck) {
+  const auto sqp = codex::SynthesisSolver::kCodexSqp;
+  const codex::Box b(Vector3(0.03, 0.04, 0.06));
+  synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
+                       one(codex::make_collision_geometry(b)), std::nullopt, "box, codex sqp", 2,
+                       true, sqp);
+  check_cylinder_side_button("cylinder, codex sqp", 3, sqp);
+  const codex::Sphere sphere(0.04);
+  synthesize_and_check<codex::AllegroHand>(
+      sphere, Eigen::AlignedBox3d(Vector3::Constant(-0.04), Vector3::Constant(0.04)),
+      one(codex::make_collision_geometry(sphere)), std::nullopt, "allegro sphere, codex sqp", 1,
+      true, sqp);
+}
+
 TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {
   const auto mesh = codex::testing::uv_sphere(0.045, 24, 48);
   const codex::MeshSdf sdf(mesh);

@@ -12,7 +12,10 @@
 //   3. fingers half closed plus noise, then a damped least-squares pass that pulls every fingertip
 //   to
 //      the surface (and the actuation finger to p_act along d_act);
-//   4. SLSQP (analytic gradients, xtol 1e-6, at most 1000 evaluations, FRoGGeR's settings);
+//   4. sequential quadratic programming from there (analytic gradients, xtol 1e-6, at most 1000
+//      evaluations, FRoGGeR's settings): NLopt's SLSQP by default (what FRoGGeR runs), or codex's
+//      SqpSolver (SynthesisSolver::kCodexSqp: Kraft's SLSQP iteration with its subproblem solved
+//      by a dual active-set QP, codex/optim/sqp.hpp; benchmarks/README.md compares the two);
 //   5. the result is kept only if every constraint holds when re-evaluated.
 // Attempts run in batches of one per thread; the run stops after a batch once enough candidates are
 // found, the attempt budget is spent, the time budget has passed or the progress callback says
@@ -25,6 +28,8 @@
 #include <codex/parallel.hpp>
 #include <codex/synthesis/functional_grasp_problem.hpp>
 
+#include <codex/optim/sqp.hpp>
+
 #include <nlopt.h>
 
 #include <atomic>
@@ -33,8 +38,20 @@
 
 namespace codex {
 
+// The local solver each restart runs. kNloptSlsqp stays the default until the six example tasks
+// have been measured end to end with kCodexSqp's candidates (benchmarks/README.md, issue 22).
+enum class SynthesisSolver {
+  kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
+  kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
+};
+
+inline const char* to_string(SynthesisSolver s) {
+  return s == SynthesisSolver::kCodexSqp ? "codex_sqp" : "nlopt_slsqp";
+}
+
 struct SynthesisOptions {
   FunctionalGraspOptions problem;
+  SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
   int candidates_wanted = 5;
   int max_attempts = 400;
   double time_budget_s = 20.0;
@@ -315,8 +332,6 @@ class FunctionalGraspSynthesizer {
     const auto start = std::chrono::steady_clock::now();
     problem.set_contact_tangents(x.data());
 
-    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
-    detail::NloptBridge<Problem> bridge{&problem, opt, nullptr};
     Variables lo, hi;
     for (int k = 0; k < 3; ++k) {
       lo[k] = bounds_.min()(k) - options_.problem.palm_range_m;
@@ -329,22 +344,39 @@ class FunctionalGraspSynthesizer {
       hi[6 + j] = hand_->tree().upper_limits()(j);
     }
     for (int k = 0; k < kNumVariables; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
-    nlopt_set_lower_bounds(opt, lo.data());
-    nlopt_set_upper_bounds(opt, hi.data());
-    nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
-    const std::vector<double> tol(static_cast<std::size_t>(problem.num_constraints()), 1e-8);
-    nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(problem.num_constraints()),
-                                     &decltype(bridge)::constraints, &bridge, tol.data());
-    nlopt_set_xtol_rel(opt, options_.xtol_rel);
-    nlopt_set_maxeval(opt, options_.max_evaluations);
-    nlopt_set_maxtime(opt, options_.solve_time_limit_s);
-    double f = 0;
-    nlopt_result rc = NLOPT_FAILURE;
-    rc = nlopt_optimize(opt, x.data(), &f);
-    nlopt_destroy(opt);
-    if (bridge.error)
-      std::rethrow_exception(bridge.error);  // a bug or bad input, not an infeasible start
-    converged = rc > 0 && rc != NLOPT_MAXEVAL_REACHED && rc != NLOPT_MAXTIME_REACHED;
+    if (options_.solver == SynthesisSolver::kCodexSqp) {
+      SqpOptions so;
+      so.max_evaluations = options_.max_evaluations;
+      so.xtol_rel = options_.xtol_rel;
+      so.time_limit_s = options_.solve_time_limit_s;
+      so.feasibility_tolerance = options_.acceptance_slack;  // the point kept is one we accept
+      SqpSolver<kNumVariables> solver(so);
+      using Vec = typename SqpSolver<kNumVariables>::Vector;
+      Vec xv = Eigen::Map<const Vec>(x.data());
+      // Problem exceptions (a bug or bad input, not an infeasible start) propagate from here.
+      const auto r = solver.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
+                                     Eigen::Map<const Vec>(hi.data()));
+      converged = r.converged();
+      Eigen::Map<Vec>(x.data()) = xv;
+    } else {
+      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
+      detail::NloptBridge<Problem> bridge{&problem, opt, nullptr};
+      nlopt_set_lower_bounds(opt, lo.data());
+      nlopt_set_upper_bounds(opt, hi.data());
+      nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
+      const std::vector<double> tol(static_cast<std::size_t>(problem.num_constraints()), 1e-8);
+      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(problem.num_constraints()),
+                                       &decltype(bridge)::constraints, &bridge, tol.data());
+      nlopt_set_xtol_rel(opt, options_.xtol_rel);
+      nlopt_set_maxeval(opt, options_.max_evaluations);
+      nlopt_set_maxtime(opt, options_.solve_time_limit_s);
+      double f = 0;
+      const nlopt_result rc = nlopt_optimize(opt, x.data(), &f);
+      nlopt_destroy(opt);
+      if (bridge.error)
+        std::rethrow_exception(bridge.error);  // a bug or bad input, not an infeasible start
+      converged = rc > 0 && rc != NLOPT_MAXEVAL_REACHED && rc != NLOPT_MAXTIME_REACHED;
+    }
     if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
       return std::nullopt;
 
