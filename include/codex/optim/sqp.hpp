@@ -15,14 +15,15 @@
 //      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
 //      search (accept when the merit falls by a tenth of its predicted decrease, else shrink by
 //      the minimiser of the quadratic model, at least to 0.1, at most ten times);
-//   3. a BFGS update of B with Powell's damping (B stays positive definite); B = I initially and
-//      after a search direction that is not a descent direction of the merit (up to five resets).
+//   3. a BFGS update of B with Powell's damping (B stays positive definite); B = I initially,
+//      after a search direction that is not a descent direction of the merit, and after a QP
+//      that rounding defeated (B grown too ill-conditioned) — five resets at most, as Kraft's.
 // Stopping follows NLopt's SLSQP wrapper as codex used it: after every line search, when no
-// coordinate moved by more than xtol_rel times its magnitude; after max_evaluations evaluations;
-// or after time_limit_s. The point returned is the best one evaluated: the lowest objective among
-// the feasible ones (every c_j <= feasibility_tolerance), else the least infeasible (as NLopt's
-// SLSQP wrapper does since version 2.7; a run that converges to a feasible point returns it or
-// a better one it passed).
+// coordinate moved by more than xtol_rel times its magnitude (and before one, when the QP's step
+// from a consistent linearisation is that small: a KKT point); after max_evaluations
+// evaluations; or after time_limit_s. The point returned is the best one evaluated: the lowest
+// objective among the feasible ones (every c_j <= feasibility_tolerance), else the least
+// infeasible (as NLopt's current SLSQP wrapper does).
 //
 // The problem is evaluated through the same two calls NLopt's callbacks make,
 //   double objective(const double* x, double* grad /* may be null */);
