@@ -249,13 +249,12 @@ class SqpSolver {
       const Vector s = x - x0_;
       Vector y = (g_ - g0_) + (A_ - A0_).transpose() * lambda_;
       const Vector Bs = L_ * (L_.transpose() * s);
-      double sy = s.dot(y);
+      const double sy = s.dot(y);
       const double sBs = s.dot(Bs);
       if (!(sBs > 0)) continue;
       if (sy < 0.2 * sBs) {
         const double theta = 0.8 * sBs / (sBs - sy);
-        y = theta * y + (1 - theta) * Bs;
-        sy = 0.2 * sBs;
+        y = theta * y + (1 - theta) * Bs;  // now s'y = 0.2 s'Bs
       }
       // B + yy'/sy - Bs Bs'/sBs, on the Cholesky factor.
       if (!detail::bfgs_update_cholesky_factor(L_, s, y)) reset_hessian();
