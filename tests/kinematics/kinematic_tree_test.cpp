@@ -124,6 +124,32 @@ TEST(KinematicTree, JacobiansMatchFiniteDifferencesInWorldLocalAndFloatingForms)
   }
 }
 
+TEST(KinematicTree, PointGradientIsTheProjectedJacobianAndAddsIntoTheRow) {
+  std::mt19937_64 gen(704);
+  const KinematicTree tree = make_tree(gen);
+  auto s = tree.make_state();
+  const Eigen::Vector3d q(-0.4, 0.9, 0.06);
+  const Pose base = codex::make_pose<double>(codex::random_rotation(gen), Vector3(0.3, -0.1, 0.2));
+  tree.forward_kinematics(q, base, s);
+  for (int link : {1, 2, 3, 4}) {
+    const Vector3 p_link = 0.05 * codex::random_normal3(gen);
+    const Vector3 g = codex::random_normal3(gen);
+    KinematicTree::Jacobian J(6, 3);
+    tree.point_jacobian(s, link, p_link, J);
+    // Written into the middle of a longer row that already holds values: only the first
+    // num_dofs entries of the passed block change, by g' J.
+    Eigen::Matrix<double, 1, 7> row;
+    row << 1, 2, 3, 4, 5, 6, 7;
+    const Eigen::Matrix<double, 1, 7> before = row;
+    tree.add_point_gradient(s, link, s.T_world_link[link] * p_link, g, row.segment<3>(2));
+    const Eigen::Matrix<double, 1, 3> expected = g.transpose() * J.topRows<3>();
+    EXPECT_NEAR((row.segment<3>(2) - before.segment<3>(2) - expected).norm(), 0.0, 1e-12)
+        << "link " << link;
+    EXPECT_EQ(row.head<2>(), before.head<2>());
+    EXPECT_EQ(row.tail<2>(), before.tail<2>());
+  }
+}
+
 TEST(KinematicTree, LimitsAndBadInput) {
   std::mt19937_64 gen(703);
   const KinematicTree tree = make_tree(gen);

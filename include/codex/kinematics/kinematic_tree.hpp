@@ -222,6 +222,24 @@ class KinematicTree {
     }
   }
 
+  // g' dp/dq for the point p_world fixed on `link` (world frame, after forward_kinematics), added
+  // into the first num_dofs entries of row: g . (z x (p - o)) for a revolute ancestor with world
+  // axis z through o, g . z for a prismatic one; other entries are left as they are. What
+  // point_jacobian's top rows give as g' J, without forming J (a scalar constraint's gradient on a
+  // hot path: no allocation, a few flops per ancestor).
+  template <typename Row>
+  void add_point_gradient(const KinematicState& state, int link, const Vector3& p_world,
+                          const Vector3& g, Row&& row) const {
+    for (int dof : ancestor_dofs(link)) {
+      const auto k = static_cast<std::size_t>(dof);
+      const Vector3& z = state.joint_axis_world[k];
+      if (joints_[static_cast<std::size_t>(joint_of_dof_[k])].type == JointType::kRevolute)
+        row(dof) += (p_world - state.joint_origin_world[k]).cross(g).dot(z);
+      else
+        row(dof) += g.dot(z);
+    }
+  }
+
   // As point_jacobian, with rows expressed in the link's own frame.
   void point_jacobian_local(const KinematicState& state, int link, const Vector3& p_link,
                             Eigen::Ref<Jacobian> J) const {
