@@ -235,23 +235,19 @@ class FunctionalGraspProblem {
       }
       row += 2;
     }
-    // Capsules against the object and the table.
+    // Capsules against the object and the table (gradient rows g' dp/dx formed directly).
     for (std::size_t k = 0; k < collision_.size(); ++k) {
-      const auto [d, point_link] = capsule_object_distance(k);
+      const int link = collision_.capsule(k).link;
+      const auto [d, point] = capsule_object_distance(k);
       const double required =
           fingertip_capsule_[k] ? -options_.fingertip_penetration_m : options_.collision_margin_m;
       c[row] = required - d;
-      if (jac) {
-        const Vector3 pw =
-            state_.T_world_link[static_cast<std::size_t>(collision_.capsule(k).link)] * point_link;
-        J_row(row) = -(object_->gradient(pw).transpose() *
-                       point_jacobian(collision_.capsule(k).link, point_link));
-      }
+      if (jac) add_point_gradient(link, point, -object_->gradient(point), J_row(row));
       ++row;
       if (has_table()) {
-        const auto [dt, low_link] = capsule_table_distance(k);
+        const auto [dt, low] = capsule_table_distance(k);
         c[row] = options_.table_margin_m - dt;
-        if (jac) J_row(row) = -point_jacobian(collision_.capsule(k).link, low_link).row(2);
+        if (jac) add_point_gradient(link, low, -Vector3::UnitZ(), J_row(row));
         ++row;
       }
     }
@@ -310,9 +306,8 @@ class FunctionalGraspProblem {
         const auto& cb = collision_.capsule(best_b);
         const Vector3 u =
             (best_points.on_first - best_points.on_second) / best_points.distance;
-        const Vector3 pa = ca.a_link + best_points.s * (ca.b_link - ca.a_link);
-        const Vector3 pb = cb.a_link + best_points.t * (cb.b_link - cb.a_link);
-        J_row(row) = -(u.transpose() * (point_jacobian(ca.link, pa) - point_jacobian(cb.link, pb)));
+        add_point_gradient(ca.link, best_points.on_first, -u, J_row(row));
+        add_point_gradient(cb.link, best_points.on_second, u, J_row(row));
       }
       ++row;
     }
@@ -361,12 +356,10 @@ class FunctionalGraspProblem {
 
   // Jacobians w.r.t. x (3 x kNumVariables) after update(x): of a point fixed on a link, of a link's angular
   // velocity, of a fingertip's contact point.
-  Eigen::Matrix<double, 3, kNumVariables> point_jacobian(int link, const Vector3& p_link) {
-    hand_->tree().floating_point_jacobian(state_, link, p_link, J6_);
-    Eigen::Matrix<double, 3, kNumVariables> J;
-    J.template leftCols<3>() = J6_.block<3, 3>(0, 0);
-    J.template middleCols<3>(3) = J6_.block<3, 3>(0, 3) * left_jacobian_;
-    J.template rightCols<kNumJoints>() = J6_.template block<3, kNumJoints>(0, 6);
+  Eigen::Matrix<double, 3, kNumVariables> point_jacobian(int link, const Vector3& p_link) const {
+    const Vector3 p = state_.T_world_link[static_cast<std::size_t>(link)] * p_link;
+    Eigen::Matrix<double, 3, kNumVariables> J = Eigen::Matrix<double, 3, kNumVariables>::Zero();
+    for (int r = 0; r < 3; ++r) add_point_gradient(link, p, Vector3::Unit(r), J.row(r));
     return J;
   }
   Eigen::Matrix<double, 3, kNumVariables> link_angular_jacobian(int link) {
@@ -377,6 +370,17 @@ class FunctionalGraspProblem {
     J.template rightCols<kNumJoints>() = J6_.template block<3, kNumJoints>(3, 6);
     return J;
   }
+  // g' dp/dx for the point p (object frame) fixed on `link`, added into row (1 x kNumVariables):
+  // what g' point_jacobian(link, p_link) gives, without forming the Jacobian. The palm's rotation
+  // columns are (p - t) x g through the SO(3) left Jacobian of r.
+  template <typename Row>
+  void add_point_gradient(int link, const Vector3& p, const Vector3& g, Row&& row) const {
+    row.template head<3>() += g.transpose();
+    row.template segment<3>(3) +=
+        (p - state_.T_world_root.translation()).cross(g).transpose() * left_jacobian_;
+    hand_->tree().add_point_gradient(state_, link, p, g, row.template tail<kNumJoints>());
+  }
+
   // Computed once per x (the contact rows, the actuation rows and dl*/dx all use it).
   const Eigen::Matrix<double, 3, kNumVariables>& tip_jacobian(int f) {
     const auto k = static_cast<std::size_t>(f);
@@ -440,29 +444,33 @@ class FunctionalGraspProblem {
     return g;
   }
 
-  // Object distance of capsule k and the sample point (link frame) that attains it.
-  std::pair<double, Vector3> capsule_object_distance(std::size_t k) const {
+  // Capsule k's end points in the object frame.
+  std::pair<Vector3, Vector3> capsule_ends(std::size_t k) const {
     const auto& cap = collision_.capsule(k);
     const Pose& T = state_.T_world_link[static_cast<std::size_t>(cap.link)];
+    return {T.linear() * cap.a_link + T.translation(), T.linear() * cap.b_link + T.translation()};
+  }
+  // Object distance of capsule k and the sample point (object frame) that attains it.
+  std::pair<double, Vector3> capsule_object_distance(std::size_t k) const {
+    const auto [a, b] = capsule_ends(k);
     const int n = std::max(2, options_.capsule_samples);
     double best = std::numeric_limits<double>::infinity();
-    Vector3 best_point = cap.a_link;
+    Vector3 best_point = a;
     for (int s = 0; s < n; ++s) {
-      const Vector3 pl = cap.a_link + (cap.b_link - cap.a_link) * (double(s) / (n - 1));
-      const double d = object_->distance(T * pl);
+      const Vector3 p = a + (b - a) * (double(s) / (n - 1));
+      const double d = object_->distance(p);
       if (d < best) {
         best = d;
-        best_point = pl;
+        best_point = p;
       }
     }
-    return {best - cap.radius, best_point};
+    return {best - collision_.capsule(k).radius, best_point};
   }
+  // Table clearance of capsule k and its lower end point (object frame).
   std::pair<double, Vector3> capsule_table_distance(std::size_t k) const {
-    const auto& cap = collision_.capsule(k);
-    const Pose& T = state_.T_world_link[static_cast<std::size_t>(cap.link)];
-    const double za = (T * cap.a_link).z(), zb = (T * cap.b_link).z();
-    return za <= zb ? std::pair{za - options_.table_height_m - cap.radius, cap.a_link}
-                    : std::pair{zb - options_.table_height_m - cap.radius, cap.b_link};
+    const auto [a, b] = capsule_ends(k);
+    const Vector3& low = a.z() <= b.z() ? a : b;
+    return {low.z() - options_.table_height_m - collision_.capsule(k).radius, low};
   }
 
   const Hand* hand_;
