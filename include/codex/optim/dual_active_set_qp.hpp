@@ -23,11 +23,24 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace codex {
+
+namespace detail {
+// sqrt(a^2 + b^2) for Givens rotations: std::hypot's care for overflow and underflow costs more
+// than the rest of a rotation, so it is taken only where the plain formula could lose accuracy
+// (the entries rotated here, Cholesky factors and constraint normals in their basis, are almost
+// always far from both limits).
+inline double givens_norm(double a, double b) {
+  const double h = std::sqrt(a * a + b * b);
+  return h > 1e-150 && h < 1e150 ? h : std::hypot(a, b);
+}
+}  // namespace detail
 
 enum class QpStatus {
   kOptimal,
@@ -114,15 +127,18 @@ class DualActiveSetQp {
     L.transpose().template triangularView<Eigen::Upper>().solveInPlace(out.x);
     q_ = 0;
     const int total = m + 2 * N;
+    is_active_.assign(static_cast<std::size_t>(total), 0);  // no allocation once sized
     const int max_iterations = 10 * (total + N) + 50;
     int iterations = 0;
     while (true) {
       // The most violated constraint not in the active set.
       int p = -1;
       double worst = -tolerance;
+      row_slack_.noalias() = C * out.x;
+      row_slack_ -= b;
       for (int i = 0; i < total; ++i) {
-        if (is_active(i)) continue;
-        const double s = slack(i, C, b, lo, hi, out.x);
+        if (is_active_[static_cast<std::size_t>(i)]) continue;
+        const double s = i < m ? row_slack_(i) : slack(i, C, b, lo, hi, out.x);
         if (s < worst) {
           worst = s;
           p = i;
@@ -173,11 +189,6 @@ class DualActiveSetQp {
  private:
   // Constraint i: rows of C first, then the N lower bounds, then the N upper bounds (an infinite
   // bound has infinite slack and never enters).
-  bool is_active(int i) const {
-    for (int j = 0; j < q_; ++j)
-      if (active_[static_cast<std::size_t>(j)] == i) return true;
-    return false;
-  }
   double slack(int i, const Rows& C, const Eigen::VectorXd& b, const Vector& lo, const Vector& hi,
                const Vector& x) const {
     const int m = static_cast<int>(C.rows());
@@ -218,7 +229,7 @@ class DualActiveSetQp {
   }
   void add_constraint(int p, Vector d, double u_p) {
     for (int j = N - 1; j > q_; --j) {
-      const double h = std::hypot(d(j - 1), d(j));
+      const double h = detail::givens_norm(d(j - 1), d(j));
       if (h == 0) continue;
       const double c = d(j - 1) / h, s = d(j) / h;
       d(j - 1) = h;
@@ -227,10 +238,12 @@ class DualActiveSetQp {
     }
     for (int k = 0; k <= q_; ++k) R_(k, q_) = d(k);
     active_[static_cast<std::size_t>(q_)] = p;
+    is_active_[static_cast<std::size_t>(p)] = 1;
     u_(q_) = u_p;
     ++q_;
   }
   void drop_constraint(int l) {
+    is_active_[static_cast<std::size_t>(active_[static_cast<std::size_t>(l)])] = 0;
     for (int j = l; j < q_ - 1; ++j) {
       R_.col(j) = R_.col(j + 1);
       active_[static_cast<std::size_t>(j)] = active_[static_cast<std::size_t>(j + 1)];
@@ -239,7 +252,7 @@ class DualActiveSetQp {
     --q_;
     // R is upper Hessenberg from column l on: rotate rows (j, j+1) to clear R(j+1, j).
     for (int j = l; j < q_; ++j) {
-      const double h = std::hypot(R_(j, j), R_(j + 1, j));
+      const double h = detail::givens_norm(R_(j, j), R_(j + 1, j));
       if (h == 0) continue;
       const double c = R_(j, j) / h, s = R_(j + 1, j) / h;
       for (int k = j; k < q_; ++k) {
@@ -272,6 +285,8 @@ class DualActiveSetQp {
   Matrix R_ = Matrix::Zero();
   Vector u_ = Vector::Zero(), r_ = Vector::Zero();
   std::array<int, N> active_{};
+  std::vector<char> is_active_;  // per constraint (rows, lower bounds, upper bounds)
+  Eigen::VectorXd row_slack_;    // C x - b at the current iterate
   int q_ = 0;
   Eigen::VectorXd u_rows_;
   Vector u_lo_ = Vector::Zero(), u_hi_ = Vector::Zero();

@@ -113,7 +113,7 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
   // Rotate v into its first entry (R becomes upper Hessenberg), add the rank one, and rotate R
   // back to triangular.
   for (int k = N - 1; k > 0; --k) {
-    const double h = std::hypot(v(k - 1), v(k));
+    const double h = detail::givens_norm(v(k - 1), v(k));
     if (h == 0) continue;
     const double c = v(k - 1) / h, sn = v(k) / h;
     v(k - 1) = h;
@@ -122,7 +122,7 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
   }
   R.row(0) += v(0) * u.transpose();
   for (int k = 0; k + 1 < N; ++k) {
-    const double h = std::hypot(R(k, k), R(k + 1, k));
+    const double h = detail::givens_norm(R(k, k), R(k + 1, k));
     if (h == 0) continue;
     rotate_rows(k, k + 1, R(k, k) / h, R(k + 1, k) / h);
     R(k + 1, k) = 0;
