@@ -7,6 +7,10 @@
 #include <codex/optim/sqp.hpp>
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <vector>
 #include <nlopt.h>
 
 #include <random>
@@ -197,6 +201,51 @@ TEST(Sqp, EvaluationLimitIsExact) {
   EXPECT_EQ(r.status, codex::SqpStatus::kMaxEvaluations);
   EXPECT_EQ(r.evaluations, 7);
   EXPECT_EQ(p.evaluations, 7);
+}
+
+// Records which calls asked for gradients: the solver asks only at points a line search accepted,
+// each right after the value-only call that evaluated that point (and at the start).
+struct GradientCallLog {
+  BallRosenbrock<6> inner;
+  std::vector<std::array<double, 6>> points;
+  std::vector<bool> with_gradient;
+  int num_constraints() const { return inner.num_constraints(); }
+  double objective(const double* x, double* g) {
+    std::array<double, 6> p;
+    std::copy(x, x + 6, p.begin());
+    points.push_back(p);
+    with_gradient.push_back(g != nullptr);
+    return inner.objective(x, g);
+  }
+  void constraints(const double* x, double* c, double* J) {
+    // The constraints' Jacobian is asked for exactly when the objective's gradient was.
+    EXPECT_EQ(J != nullptr, with_gradient.back());
+    EXPECT_TRUE(std::equal(x, x + 6, points.back().begin()));
+    inner.constraints(x, c, J);
+  }
+};
+
+TEST(Sqp, GradientsOnlyAtAcceptedPointsAfterTheirValueCall) {
+  GradientCallLog p;
+  codex::SqpSolver<6> solver;
+  Vec<6> x = Vec<6>::Constant(-0.8);
+  const auto r = solver.minimize(p, x, Vec<6>::Constant(-2), Vec<6>::Constant(2));
+  EXPECT_TRUE(r.converged()) << codex::to_string(r.status);
+  ASSERT_GE(p.points.size(), 3u);
+  EXPECT_TRUE(p.with_gradient[0]);  // the starting point
+  int gradient_calls = 0, value_calls = 0;
+  for (std::size_t k = 1; k < p.points.size(); ++k) {
+    if (!p.with_gradient[k]) {
+      ++value_calls;
+      continue;
+    }
+    ++gradient_calls;
+    EXPECT_FALSE(p.with_gradient[k - 1]) << "call " << k;
+    EXPECT_EQ(p.points[k], p.points[k - 1]) << "call " << k;
+  }
+  EXPECT_GT(gradient_calls, 0);
+  EXPECT_GE(value_calls, gradient_calls);
+  EXPECT_EQ(r.evaluations, static_cast<int>(p.points.size()));
 }
 
 TEST(Sqp, BadInputIsRefusedWithItsName) {

@@ -29,8 +29,12 @@
 //   double objective(const double* x, double* grad /* may be null */);
 //   void constraints(const double* x, double* c, double* jac /* row-major m x N, may be null */);
 //   int num_constraints() const;
-// and the solver asks for gradients only where it uses them (the first point of every line
-// search, and the accepted point when the search took more than one step).
+// and the solver asks for gradients only where it uses them: at the point each line search
+// accepts. Its trial points are evaluated without (in synthesis the full step is rarely accepted,
+// so a gradient there was mostly wasted); the problem is expected to keep what it computed at x
+// (the kinematics, in synthesis) for the gradient call that follows at the same x. Each
+// objective-and-constraints call pair, that gradient call included, counts as one evaluation
+// against max_evaluations.
 //
 // Sizes: N is compile-time; the constraint rows are dynamic and kept between solves, so a solver
 // reused on problems of one shape allocates nothing. One solver per thread.
@@ -222,14 +226,9 @@ class SqpSolver {
       A0_ = A_;
       const double merit0 = f + penalty0;
       Vector step = d_;
-      bool have_gradient = false;
       for (int line = 1;; ++line) {
         x = (x0_ + step).cwiseMax(lo).cwiseMin(hi);
-        const bool with_gradient = line == 1;
-        if (!evaluate(problem, x, f, with_gradient ? g_ : gt_, c_, with_gradient ? &A_ : nullptr,
-                      result))
-          return finish(result, x);
-        have_gradient = with_gradient;
+        if (!evaluate(problem, x, f, gt_, c_, nullptr, result)) return finish(result, x);
         consider_best(x, f, c_, result);
         const double change = f + penalty(c_) - merit0;
         if (change <= predicted / 10 || line >= options_.max_line_search_steps) break;
@@ -238,7 +237,7 @@ class SqpSolver {
         step *= alpha;
         predicted *= alpha;
       }
-      if (!have_gradient && !evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
+      if (!evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
       // Converged when no coordinate moved by more than xtol_rel of its size.
       if (within_xtol(x - x0_, x)) {
         result.status = SqpStatus::kXtolReached;
