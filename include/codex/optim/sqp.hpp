@@ -228,7 +228,8 @@ class SqpSolver {
       Vector step = d_;
       for (int line = 1;; ++line) {
         x = (x0_ + step).cwiseMax(lo).cwiseMin(hi);
-        if (!evaluate(problem, x, f, gt_, c_, nullptr, result)) return finish(result, x);
+        // Value only (g_ is not written without A).
+        if (!evaluate(problem, x, f, g_, c_, nullptr, result)) return finish(result, x);
         consider_best(x, f, c_, result);
         const double change = f + penalty(c_) - merit0;
         if (change <= predicted / 10 || line >= options_.max_line_search_steps) break;
@@ -381,7 +382,7 @@ class SqpSolver {
   Rows A_, A0_, C_;
   AugRows C_aug_;
   Eigen::VectorXd c_, lambda_, mu_;
-  Vector g_ = Vector::Zero(), g0_ = Vector::Zero(), gt_ = Vector::Zero(), d_ = Vector::Zero(),
+  Vector g_ = Vector::Zero(), g0_ = Vector::Zero(), d_ = Vector::Zero(),
          x0_ = Vector::Zero(), best_x_ = Vector::Zero();
 };
 

@@ -238,14 +238,15 @@ class FunctionalGraspProblem {
     // Capsules against the object and the table (gradient rows g' dp/dx formed directly).
     for (std::size_t k = 0; k < collision_.size(); ++k) {
       const int link = collision_.capsule(k).link;
-      const auto [d, point] = capsule_object_distance(k);
+      const auto [a, b] = capsule_ends(k);
+      const auto [d, point] = capsule_object_distance(k, a, b);
       const double required =
           fingertip_capsule_[k] ? -options_.fingertip_penetration_m : options_.collision_margin_m;
       c[row] = required - d;
       if (jac) add_point_gradient(link, point, -object_->gradient(point), J_row(row));
       ++row;
       if (has_table()) {
-        const auto [dt, low] = capsule_table_distance(k);
+        const auto [dt, low] = capsule_table_distance(k, a, b);
         c[row] = options_.table_margin_m - dt;
         if (jac) add_point_gradient(link, low, -Vector3::UnitZ(), J_row(row));
         ++row;
@@ -448,11 +449,12 @@ class FunctionalGraspProblem {
   std::pair<Vector3, Vector3> capsule_ends(std::size_t k) const {
     const auto& cap = collision_.capsule(k);
     const Pose& T = state_.T_world_link[static_cast<std::size_t>(cap.link)];
-    return {T.linear() * cap.a_link + T.translation(), T.linear() * cap.b_link + T.translation()};
+    return {T * cap.a_link, T * cap.b_link};
   }
-  // Object distance of capsule k and the sample point (object frame) that attains it.
-  std::pair<double, Vector3> capsule_object_distance(std::size_t k) const {
-    const auto [a, b] = capsule_ends(k);
+  // Object distance of capsule k (end points a, b in the object frame) and the sample point
+  // (object frame) that attains it.
+  std::pair<double, Vector3> capsule_object_distance(std::size_t k, const Vector3& a,
+                                                     const Vector3& b) const {
     const int n = std::max(2, options_.capsule_samples);
     double best = std::numeric_limits<double>::infinity();
     Vector3 best_point = a;
@@ -467,8 +469,8 @@ class FunctionalGraspProblem {
     return {best - collision_.capsule(k).radius, best_point};
   }
   // Table clearance of capsule k and its lower end point (object frame).
-  std::pair<double, Vector3> capsule_table_distance(std::size_t k) const {
-    const auto [a, b] = capsule_ends(k);
+  std::pair<double, Vector3> capsule_table_distance(std::size_t k, const Vector3& a,
+                                                    const Vector3& b) const {
     const Vector3& low = a.z() <= b.z() ? a : b;
     return {low.z() - options_.table_height_m - collision_.capsule(k).radius, low};
   }
