@@ -3,8 +3,9 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
-// The LEAP objects run twice in the same process, once with each local solver (NLopt's SLSQP,
-// the default, and codex's SqpSolver), so the two are compared on the same machine state.
+// The LEAP objects run three times in the same process: with each local solver (NLopt's SLSQP,
+// the default, and codex's SqpSolver), and with codex's SqpSolver under its non-monotone line
+// search (memory 5), so they are compared on the same machine state.
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
@@ -21,6 +22,7 @@
 namespace {
 
 codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
+int g_nonmonotone_memory = 1;  // kCodexSqp's SqpOptions::nonmonotone_memory
 
 struct Row {
   std::string hand, name, solver;
@@ -41,9 +43,11 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   row.hand = Hand::kName;
   row.name = name;
   row.solver = codex::to_string(g_solver);
+  if (g_nonmonotone_memory > 1) row.solver += " M=" + std::to_string(g_nonmonotone_memory);
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o;
     o.solver = g_solver;
+    o.sqp_nonmonotone_memory = g_nonmonotone_memory;
     o.num_threads = 1;
     o.candidates_wanted = 1000;
     o.max_attempts = 200;
@@ -58,6 +62,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   {  // Both cores: time to five candidates (2 s budget).
     codex::SynthesisOptions o;
     o.solver = g_solver;
+    o.sqp_nonmonotone_memory = g_nonmonotone_memory;
     o.num_threads = 2;
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
@@ -186,6 +191,9 @@ int main() {
   std::vector<Row> rows = leap_rows();
   g_solver = codex::SynthesisSolver::kCodexSqp;
   const std::vector<Row> sqp_rows = leap_rows();
+  g_nonmonotone_memory = 5;
+  const std::vector<Row> sqp_nm_rows = leap_rows();
+  g_nonmonotone_memory = 1;
   g_solver = codex::SynthesisSolver::kNloptSlsqp;
   const codex::Box box(Vector3(0.03, 0.04, 0.06));
   // The Allegro hand on the objects without an actuator (its own rows; not in the LEAP medians).
@@ -216,13 +224,19 @@ int main() {
   for (const auto& r : allegro) per_allegro.push_back(r.per_candidate_1core_s);
   std::vector<Row> all_rows = rows;
   all_rows.insert(all_rows.end(), sqp_rows.begin(), sqp_rows.end());
+  all_rows.insert(all_rows.end(), sqp_nm_rows.begin(), sqp_nm_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
-  std::vector<double> per_sqp, all_l_sqp;
-  double success_sqp = 0, success_nlopt = 0;
+  std::vector<double> per_sqp, all_l_sqp, per_nm, all_l_nm;
+  double success_sqp = 0, success_nlopt = 0, success_nm = 0;
   for (const auto& r : sqp_rows) {
     per_sqp.push_back(r.per_candidate_1core_s);
     all_l_sqp.insert(all_l_sqp.end(), r.l_bars.begin(), r.l_bars.end());
     success_sqp += r.success_rate / sqp_rows.size();
+  }
+  for (const auto& r : sqp_nm_rows) {
+    per_nm.push_back(r.per_candidate_1core_s);
+    all_l_nm.insert(all_l_nm.end(), r.l_bars.begin(), r.l_bars.end());
+    success_nm += r.success_rate / sqp_nm_rows.size();
   }
   for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
   for (const auto& r : all_rows) {
@@ -253,6 +267,12 @@ int main() {
       "core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart success %.0f %%\n",
       1e3 * percentile(per_sqp, 0.5), 1e3 * percentile(per_sqp, 0.9), percentile(all_l_sqp, 0.1),
       percentile(all_l_sqp, 0.5), percentile(all_l_sqp, 0.9), all_l_sqp.size(), 100 * success_sqp);
+  std::printf(
+      "LEAP with codex_sqp M=5 (non-monotone line search): median %.1f ms, 90th percentile %.1f ms "
+      "per feasible candidate on one core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean "
+      "restart success %.0f %%\n",
+      1e3 * percentile(per_nm, 0.5), 1e3 * percentile(per_nm, 0.9), percentile(all_l_nm, 0.1),
+      percentile(all_l_nm, 0.5), percentile(all_l_nm, 0.9), all_l_nm.size(), 100 * success_nm);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",

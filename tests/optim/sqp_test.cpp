@@ -248,7 +248,74 @@ TEST(Sqp, GradientsOnlyAtAcceptedPointsAfterTheirValueCall) {
   EXPECT_EQ(r.evaluations, static_cast<int>(p.points.size()));
 }
 
+// Rosenbrock's banana in 2-D without constraints (the merit is f itself), logging the objective
+// at each accepted point (the gradient calls) and how many value-only trials preceded it.
+struct LoggedBanana {
+  std::vector<double> accepted_f;
+  std::vector<int> trials_before;
+  int trials = 0;
+  int num_constraints() const { return 0; }
+  double objective(const double* x, double* g) {
+    const double a = x[1] - x[0] * x[0], b = 1 - x[0];
+    const double f = 100 * a * a + b * b;
+    if (g) {
+      g[0] = -400 * a * x[0] - 2 * b;
+      g[1] = 200 * a;
+      accepted_f.push_back(f);
+      trials_before.push_back(trials);
+      trials = 0;
+    } else {
+      ++trials;
+    }
+    return f;
+  }
+  void constraints(const double*, double*, double*) {}
+};
+
+// M = 1 is Kraft's monotone test: every accepted point lowers f (unless the line search ran out
+// of steps). M = 5 lets f rise above the previous point but never above the largest of the last
+// five accepted, and it still converges.
+TEST(Sqp, NonmonotoneLineSearchComparesWithTheLastMAcceptedPoints) {
+  const Vec<2> lo = Vec<2>::Constant(-3), hi = Vec<2>::Constant(3);
+  int rises_with_memory = 0;
+  for (const int memory : {1, 5}) {
+    codex::SqpOptions o;
+    o.nonmonotone_memory = memory;
+    o.xtol_rel = 1e-10;
+    codex::SqpSolver<2> solver(o);
+    LoggedBanana p;
+    Vec<2> x(-1.2, 1.0);
+    const auto r = solver.minimize(p, x, lo, hi);
+    EXPECT_TRUE(r.converged()) << memory << ": " << codex::to_string(r.status);
+    EXPECT_NEAR(x(0), 1.0, 1e-5) << memory;
+    EXPECT_NEAR(x(1), 1.0, 1e-5) << memory;
+    ASSERT_GE(p.accepted_f.size(), 5u);
+    for (std::size_t k = 1; k < p.accepted_f.size(); ++k) {
+      if (p.trials_before[k] >= o.max_line_search_steps) continue;  // accepted at the limit
+      double reference = p.accepted_f[k - 1];
+      for (std::size_t j = k - std::min<std::size_t>(k, memory); j < k; ++j)
+        reference = std::max(reference, p.accepted_f[j]);
+      EXPECT_LT(p.accepted_f[k], reference) << "memory " << memory << ", accepted point " << k;
+      if (p.accepted_f[k] > p.accepted_f[k - 1]) {
+        EXPECT_GT(memory, 1) << "accepted point " << k << " rose under the monotone test";
+        ++rises_with_memory;
+      }
+    }
+  }
+  EXPECT_GT(rises_with_memory, 0) << "M = 5 accepted no point above its predecessor";
+}
+
 TEST(Sqp, BadInputIsRefusedWithItsName) {
+  for (const int memory : {0, codex::SqpOptions::kMaxNonmonotoneMemory + 1}) {
+    codex::SqpOptions bad;
+    bad.nonmonotone_memory = memory;
+    try {
+      codex::SqpSolver<2> s(bad);
+      FAIL() << "nonmonotone_memory " << memory << " accepted";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("nonmonotone_memory"), std::string::npos) << e.what();
+    }
+  }
   codex::SqpOptions o;
   o.max_evaluations = 0;
   EXPECT_THROW(codex::SqpSolver<2>{o}, codex::Error);
@@ -346,6 +413,16 @@ TEST(Sqp, SolvingAgainAllocatesNothing) {
   codex::SqpSolver<8>::Result r;
   const long n = codex::testing::count_allocations([&] { r = solver.minimize(p, x, lo, hi); });
   EXPECT_EQ(n, 0);
+  EXPECT_TRUE(r.feasible);
+  // The non-monotone history is sized with the rest.
+  codex::SqpOptions o;
+  o.nonmonotone_memory = 5;
+  codex::SqpSolver<8> nonmonotone(o);
+  x = Vec<8>::Constant(0.3);
+  nonmonotone.minimize(p, x, lo, hi);
+  x = Vec<8>::Constant(-0.4);
+  const long n5 = codex::testing::count_allocations([&] { r = nonmonotone.minimize(p, x, lo, hi); });
+  EXPECT_EQ(n5, 0);
   EXPECT_TRUE(r.feasible);
 }
 

@@ -115,10 +115,12 @@ void synthesize_and_check(
     const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>>& fcl_parts,
     std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act, const std::string& what,
     std::uint64_t seed, bool finger_collision = false,
-    codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp) {
+    codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp,
+    int sqp_nonmonotone_memory = 1) {
   const Hand hand;
   codex::SynthesisOptions o;
   o.solver = solver;
+  o.sqp_nonmonotone_memory = sqp_nonmonotone_memory;
   o.problem.finger_collision = finger_collision;
   o.candidates_wanted = 3;
   o.max_attempts = 120;
@@ -231,6 +233,14 @@ TEST(Synthesizer, CodexSqpCandidatesPassTheSameIndependentCheck) {
       sphere, Eigen::AlignedBox3d(Vector3::Constant(-0.04), Vector3::Constant(0.04)),
       one(codex::make_collision_geometry(sphere)), std::nullopt, "allegro sphere, codex sqp", 1,
       true, sqp);
+}
+
+// The same with the SQP's non-monotone line search (SynthesisOptions::sqp_nonmonotone_memory).
+TEST(Synthesizer, NonmonotoneCodexSqpCandidatesPassTheSameIndependentCheck) {
+  const codex::Box b(Vector3(0.03, 0.04, 0.06));
+  synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
+                       one(codex::make_collision_geometry(b)), std::nullopt,
+                       "box, non-monotone codex sqp", 2, true, codex::SynthesisSolver::kCodexSqp, 5);
 }
 
 TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {
@@ -359,6 +369,15 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
   o.candidates_wanted = 0;
   EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, std::nullopt, o)),
                codex::Error);
+  o.candidates_wanted = 1;
+  o.sqp_nonmonotone_memory = 0;
+  try {
+    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
+    FAIL() << "sqp_nonmonotone_memory 0 was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sqp_nonmonotone_memory"), std::string::npos) << e.what();
+  }
+  o.sqp_nonmonotone_memory = 1;
   // A speck (a mesh in millimetres read as metres and scaled down by 1e-6, say) is refused by size.
   o.candidates_wanted = 1;
   const codex::Sphere speck(4e-8);

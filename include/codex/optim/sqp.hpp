@@ -14,7 +14,12 @@
 //   2. an L1 merit function f + sum mu_j max(c_j, 0) with Kraft's penalty update
 //      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
 //      search (accept when the merit falls by a tenth of its predicted decrease, else shrink by
-//      the minimiser of the quadratic model, at least to 0.1, at most ten times);
+//      the minimiser of the quadratic model, at least to 0.1, at most ten times). Optionally
+//      (SqpOptions::nonmonotone_memory = M > 1) the test is Grippo, Lampariello and Lucidi's
+//      non-monotone one ("A nonmonotone line search technique for Newton's method", SIAM J.
+//      Numer. Anal. 23(4), 1986): the merit must fall that far below the largest merit of the
+//      last M accepted points, each recomputed with the current weights mu, instead of below
+//      the current point's; M = 1, the default, is Kraft's test exactly;
 //   3. a BFGS update of B with Powell's damping (B stays positive definite); B = I initially,
 //      after a search direction that is not a descent direction of the merit, and after a QP
 //      that rounding defeated (B grown too ill-conditioned) — five resets at most, as Kraft's.
@@ -60,6 +65,12 @@ struct SqpOptions {
   double feasibility_tolerance = 1e-6;  // c_j <= this counts as satisfied
   int max_hessian_resets = 5;           // Kraft's limit
   int max_line_search_steps = 10;       // Kraft's limit
+  // How many accepted points the Armijo test compares against (the largest of their merits):
+  // 1 is Kraft's monotone test; larger values let the merit rise for a while, which helps where
+  // constraint curvature forces short steps (in synthesis, 5 ended 10-37 % more restarts
+  // feasible; benchmarks/README.md). At most kMaxNonmonotoneMemory.
+  int nonmonotone_memory = 1;
+  static constexpr int kMaxNonmonotoneMemory = 100;
 };
 
 enum class SqpStatus {
@@ -163,6 +174,14 @@ class SqpSolver {
     if (!(options_.xtol_rel >= 0))
       detail::throw_bad_argument("SqpOptions::xtol_rel", detail::format_value(options_.xtol_rel),
                                  "must be >= 0");
+    if (!(options_.nonmonotone_memory >= 1 &&
+          options_.nonmonotone_memory <= SqpOptions::kMaxNonmonotoneMemory))
+      detail::throw_bad_argument("SqpOptions::nonmonotone_memory",
+                                 std::to_string(options_.nonmonotone_memory),
+                                 "must be in [1, " +
+                                     std::to_string(SqpOptions::kMaxNonmonotoneMemory) +
+                                     "] (1 is Kraft's monotone line search)");
+    history_f_.resize(options_.nonmonotone_memory);
   }
   const SqpOptions& options() const { return options_; }
 
@@ -187,6 +206,8 @@ class SqpSolver {
     consider_best(x, f, c_, result);
     reset_hessian();
     mu_.setZero();
+    history_size_ = history_next_ = 0;
+    remember_accepted(f);
     while (true) {
       // The search direction.
       double relax = 0;  // delta of the augmented QP (0: the linearisation was consistent)
@@ -225,20 +246,25 @@ class SqpSolver {
       g0_ = g_;
       A0_ = A_;
       const double merit0 = f + penalty0;
+      // What the trial merit is tested against: merit0, or the largest merit of the last M
+      // accepted points (merit0 among them) under the current weights.
+      const double reference = reference_merit(merit0);
       Vector step = d_;
       for (int line = 1;; ++line) {
         x = (x0_ + step).cwiseMax(lo).cwiseMin(hi);
         // Value only (g_ is not written without A).
         if (!evaluate(problem, x, f, g_, c_, nullptr, result)) return finish(result, x);
         consider_best(x, f, c_, result);
-        const double change = f + penalty(c_) - merit0;
-        if (change <= predicted / 10 || line >= options_.max_line_search_steps) break;
+        const double merit = f + penalty(c_);
+        const double change = merit - merit0;  // the shrink factor models the merit from x0
+        if (merit - reference <= predicted / 10 || line >= options_.max_line_search_steps) break;
         if (stop_early(result, start)) return finish(result, x);
         const double alpha = std::max(predicted / (2 * (predicted - change)), 0.1);
         step *= alpha;
         predicted *= alpha;
       }
       if (!evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
+      remember_accepted(f);
       // Converged when no coordinate moved by more than xtol_rel of its size.
       if (within_xtol(x - x0_, x)) {
         result.status = SqpStatus::kXtolReached;
@@ -266,6 +292,8 @@ class SqpSolver {
   using AugRows = typename DualActiveSetQp<N + 1>::Rows;
 
   void resize(int m) {
+    if (history_c_.rows() != m || history_c_.cols() != options_.nonmonotone_memory)
+      history_c_.resize(m, options_.nonmonotone_memory);
     if (A_.rows() == m) return;
     A_.resize(m, N);
     A0_.resize(m, N);
@@ -298,10 +326,27 @@ class SqpSolver {
     return true;
   }
 
-  double penalty(const Eigen::VectorXd& c) const {
+  template <typename Constraints>
+  double penalty(const Constraints& c) const {
     double p = 0;
     for (int j = 0; j < c.size(); ++j) p += mu_(j) * std::max(c(j), 0.0);
     return p;
+  }
+
+  // The non-monotone history: f and c of the last M accepted points (the current one included),
+  // a ring buffer sized once.
+  void remember_accepted(double f) {
+    if (options_.nonmonotone_memory == 1) return;  // Kraft's test needs only the current point
+    history_f_(history_next_) = f;
+    history_c_.col(history_next_) = c_;
+    history_next_ = (history_next_ + 1) % options_.nonmonotone_memory;
+    history_size_ = std::min(history_size_ + 1, options_.nonmonotone_memory);
+  }
+  double reference_merit(double merit0) const {
+    double reference = merit0;
+    for (int k = 0; k < history_size_; ++k)
+      reference = std::max(reference, history_f_(k) + penalty(history_c_.col(k)));
+    return reference;
   }
 
   void consider_best(const Vector& x, double f, const Eigen::VectorXd& c, Result& result) {
@@ -382,6 +427,9 @@ class SqpSolver {
   Rows A_, A0_, C_;
   AugRows C_aug_;
   Eigen::VectorXd c_, lambda_, mu_;
+  Eigen::VectorXd history_f_;  // nonmonotone_memory entries
+  Eigen::MatrixXd history_c_;  // m x nonmonotone_memory
+  int history_size_ = 0, history_next_ = 0;
   Vector g_ = Vector::Zero(), g0_ = Vector::Zero(), d_ = Vector::Zero(),
          x0_ = Vector::Zero(), best_x_ = Vector::Zero();
 };

@@ -52,6 +52,8 @@ inline const char* to_string(SynthesisSolver s) {
 struct SynthesisOptions {
   FunctionalGraspOptions problem;
   SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
+  // kCodexSqp only: SqpOptions::nonmonotone_memory (1: Kraft's monotone line search, as NLopt's).
+  int sqp_nonmonotone_memory = 1;
   int candidates_wanted = 5;
   int max_attempts = 400;
   double time_budget_s = 20.0;
@@ -219,6 +221,12 @@ class FunctionalGraspSynthesizer {
     if (options_.max_attempts < 1)
       detail::throw_bad_argument("SynthesisOptions::max_attempts",
                                  std::to_string(options_.max_attempts), "must be >= 1");
+    if (options_.sqp_nonmonotone_memory < 1 ||
+        options_.sqp_nonmonotone_memory > SqpOptions::kMaxNonmonotoneMemory)
+      detail::throw_bad_argument("SynthesisOptions::sqp_nonmonotone_memory",
+                                 std::to_string(options_.sqp_nonmonotone_memory),
+                                 "must be in [1, " +
+                                     std::to_string(SqpOptions::kMaxNonmonotoneMemory) + "]");
     if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
       throw Error("object_bounds must be a finite, non-empty box");
     if (bounds_.sizes().maxCoeff() < options_.min_object_size_m)
@@ -350,6 +358,7 @@ class FunctionalGraspSynthesizer {
       so.xtol_rel = options_.xtol_rel;
       so.time_limit_s = options_.solve_time_limit_s;
       so.feasibility_tolerance = options_.acceptance_slack;  // the point kept is one we accept
+      so.nonmonotone_memory = options_.sqp_nonmonotone_memory;
       SqpSolver<kNumVariables> solver(so);
       using Vec = typename SqpSolver<kNumVariables>::Vector;
       Vec xv = Eigen::Map<const Vec>(x.data());
