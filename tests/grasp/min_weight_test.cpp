@@ -231,6 +231,39 @@ void check_gradients(Shape shape, int ns, bool explicit_tangent, std::uint64_t s
   EXPECT_GE(checked, 20) << codex::testing::shape_name(shape) << " ns " << ns;
 }
 
+// The gradient taken after a value-only evaluate() is evaluate_with_gradient's, exactly, and it
+// refuses contacts of another count than the evaluated ones.
+TEST(MinWeightMetric, GradientOfTheLastEvaluationIsEvaluateWithGradients) {
+  std::mt19937_64 gen(47);
+  const FrictionModel model{0.5, 4, 1.0};
+  MinWeightMetric a(model), b(model);
+  const auto grasps = codex::testing::random_force_closure_grasps(Shape::kBox, 4, model, 10, gen, 0.1);
+  for (const auto& grasp : grasps) {
+    std::vector<codex::ContactGradient> ga, gb;
+    const double la = a.evaluate_with_gradient(grasp, ga).l_star;
+    const double value_only = b.evaluate(grasp).l_star;
+    const double lb = b.gradient_of_last_evaluation(grasp, gb).l_star;
+    EXPECT_EQ(la, value_only);
+    EXPECT_EQ(la, lb);
+    ASSERT_EQ(ga.size(), gb.size());
+    for (std::size_t i = 0; i < ga.size(); ++i) {
+      EXPECT_EQ(ga[i].dl_dp, gb[i].dl_dp) << "contact " << i;
+      EXPECT_EQ(ga[i].dl_dn, gb[i].dl_dn) << "contact " << i;
+    }
+  }
+  std::vector<codex::ContactGradient> g;
+  const std::vector<codex::Contact> three(grasps.front().begin(), grasps.front().begin() + 3);
+  try {
+    b.gradient_of_last_evaluation(three, g);
+    FAIL() << "3 contacts accepted after evaluating 4";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("gradient_of_last_evaluation"), std::string::npos)
+        << e.what();
+  }
+  MinWeightMetric fresh(model);
+  EXPECT_THROW(fresh.gradient_of_last_evaluation(grasps.front(), g), codex::Error);
+}
+
 TEST(MinWeightMetric, GradientsMatchFiniteDifferencesOnSpheres) {
   check_gradients(Shape::kSphere, 4, false, 45);
   check_gradients(Shape::kSphere, 5, false, 145);

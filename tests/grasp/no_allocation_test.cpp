@@ -65,6 +65,8 @@ TEST(NoAllocation, MetricEvaluateAndGradientAfterTheFirstCallOfASize) {
           const auto& sol = metric.evaluate(g);
           (sol.in_force_closure ? in_closure : not_in_closure) += 1;
           metric.evaluate_with_gradient(g, gradients);
+          metric.evaluate(g);
+          metric.gradient_of_last_evaluation(g, gradients);
         }
       });
       EXPECT_EQ(allocations, 0) << nc << " contacts, " << ns << " edges";

@@ -68,6 +68,15 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
             << "objective variable " << k;
       }
     }
+    // The SQP's order at an accepted point: a value call, then the gradient call at the same x,
+    // which reuses the value call's SDF queries. Both agree exactly with the first evaluation
+    // here (made before any other x was visited).
+    std::vector<double> c_again(m), jac_again(m * 22);
+    problem.constraints(x.data(), c0.data(), nullptr);
+    problem.constraints(x.data(), c_again.data(), jac_again.data());
+    EXPECT_EQ(c0, c) << "trial " << trial;
+    EXPECT_EQ(c_again, c) << "trial " << trial;
+    EXPECT_EQ(jac_again, jac) << "trial " << trial;
   }
   EXPECT_GT(compared, 6 * 22 * m / 2);
 }

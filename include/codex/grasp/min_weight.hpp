@@ -50,7 +50,21 @@ class MinWeightMetric {
   // l* and its gradient: gradients must have one entry per contact (resized if not).
   const MinWeightSolution& evaluate_with_gradient(std::span<const Contact> contacts,
                                                   std::vector<ContactGradient>& gradients) {
-    const MinWeightSolution& sol = evaluate(contacts);
+    evaluate(contacts);
+    return gradient_of_last_evaluation(contacts, gradients);
+  }
+
+  // The gradient of the last evaluate()'s l*, without solving the LP again (for a caller that
+  // asks for the value first and decides later whether it needs the gradient there). contacts
+  // must be the ones that evaluate() was given, unchanged; the solution is returned again.
+  const MinWeightSolution& gradient_of_last_evaluation(std::span<const Contact> contacts,
+                                                       std::vector<ContactGradient>& gradients) {
+    const MinWeightSolution& sol = solver_.solution();
+    if (static_cast<Eigen::Index>(contacts.size()) * model_.num_edges != W_.cols())
+      throw Error("MinWeightMetric::gradient_of_last_evaluation: " +
+                  std::to_string(contacts.size()) + " contacts, but the last evaluate() had " +
+                  std::to_string(W_.cols() / model_.num_edges) +
+                  " (pass the contacts that were evaluated)");
     gradients.resize(contacts.size());
     if (sol.status != LpStatus::kOptimal) {
       for (auto& g : gradients) g = ContactGradient{};

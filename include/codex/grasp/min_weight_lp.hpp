@@ -93,6 +93,8 @@ class MinWeightSolver {
   // Solves the LP for W (6 x m, m >= 1, finite). The returned reference stays valid until the next
   // solve. Throws codex::Error for an empty or non-finite W.
   const MinWeightSolution& solve(const Eigen::Ref<const WrenchMatrix>& W);
+  // The last solve's result (what solve returned).
+  const MinWeightSolution& solution() const { return solution_; }
 
   // Optimal weights alpha (m); alpha_j = l* for every j outside the basis.
   const Eigen::VectorXd& alpha() const { return alpha_; }

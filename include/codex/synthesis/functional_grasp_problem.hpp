@@ -166,6 +166,8 @@ class FunctionalGraspProblem {
           finger_pairs_.push_back(std::move(pairs));
         }
     }
+    capsule_distance_.resize(collision_.size());
+    finger_pair_clearance_.resize(finger_pairs_.size());
   }
 
   // Number of inequality constraints c(x) <= 0.
@@ -220,11 +222,14 @@ class FunctionalGraspProblem {
     const auto J_row = [jac](int r) {
       return Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>>(jac + r * kNumVariables);
     };
+    // The SDF queries (tips, capsule samples) and the finger-pair search, once per x: the
+    // solver's gradient call at a point follows its value call there.
+    if (!geometry_valid_) measure_geometry();
     int row = 0;
     // Contacts: sdf - tol <= 0 and -sdf - tol <= 0.
     for (int i = 0; i < kNumFingers; ++i) {
       const Vector3 p = tip_position(i);
-      const double d = object_->distance(p);
+      const double d = tip_distance_[static_cast<std::size_t>(i)];
       c[row] = d - options_.contact_tolerance_m;
       c[row + 1] = -d - options_.contact_tolerance_m;
       if (jac) {
@@ -238,14 +243,14 @@ class FunctionalGraspProblem {
     // Capsules against the object and the table (gradient rows g' dp/dx formed directly).
     for (std::size_t k = 0; k < collision_.size(); ++k) {
       const int link = collision_.capsule(k).link;
-      const auto [a, b] = capsule_ends(k);
-      const auto [d, point] = capsule_object_distance(k, a, b);
+      const auto [d, point] = capsule_distance_[k];
       const double required =
           fingertip_capsule_[k] ? -options_.fingertip_penetration_m : options_.collision_margin_m;
       c[row] = required - d;
       if (jac) add_point_gradient(link, point, -object_->gradient(point), J_row(row));
       ++row;
       if (has_table()) {
+        const auto [a, b] = capsule_ends(k);
         const auto [dt, low] = capsule_table_distance(k, a, b);
         c[row] = options_.table_margin_m - dt;
         if (jac) add_point_gradient(link, low, -Vector3::UnitZ(), J_row(row));
@@ -280,25 +285,8 @@ class FunctionalGraspProblem {
       ++row;
     }
     // Fingers against each other: margin - D_fg <= 0, at the closest capsule pair.
-    for (const auto& pairs : finger_pairs_) {
-      double best = std::numeric_limits<double>::infinity();
-      std::size_t best_a = 0, best_b = 0;
-      SegmentClosestPoints best_points;
-      for (const auto& [a, b] : pairs) {
-        const auto& ca = collision_.capsule(a);
-        const auto& cb = collision_.capsule(b);
-        const Pose& Ta = state_.T_world_link[static_cast<std::size_t>(ca.link)];
-        const Pose& Tb = state_.T_world_link[static_cast<std::size_t>(cb.link)];
-        const SegmentClosestPoints cp = closest_points_between_segments(
-            Ta * ca.a_link, Ta * ca.b_link, Tb * cb.a_link, Tb * cb.b_link);
-        const double d = cp.distance - ca.radius - cb.radius;
-        if (d < best) {
-          best = d;
-          best_a = a;
-          best_b = b;
-          best_points = cp;
-        }
-      }
+    for (const FingerPairClearance& pair : finger_pair_clearance_) {
+      const auto& [best, best_a, best_b, best_points] = pair;
       c[row] = options_.finger_collision_margin_m - best;
       if (jac && best_points.distance > 1e-12) {
         // d(distance)/dx = u . (J_a(point on a) - J_b(point on b)): the closest points' own motion
@@ -398,7 +386,7 @@ class FunctionalGraspProblem {
     std::copy(x, x + kNumVariables, x_.begin());
     have_x_ = true;
     tip_jacobian_valid_.fill(false);
-    lp_solved_ = lp_has_gradient_ = false;
+    lp_solved_ = lp_has_gradient_ = geometry_valid_ = false;
     hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
     left_jacobian_ = detail::so3_left_jacobian<double>(Vector3(x[3], x[4], x[5]));
     for (int i = 0; i < kNumFingers; ++i) {
@@ -417,12 +405,41 @@ class FunctionalGraspProblem {
   }
 
  private:
-  // The force-closure LP at the current x, solved once per iterate however many times the
+  // After update(x): the object distance at each fingertip, each capsule's object distance and
+  // its witness sample, and each finger pair's closest capsules (the constraints' SDF queries).
+  void measure_geometry() {
+    for (int i = 0; i < kNumFingers; ++i)
+      tip_distance_[static_cast<std::size_t>(i)] = object_->distance(tip_position(i));
+    for (std::size_t k = 0; k < collision_.size(); ++k) {
+      const auto [a, b] = capsule_ends(k);
+      capsule_distance_[k] = capsule_object_distance(k, a, b);
+    }
+    for (std::size_t p = 0; p < finger_pairs_.size(); ++p) {
+      FingerPairClearance best{std::numeric_limits<double>::infinity(), 0, 0, {}};
+      for (const auto& [a, b] : finger_pairs_[p]) {
+        const auto& ca = collision_.capsule(a);
+        const auto& cb = collision_.capsule(b);
+        const Pose& Ta = state_.T_world_link[static_cast<std::size_t>(ca.link)];
+        const Pose& Tb = state_.T_world_link[static_cast<std::size_t>(cb.link)];
+        const SegmentClosestPoints cp = closest_points_between_segments(
+            Ta * ca.a_link, Ta * ca.b_link, Tb * cb.a_link, Tb * cb.b_link);
+        const double d = cp.distance - ca.radius - cb.radius;
+        if (d < best.distance) best = {d, a, b, cp};
+      }
+      finger_pair_clearance_[p] = best;
+    }
+    geometry_valid_ = true;
+  }
+
+  // The force-closure LP at the current x, solved once per x however many times the
   // objective and the constraints ask (with dl*/dx in lp_gradient_ when with_gradient).
   const MinWeightSolution& force_closure(bool with_gradient) {
     if (lp_solved_ && (lp_has_gradient_ || !with_gradient)) return lp_solution_;
-    lp_solution_ = with_gradient ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
-                                 : metric_.evaluate(holding_contacts_);
+    if (lp_solved_)  // solved at this x without the gradient: metric_'s last solve is this one
+      lp_solution_ = metric_.gradient_of_last_evaluation(holding_contacts_, contact_grad_);
+    else
+      lp_solution_ = with_gradient ? metric_.evaluate_with_gradient(holding_contacts_, contact_grad_)
+                                   : metric_.evaluate(holding_contacts_);
     lp_solved_ = true;
     lp_has_gradient_ = with_gradient;
     if (with_gradient && lp_solution_.status == LpStatus::kOptimal) lp_gradient_ = l_star_gradient();
@@ -507,6 +524,16 @@ class FunctionalGraspProblem {
   MinWeightSolution lp_solution_;
   Eigen::Matrix<double, 1, kNumVariables> lp_gradient_ = Eigen::Matrix<double, 1, kNumVariables>::Zero();
   bool lp_solved_ = false, lp_has_gradient_ = false;
+  // measure_geometry()'s results at x_ (sized once, in the constructor).
+  struct FingerPairClearance {
+    double distance;  // between the pair's closest capsules, radii subtracted
+    std::size_t first, second;
+    SegmentClosestPoints points;
+  };
+  std::array<double, kNumFingers> tip_distance_{};
+  std::vector<std::pair<double, Vector3>> capsule_distance_;
+  std::vector<FingerPairClearance> finger_pair_clearance_;
+  bool geometry_valid_ = false;
 };
 
 }  // namespace codex
