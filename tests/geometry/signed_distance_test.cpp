@@ -161,6 +161,8 @@ TEST(SignedDistance, CompositeIsTheUnionOfPosedParts) {
     }
   }
   EXPECT_THROW(codex::Composite().distance(Vector3::Zero()), codex::Error);
+  // A non-finite query stays non-finite (a solver's finiteness check must see it).
+  EXPECT_TRUE(std::isnan(tool.distance(Vector3(std::nan(""), 0, 0))));
 }
 
 TEST(SignedDistance, BadShapesAreRejected) {

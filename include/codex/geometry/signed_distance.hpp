@@ -14,6 +14,7 @@
 #include <concepts>
 #include <limits>
 #include <memory>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -235,7 +236,8 @@ class Composite {
   std::size_t size() const { return parts_.size(); }
 
   double distance(const Vector3& p) const {
-    return parts_.empty() ? empty() : part_distance(nearest(p), p);
+    if (parts_.empty()) empty();
+    return nearest_with_distance(p).second;  // each part's distance once
   }
   Vector3 gradient(const Vector3& p) const {
     if (parts_.empty()) empty();
@@ -263,7 +265,8 @@ class Composite {
     const Vector3 local = parts_[i].T_shape_object * p;
     return std::visit([&](const auto& s) { return s.distance(local); }, parts_[i].shape);
   }
-  std::size_t nearest(const Vector3& p) const {
+  // The part nearest p (the least signed distance; the first on ties) and its distance.
+  std::pair<std::size_t, double> nearest_with_distance(const Vector3& p) const {
     std::size_t best = 0;
     double best_d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < parts_.size(); ++i) {
@@ -273,8 +276,11 @@ class Composite {
         best = i;
       }
     }
-    return best;
+    // No part below infinity (a non-finite p): part 0's own value, NaN included.
+    if (!(best_d < std::numeric_limits<double>::infinity())) return {0, part_distance(0, p)};
+    return {best, best_d};
   }
+  std::size_t nearest(const Vector3& p) const { return nearest_with_distance(p).first; }
   std::vector<Placed> parts_;
 };
 
