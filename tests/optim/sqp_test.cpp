@@ -180,6 +180,44 @@ TEST(Sqp, NonFiniteValuesStopTheRunWithoutThrowing) {
   EXPECT_FALSE(r.converged());
 }
 
+// The finiteness check on values and Jacobians: any infinity or NaN anywhere, and nothing else.
+TEST(Sqp, FinitenessCheckFindsEveryNonFiniteEntry) {
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, 5, Eigen::RowMajor>;
+  Rows A = Rows::Constant(7, 5, 1e308);
+  A(3, 2) = -1e308;
+  A(0, 0) = 0.0;
+  EXPECT_TRUE(codex::detail::all_finite(A));
+  EXPECT_TRUE(codex::detail::all_finite(Rows(0, 5)));
+  for (const double bad : {std::numeric_limits<double>::infinity(),
+                           -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()})
+    for (int i = 0; i < 7; ++i)
+      for (int j = 0; j < 5; ++j) {
+        Rows B = A;
+        B(i, j) = bad;
+        EXPECT_FALSE(codex::detail::all_finite(B)) << bad << " at " << i << ", " << j;
+      }
+  // An infinite Jacobian entry at the start stops the run.
+  struct InfiniteJacobian {
+    int num_constraints() const { return 2; }
+    double objective(const double* x, double* g) {
+      if (g) g[0] = g[1] = 1;
+      return x[0] + x[1];
+    }
+    void constraints(const double*, double* c, double* J) {
+      c[0] = c[1] = -1;
+      if (J) {
+        std::fill(J, J + 4, 0.0);
+        J[3] = std::numeric_limits<double>::infinity();
+      }
+    }
+  } p;
+  codex::SqpSolver<2> solver;
+  Vec<2> x(0.0, 0.0);
+  EXPECT_EQ(solver.minimize(p, x, Vec<2>(-1, -1), Vec<2>(1, 1)).status,
+            codex::SqpStatus::kNonFinite);
+}
+
 TEST(Sqp, ProblemExceptionsPropagate) {
   struct Throws {
     int num_constraints() const { return 0; }

@@ -120,8 +120,7 @@ class DualActiveSetQp {
       return out;
     }
     // J = L^-T, and the unconstrained minimum -G^-1 a.
-    J_.setIdentity();
-    L.transpose().template triangularView<Eigen::Upper>().solveInPlace(J_);
+    invert_transposed_factor(L);
     out.x = -a;
     L.template triangularView<Eigen::Lower>().solveInPlace(out.x);
     L.transpose().template triangularView<Eigen::Upper>().solveInPlace(out.x);
@@ -219,13 +218,25 @@ class DualActiveSetQp {
       r_(j) = s / R_(j, j);
     }
   }
-  // Rotates columns (j, k) of J by (c, s): J_j <- c J_j + s J_k, J_k <- -s J_j + c J_k.
-  void rotate_J(int j, int k, double c, double s) {
-    for (int row = 0; row < N; ++row) {
-      const double a = J_(row, j), b = J_(row, k);
-      J_(row, j) = c * a + s * b;
-      J_(row, k) = -s * a + c * b;
+  // J = L^-T, upper triangular, by back substitution column by column (N^3/6 multiply-adds; a
+  // general triangular solve against the identity costs several times that at these sizes).
+  void invert_transposed_factor(const Matrix& L) {
+    J_.setZero();
+    for (int j = 0; j < N; ++j) {
+      J_(j, j) = 1.0 / L(j, j);
+      for (int i = j - 1; i >= 0; --i) {
+        double sum = 0;
+        for (int k = i + 1; k <= j; ++k) sum += L(k, i) * J_(k, j);  // (L')(i, k) = L(k, i)
+        J_(i, j) = -sum / L(i, i);
+      }
     }
+  }
+  // Rotates columns (j, k) of J by (c, s): J_j <- c J_j + s J_k, J_k <- -s J_j + c J_k (whole
+  // columns, which Eigen vectorises; the same arithmetic per entry as a loop over rows).
+  void rotate_J(int j, int k, double c, double s) {
+    const Vector a = J_.col(j);
+    J_.col(j) = c * a + s * J_.col(k);
+    J_.col(k) = -s * a + c * J_.col(k);
   }
   void add_constraint(int p, Vector d, double u_p) {
     for (int j = N - 1; j > q_; --j) {

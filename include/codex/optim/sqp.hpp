@@ -67,8 +67,10 @@ struct SqpOptions {
   int max_line_search_steps = 10;       // Kraft's limit
   // How many accepted points the Armijo test compares against (the largest of their merits):
   // 1 is Kraft's monotone test; larger values let the merit rise for a while, which helps where
-  // constraint curvature forces short steps (in synthesis, 5 ended 10-37 % more restarts
-  // feasible; benchmarks/README.md). At most kMaxNonmonotoneMemory.
+  // constraint curvature forces short steps. In synthesis, 5 ended more restarts feasible (63 ->
+  // 72 % over eight objects) but each restart ran longer, so the time per feasible candidate
+  // rose on some objects and fell on others (benchmarks/README.md). At most
+  // kMaxNonmonotoneMemory.
   int nonmonotone_memory = 1;
   static constexpr int kMaxNonmonotoneMemory = 100;
 };
@@ -147,6 +149,14 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
   if (!(R.diagonal().minCoeff() > 0) || !R.allFinite()) return false;
   L = R.transpose();
   return true;
+}
+
+// Whether every entry is finite, without a branch per entry: x * 0 is (+-)0 for finite x and NaN
+// for an infinity or a NaN, and a NaN survives the sum (Eigen's allFinite compares entry by entry,
+// and the Jacobian is checked at every accepted point).
+template <typename Derived>
+bool all_finite(const Eigen::DenseBase<Derived>& m) {
+  return (m.derived().array() * 0.0).sum() == 0.0;
 }
 
 }  // namespace detail
@@ -314,8 +324,8 @@ class SqpSolver {
     ++result.evaluations;
     f = problem.objective(x.data(), A ? g.data() : nullptr);
     problem.constraints(x.data(), c.data(), A ? A->data() : nullptr);
-    const bool finite =
-        std::isfinite(f) && c.allFinite() && (A == nullptr || (g.allFinite() && A->allFinite()));
+    const bool finite = std::isfinite(f) && detail::all_finite(c) &&
+                        (A == nullptr || (detail::all_finite(g) && detail::all_finite(*A)));
     if (!finite) result.status = SqpStatus::kNonFinite;
     return finite;
   }
