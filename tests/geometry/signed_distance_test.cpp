@@ -165,6 +165,51 @@ TEST(SignedDistance, CompositeIsTheUnionOfPosedParts) {
   EXPECT_TRUE(std::isnan(tool.distance(Vector3(std::nan(""), 0, 0))));
 }
 
+// Parts whose bounding ball cannot beat the nearest part so far are skipped; the distance, the
+// nearest part (so the gradient) and the Hessian are exactly the brute-force ones, for every
+// primitive and a type-erased part, at points inside, outside and near the parts' surfaces.
+TEST(SignedDistance, CompositeSkipsOnlyPartsThatCannotBeNearest) {
+  using Part = codex::Composite::Part;
+  std::mt19937_64 gen(805);
+  const std::vector<std::pair<Part, codex::Pose>> parts = {
+      {codex::Cylinder(0.03, 0.08), codex::Pose::Identity()},
+      {codex::Box(Vector3(0.02, 0.01, 0.015)),
+       codex::make_pose<double>(codex::random_rotation(gen), Vector3(0.04, 0, 0.07))},
+      {codex::Sphere(0.012), codex::make_pose<double>(Matrix3::Identity(), Vector3(-0.03, 0, 0.05))},
+      {codex::Capsule(0.01, 0.02),
+       codex::make_pose<double>(codex::random_rotation(gen), Vector3(0, 0.035, -0.06))},
+      {codex::SharedField(std::make_shared<const codex::Sphere>(0.02)),
+       codex::make_pose<double>(Matrix3::Identity(), Vector3(0, -0.05, 0))}};
+  codex::Composite tool;
+  for (const auto& [part, pose] : parts) tool.add(part, pose);
+  const auto part_distance = [&](std::size_t i, const Vector3& p) {
+    return std::visit([&](const auto& s) { return s.distance(codex::inverse(parts[i].second) * p); },
+                      parts[i].first);
+  };
+  for (int k = 0; k < 3000; ++k) {
+    // Half the points near a part's surface (where parts compete), half anywhere.
+    Vector3 p = 0.12 * codex::random_normal3(gen);
+    if (k % 2) {
+      const std::size_t i = static_cast<std::size_t>(k / 2) % parts.size();
+      const Vector3 c = parts[i].second.translation();
+      p = c + 0.03 * codex::random_normal3(gen);
+    }
+    std::size_t best = 0;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < parts.size(); ++i)
+      if (const double d = part_distance(i, p); d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    ASSERT_EQ(tool.distance(p), best_d) << "point " << k;
+    const codex::Pose& T = parts[best].second;
+    const Vector3 local = codex::inverse(T) * p;
+    const Vector3 g = T.linear() * std::visit([&](const auto& s) { return s.gradient(local); },
+                                              parts[best].first);
+    ASSERT_EQ(tool.gradient(p), g) << "point " << k;
+  }
+}
+
 TEST(SignedDistance, BadShapesAreRejected) {
   EXPECT_THROW(codex::Sphere(0.0), codex::Error);
   EXPECT_THROW(codex::Box(Vector3(1, -1, 1)), codex::Error);

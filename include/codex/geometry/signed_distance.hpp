@@ -170,6 +170,8 @@ class Capsule {
       detail::throw_bad_argument("Capsule half_length", detail::format_value(half_length),
                                  "must be >= 0");
   }
+  double radius() const { return r_; }
+  double half_length() const { return hl_; }
   double distance(const Vector3& p) const { return (p - closest(p)).norm() - r_; }
   Vector3 gradient(const Vector3& p) const {
     const Vector3 d = p - closest(p);
@@ -230,7 +232,8 @@ class Composite {
 
   Composite& add(Part shape, const Pose& T_object_shape = Pose::Identity()) {
     require_rigid("T_object_shape", T_object_shape);
-    parts_.push_back({std::move(shape), T_object_shape, inverse(T_object_shape)});
+    const double reach = std::visit([](const auto& s) { return bounding_radius(s); }, shape);
+    parts_.push_back({std::move(shape), T_object_shape, inverse(T_object_shape), reach});
     return *this;
   }
   std::size_t size() const { return parts_.size(); }
@@ -259,7 +262,17 @@ class Composite {
   struct Placed {
     Part shape;
     Pose T_object_shape, T_shape_object;
+    // The radius of a ball about the part's origin that holds the part (infinite when unknown:
+    // a SharedField). Since the part lies in the ball, its signed distance at p is at least
+    // |p - centre| - radius, inside and out, so a part whose bound is not below the best
+    // distance so far cannot be the nearest and is not evaluated.
+    double bounding_radius;
   };
+  static double bounding_radius(const Sphere& s) { return s.radius(); }
+  static double bounding_radius(const Box& b) { return b.half_extents().norm(); }
+  static double bounding_radius(const Cylinder& c) { return std::hypot(c.radius(), c.half_height()); }
+  static double bounding_radius(const Capsule& c) { return c.radius() + c.half_length(); }
+  static double bounding_radius(const SharedField&) { return std::numeric_limits<double>::infinity(); }
   [[noreturn]] static double empty() { throw Error("Composite has no parts"); }
   double part_distance(std::size_t i, const Vector3& p) const {
     const Vector3 local = parts_[i].T_shape_object * p;
@@ -270,6 +283,13 @@ class Composite {
     std::size_t best = 0;
     double best_d = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < parts_.size(); ++i) {
+      // Skipped when |p - centre| - radius >= best_d + 1 nm (the nanometre keeps rounding in the
+      // squared test from skipping a part that is nearer by less than that).
+      const double reach = best_d + parts_[i].bounding_radius + 1e-9;
+      if (reach < std::numeric_limits<double>::infinity() &&
+          (reach < 0 ||
+           (p - parts_[i].T_object_shape.translation()).squaredNorm() >= reach * reach))
+        continue;
       const double d = part_distance(i, p);
       if (d < best_d) {
         best_d = d;
