@@ -226,18 +226,19 @@ int main() {
   all_rows.insert(all_rows.end(), sqp_rows.begin(), sqp_rows.end());
   all_rows.insert(all_rows.end(), sqp_nm_rows.begin(), sqp_nm_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
+  // Per-object times, all l_bar values and the mean restart success of one LEAP set.
+  const auto summarise = [](const std::vector<Row>& set, std::vector<double>& per,
+                            std::vector<double>& l_bars, double& success) {
+    for (const auto& r : set) {
+      per.push_back(r.per_candidate_1core_s);
+      l_bars.insert(l_bars.end(), r.l_bars.begin(), r.l_bars.end());
+      success += r.success_rate / set.size();
+    }
+  };
   std::vector<double> per_sqp, all_l_sqp, per_nm, all_l_nm;
   double success_sqp = 0, success_nlopt = 0, success_nm = 0;
-  for (const auto& r : sqp_rows) {
-    per_sqp.push_back(r.per_candidate_1core_s);
-    all_l_sqp.insert(all_l_sqp.end(), r.l_bars.begin(), r.l_bars.end());
-    success_sqp += r.success_rate / sqp_rows.size();
-  }
-  for (const auto& r : sqp_nm_rows) {
-    per_nm.push_back(r.per_candidate_1core_s);
-    all_l_nm.insert(all_l_nm.end(), r.l_bars.begin(), r.l_bars.end());
-    success_nm += r.success_rate / sqp_nm_rows.size();
-  }
+  summarise(sqp_rows, per_sqp, all_l_sqp, success_sqp);
+  summarise(sqp_nm_rows, per_nm, all_l_nm, success_nm);
   for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
   for (const auto& r : all_rows) {
     if (r.hand == "leap" && r.solver == codex::to_string(codex::SynthesisSolver::kNloptSlsqp)) {

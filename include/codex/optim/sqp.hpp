@@ -151,6 +151,15 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
   return true;
 }
 
+// SqpOptions::nonmonotone_memory's range, for the solver and for options that forward it (name:
+// the option as the caller spelled it).
+inline void check_nonmonotone_memory(int memory, const char* name) {
+  if (!(memory >= 1 && memory <= SqpOptions::kMaxNonmonotoneMemory))
+    throw_bad_argument(name, std::to_string(memory),
+                       "must be in [1, " + std::to_string(SqpOptions::kMaxNonmonotoneMemory) +
+                           "] (1 is Kraft's monotone line search)");
+}
+
 // Whether every entry is finite, without a branch per entry: x * 0 is (+-)0 for finite x and NaN
 // for an infinity or a NaN, and a NaN survives the sum (Eigen's allFinite compares entry by entry,
 // and the Jacobian is checked at every accepted point).
@@ -184,13 +193,7 @@ class SqpSolver {
     if (!(options_.xtol_rel >= 0))
       detail::throw_bad_argument("SqpOptions::xtol_rel", detail::format_value(options_.xtol_rel),
                                  "must be >= 0");
-    if (!(options_.nonmonotone_memory >= 1 &&
-          options_.nonmonotone_memory <= SqpOptions::kMaxNonmonotoneMemory))
-      detail::throw_bad_argument("SqpOptions::nonmonotone_memory",
-                                 std::to_string(options_.nonmonotone_memory),
-                                 "must be in [1, " +
-                                     std::to_string(SqpOptions::kMaxNonmonotoneMemory) +
-                                     "] (1 is Kraft's monotone line search)");
+    detail::check_nonmonotone_memory(options_.nonmonotone_memory, "SqpOptions::nonmonotone_memory");
     history_f_.resize(options_.nonmonotone_memory);
   }
   const SqpOptions& options() const { return options_; }

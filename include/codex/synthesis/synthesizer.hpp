@@ -221,12 +221,8 @@ class FunctionalGraspSynthesizer {
     if (options_.max_attempts < 1)
       detail::throw_bad_argument("SynthesisOptions::max_attempts",
                                  std::to_string(options_.max_attempts), "must be >= 1");
-    if (options_.sqp_nonmonotone_memory < 1 ||
-        options_.sqp_nonmonotone_memory > SqpOptions::kMaxNonmonotoneMemory)
-      detail::throw_bad_argument("SynthesisOptions::sqp_nonmonotone_memory",
-                                 std::to_string(options_.sqp_nonmonotone_memory),
-                                 "must be in [1, " +
-                                     std::to_string(SqpOptions::kMaxNonmonotoneMemory) + "]");
+    detail::check_nonmonotone_memory(options_.sqp_nonmonotone_memory,
+                                     "SynthesisOptions::sqp_nonmonotone_memory");
     if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
       throw Error("object_bounds must be a finite, non-empty box");
     if (bounds_.sizes().maxCoeff() < options_.min_object_size_m)
