@@ -1,7 +1,8 @@
 // The SQP solver: problems with known solutions (active nonlinear constraints, active bounds, an
 // inconsistent linearisation at the start), infeasible and non-finite problems, the evaluation
 // limit, bad input, the factored BFGS update against its dense formula, agreement with NLopt's
-// SLSQP from random starts, and no heap allocation on a second solve of one shape.
+// SLSQP from random starts, the step regularisation against Kraft's iteration, and no heap
+// allocation on a second solve of one shape.
 #include "../support/allocation_counter.hpp"
 
 #include <codex/optim/sqp.hpp>
@@ -343,7 +344,65 @@ TEST(Sqp, NonmonotoneLineSearchComparesWithTheLastMAcceptedPoints) {
   EXPECT_GT(rises_with_memory, 0) << "M = 5 accepted no point above its predecessor";
 }
 
+// The adaptive regularisation B + sigma I changes the path, not the answer: from 30 random starts
+// on a problem with two local optima every regularised run ends where Kraft's iteration ends from
+// the same start, and with a bounded number of sigma resets the line search rejects fewer trial
+// points in all (it would reject as many if the option were ignored).
+TEST(Sqp, StepRegularisationEndsAtKraftsOptimaWithFewerBacktracks) {
+  constexpr int N = 8;
+  const Vec<N> lo = Vec<N>::Constant(-2), hi = Vec<N>::Constant(2);
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<Vec<N>> starts(30);
+  for (auto& x0 : starts)
+    for (int i = 0; i < N; ++i) x0(i) = u(gen);
+  std::vector<double> kraft_f;
+  std::vector<Vec<N>> kraft_x;
+  long kraft_backtracks = 0;
+  for (const auto& x0 : starts) {
+    BallRosenbrock<N> p;
+    codex::SqpSolver<N> solver;
+    Vec<N> x = x0;
+    const auto r = solver.minimize(p, x, lo, hi);
+    kraft_f.push_back(r.objective);
+    kraft_x.push_back(x);
+    kraft_backtracks += r.backtracks;
+  }
+  for (const int resets : {0, 1, -1}) {
+    codex::SqpOptions o;
+    o.step_regularisation = true;
+    o.regularisation_resets = resets;
+    codex::SqpSolver<N> solver(o);
+    long backtracks = 0;
+    for (std::size_t t = 0; t < starts.size(); ++t) {
+      BallRosenbrock<N> p;
+      Vec<N> x = starts[t];
+      const auto r = solver.minimize(p, x, lo, hi);
+      EXPECT_TRUE(r.feasible && r.converged())
+          << resets << ", start " << t << ": " << codex::to_string(r.status);
+      EXPECT_NEAR(r.objective, kraft_f[t], 1e-6) << resets << ", start " << t;
+      EXPECT_LT((x - kraft_x[t]).norm(), 1e-3) << resets << ", start " << t;
+      backtracks += r.backtracks;
+    }
+    if (resets >= 0) {
+      EXPECT_LT(backtracks, kraft_backtracks) << resets << " resets";
+    }
+  }
+  EXPECT_GT(kraft_backtracks, 0);
+}
+
 TEST(Sqp, BadInputIsRefusedWithItsName) {
+  {
+    codex::SqpOptions bad;
+    bad.regularisation_resets = -2;
+    try {
+      codex::SqpSolver<2> s(bad);
+      FAIL() << "regularisation_resets -2 accepted";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("regularisation_resets"), std::string::npos)
+          << e.what();
+    }
+  }
   for (const int memory : {0, codex::SqpOptions::kMaxNonmonotoneMemory + 1}) {
     codex::SqpOptions bad;
     bad.nonmonotone_memory = memory;
@@ -461,6 +520,16 @@ TEST(Sqp, SolvingAgainAllocatesNothing) {
   x = Vec<8>::Constant(-0.4);
   const long n5 = codex::testing::count_allocations([&] { r = nonmonotone.minimize(p, x, lo, hi); });
   EXPECT_EQ(n5, 0);
+  EXPECT_TRUE(r.feasible);
+  // So is the regularised Hessian's factorisation (fixed size).
+  codex::SqpOptions ro;
+  ro.step_regularisation = true;
+  codex::SqpSolver<8> regularised(ro);
+  x = Vec<8>::Constant(0.3);
+  regularised.minimize(p, x, lo, hi);
+  x = Vec<8>::Constant(-0.4);
+  const long nr = codex::testing::count_allocations([&] { r = regularised.minimize(p, x, lo, hi); });
+  EXPECT_EQ(nr, 0);
   EXPECT_TRUE(r.feasible);
 }
 

@@ -116,11 +116,12 @@ void synthesize_and_check(
     std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act, const std::string& what,
     std::uint64_t seed, bool finger_collision = false,
     codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp,
-    int sqp_nonmonotone_memory = 1) {
+    int sqp_nonmonotone_memory = 1, bool sqp_step_regularisation = false) {
   const Hand hand;
   codex::SynthesisOptions o;
   o.solver = solver;
   o.sqp_nonmonotone_memory = sqp_nonmonotone_memory;
+  o.sqp_step_regularisation = sqp_step_regularisation;
   o.problem.finger_collision = finger_collision;
   o.candidates_wanted = 3;
   o.max_attempts = 120;
@@ -205,19 +206,24 @@ TEST(Synthesizer, TopButtonGraspsHoldWithoutTheActuationFinger) {
                        Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
                        one(codex::make_collision_geometry(cyl)), act, "cylinder top button", 6);
 }
-TEST(Synthesizer, SprayBottleTriggerIsPressedByTheIndexFinger) {
-  const auto tool = codex::testing::spray_bottle();
+// The spray bottle's parts as FCL shapes, for the independent collision check.
+std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>> spray_bottle_fcl_parts() {
+  return {{codex::make_collision_geometry(codex::Cylinder(0.035, 0.08)), codex::Pose::Identity()},
+          {codex::make_collision_geometry(codex::Box(Vector3(0.03, 0.02, 0.02))),
+           codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.01, 0, 0.10))},
+          {codex::make_collision_geometry(codex::Box(Vector3(0.006, 0.01, 0.02))),
+           codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.045, 0, 0.065))}};
+}
+codex::ActuationSpec spray_bottle_trigger() {
   codex::ActuationSpec act;
   act.p_act_object = codex::testing::spray_bottle_p_act();
   act.d_act_object = codex::testing::spray_bottle_d_act();
   act.allowed_fingers = {codex::LeapFinger::kIndex};
-  const std::vector<std::pair<codex::CollisionGeometryPtr, codex::Pose>> parts = {
-      {codex::make_collision_geometry(codex::Cylinder(0.035, 0.08)), codex::Pose::Identity()},
-      {codex::make_collision_geometry(codex::Box(Vector3(0.03, 0.02, 0.02))),
-       codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.01, 0, 0.10))},
-      {codex::make_collision_geometry(codex::Box(Vector3(0.006, 0.01, 0.02))),
-       codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.045, 0, 0.065))}};
-  synthesize_and_check(tool, codex::testing::spray_bottle_bounds(), parts, act, "spray bottle", 4);
+  return act;
+}
+TEST(Synthesizer, SprayBottleTriggerIsPressedByTheIndexFinger) {
+  synthesize_and_check(codex::testing::spray_bottle(), codex::testing::spray_bottle_bounds(),
+                       spray_bottle_fcl_parts(), spray_bottle_trigger(), "spray bottle", 4);
 }
 // codex's own SQP solver in place of NLopt's SLSQP: its candidates pass the same independent
 // check, on both hands, with and without an actuator.
@@ -241,6 +247,20 @@ TEST(Synthesizer, NonmonotoneCodexSqpCandidatesPassTheSameIndependentCheck) {
   synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
                        one(codex::make_collision_geometry(b)), std::nullopt,
                        "box, non-monotone codex sqp", 2, true, codex::SynthesisSolver::kCodexSqp, 5);
+}
+
+// The same with the SQP's step regularisation (SynthesisOptions::sqp_step_regularisation), on an
+// object with an actuator.
+TEST(Synthesizer, RegularisedCodexSqpCandidatesPassTheSameIndependentCheck) {
+  const codex::Box b(Vector3(0.03, 0.04, 0.06));
+  synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),
+                       one(codex::make_collision_geometry(b)), std::nullopt,
+                       "box, regularised codex sqp", 2, true, codex::SynthesisSolver::kCodexSqp, 1,
+                       true);
+  synthesize_and_check(codex::testing::spray_bottle(), codex::testing::spray_bottle_bounds(),
+                       spray_bottle_fcl_parts(), spray_bottle_trigger(),
+                       "spray bottle, regularised codex sqp", 3, false,
+                       codex::SynthesisSolver::kCodexSqp, 1, true);
 }
 
 TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {
@@ -378,6 +398,15 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
     EXPECT_NE(std::string(e.what()).find("sqp_nonmonotone_memory"), std::string::npos) << e.what();
   }
   o.sqp_nonmonotone_memory = 1;
+  o.sqp_regularisation_resets = -2;
+  try {
+    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
+    FAIL() << "sqp_regularisation_resets -2 was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sqp_regularisation_resets"), std::string::npos)
+        << e.what();
+  }
+  o.sqp_regularisation_resets = 1;
   // A speck (a mesh in millimetres read as metres and scaled down by 1e-6, say) is refused by size.
   o.candidates_wanted = 1;
   const codex::Sphere speck(4e-8);

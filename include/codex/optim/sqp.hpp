@@ -23,6 +23,21 @@
 //   3. a BFGS update of B with Powell's damping (B stays positive definite); B = I initially,
 //      after a search direction that is not a descent direction of the merit, and after a QP
 //      that rounding defeated (B grown too ill-conditioned) — five resets at most, as Kraft's.
+// Optionally (SqpOptions::step_regularisation, a codex addition; off by default, which is Kraft's
+// iteration exactly) the QP's Hessian is B + sigma I, with sigma adapted from the line search the
+// way a trust-region radius is from its ratio test: after a full step is accepted sigma falls to a
+// quarter, and after the search had to shrink the step to a fraction t of d sigma rises to at
+// least kappa / (5 t), kappa = d'(B + sigma I)d / d'd, so that the next step is about five times
+// as long as the one accepted. This is the Levenberg-Marquardt form of a trust region (the
+// minimiser of the model over |d| <= Delta solves (B + sigma I) d = -g for some sigma >= 0: Moré
+// and Sorensen, "Computing a trust region step", SIAM J. Sci. Stat. Comput. 4(3), 1983; Nocedal
+// and Wright, Numerical Optimization, 2nd ed., Thm. 4.1). It matters where B keeps proposing steps
+// far longer than the merit allows (in grasp synthesis the full step was rejected at 94 % of
+// iterations and the accepted fraction fell to 1e-4..1e-8 while the QP step stayed ~1 rad, since
+// the constraint and l* gradients jump). The constraints' linearisation is unchanged, so a
+// consistent QP stays consistent. A step that is small only because sigma is large is not taken
+// as convergence: sigma is set to 0 and the iteration goes on, at most
+// SqpOptions::regularisation_resets times (after which small steps stop the run as usual).
 // Stopping follows NLopt's SLSQP wrapper as codex used it: after every line search, when no
 // coordinate moved by more than xtol_rel times its magnitude (and before one, when the QP's step
 // from a consistent linearisation is that small: a KKT point); after max_evaluations
@@ -48,6 +63,7 @@
 #include <codex/error.hpp>
 #include <codex/optim/dual_active_set_qp.hpp>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -73,6 +89,14 @@ struct SqpOptions {
   // kMaxNonmonotoneMemory.
   int nonmonotone_memory = 1;
   static constexpr int kMaxNonmonotoneMemory = 100;
+  // The adaptive regularisation B + sigma I of the QP's Hessian (see the top of this header);
+  // false is Kraft's iteration. In synthesis it cut the evaluations per feasible candidate 2-3x,
+  // with restart success up and the l_bar of the candidates lower (benchmarks/README.md).
+  bool step_regularisation = false;
+  // How many times a step made small by sigma is answered by setting sigma to 0 and going on
+  // rather than by stopping; -1 for no limit (the run then ends on a small unregularised step or
+  // on max_evaluations). More resets polish the optimum further at the cost of evaluations.
+  int regularisation_resets = 1;
 };
 
 enum class SqpStatus {
@@ -160,6 +184,11 @@ inline void check_nonmonotone_memory(int memory, const char* name) {
                            "] (1 is Kraft's monotone line search)");
 }
 
+inline void check_regularisation_resets(int resets, const char* name) {
+  if (!(resets >= -1))
+    throw_bad_argument(name, std::to_string(resets), "must be >= 0, or -1 for no limit");
+}
+
 // Whether every entry is finite, without a branch per entry: x * 0 is (+-)0 for finite x and NaN
 // for an infinity or a NaN, and a NaN survives the sum (Eigen's allFinite compares entry by entry,
 // and the Jacobian is checked at every accepted point).
@@ -182,6 +211,7 @@ class SqpSolver {
     double max_violation = std::numeric_limits<double>::infinity();  // max(0, max_j c_j) at x
     bool feasible = false;
     int evaluations = 0, iterations = 0, hessian_resets = 0;
+    int backtracks = 0;  // trial points the line search rejected
     // A converged run (the step fell below xtol), as NLopt would report success.
     bool converged() const { return status == SqpStatus::kXtolReached; }
   };
@@ -194,6 +224,8 @@ class SqpSolver {
       detail::throw_bad_argument("SqpOptions::xtol_rel", detail::format_value(options_.xtol_rel),
                                  "must be >= 0");
     detail::check_nonmonotone_memory(options_.nonmonotone_memory, "SqpOptions::nonmonotone_memory");
+    detail::check_regularisation_resets(options_.regularisation_resets,
+                                        "SqpOptions::regularisation_resets");
     history_f_.resize(options_.nonmonotone_memory);
   }
   const SqpOptions& options() const { return options_; }
@@ -219,6 +251,8 @@ class SqpSolver {
     consider_best(x, f, c_, result);
     reset_hessian();
     mu_.setZero();
+    sigma_ = 0;
+    regularisation_resets_left_ = options_.regularisation_resets;
     history_size_ = history_next_ = 0;
     remember_accepted(f);
     while (true) {
@@ -239,6 +273,7 @@ class SqpSolver {
       // A QP step within xtol of zero from a consistent linearisation: x is a KKT point (the
       // relaxed test Kraft and NLopt apply where the merit's slope vanishes).
       if (relax == 0 && within_xtol(d_, x)) {
+        if (drop_regularisation()) continue;  // small because of sigma: solve again without it
         result.status = SqpStatus::kXtolReached;
         return finish(result, x);
       }
@@ -263,6 +298,8 @@ class SqpSolver {
       // accepted points (merit0 among them) under the current weights.
       const double reference = reference_merit(merit0);
       Vector step = d_;
+      double fraction = 1;  // of d taken
+      bool full_step_accepted = false;
       for (int line = 1;; ++line) {
         x = (x0_ + step).cwiseMax(lo).cwiseMin(hi);
         // Value only (g_ is not written without A).
@@ -270,16 +307,22 @@ class SqpSolver {
         consider_best(x, f, c_, result);
         const double merit = f + penalty(c_);
         const double change = merit - merit0;  // the shrink factor models the merit from x0
-        if (merit - reference <= predicted / 10 || line >= options_.max_line_search_steps) break;
+        const bool sufficient = merit - reference <= predicted / 10;
+        full_step_accepted = sufficient && line == 1;
+        if (sufficient || line >= options_.max_line_search_steps) break;
+        ++result.backtracks;
         if (stop_early(result, start)) return finish(result, x);
         const double alpha = std::max(predicted / (2 * (predicted - change)), 0.1);
         step *= alpha;
+        fraction *= alpha;
         predicted *= alpha;
       }
       if (!evaluate(problem, x, f, g_, c_, &A_, result)) return finish(result, x);
       remember_accepted(f);
-      // Converged when no coordinate moved by more than xtol_rel of its size.
-      if (within_xtol(x - x0_, x)) {
+      if (options_.step_regularisation) adapt_regularisation(full_step_accepted, fraction);
+      // Converged when no coordinate moved by more than xtol_rel of its size (unless only sigma
+      // kept the step that small).
+      if (within_xtol(x - x0_, x) && !drop_regularisation()) {
         result.status = SqpStatus::kXtolReached;
         return finish(result, x);
       }
@@ -389,7 +432,18 @@ class SqpSolver {
   QpStatus search_direction(const Vector& dlo, const Vector& dhi, double& relax) {
     const int m = static_cast<int>(c_.size());
     C_ = -A_;  // c + A d <= 0  <=>  -A d >= c
-    const auto s = qp_.solve_factored(L_, g_, C_, c_, dlo, dhi);
+    // The QP's Hessian: B, or B + sigma I by its Cholesky factor (fixed size, no allocation).
+    const Matrix* factor = &L_;
+    if (sigma_ > 0) {
+      regularised_ = L_ * L_.transpose();
+      regularised_.diagonal().array() += sigma_;
+      regularised_llt_.compute(regularised_);
+      if (regularised_llt_.info() == Eigen::Success) {
+        regularised_ = regularised_llt_.matrixL();
+        factor = &regularised_;
+      }
+    }
+    const auto s = qp_.solve_factored(*factor, g_, C_, c_, dlo, dhi);
     if (s.status == QpStatus::kOptimal) {
       d_ = s.x;
       lambda_ = qp_.row_multipliers();
@@ -400,7 +454,7 @@ class SqpSolver {
     // Kraft's augmented problem: delta in [0, 1] relaxes every violated row.
     // Its Hessian diag(B, rho) is given by its factor diag(L, sqrt(rho)).
     typename DualActiveSetQp<N + 1>::Matrix G = DualActiveSetQp<N + 1>::Matrix::Zero();
-    G.template topLeftCorner<N, N>() = L_;
+    G.template topLeftCorner<N, N>() = *factor;
     typename DualActiveSetQp<N + 1>::Vector a = DualActiveSetQp<N + 1>::Vector::Zero(), lo, hi;
     a.template head<N>() = g_;
     lo.template head<N>() = dlo;
@@ -425,6 +479,28 @@ class SqpSolver {
   }
 
 
+  // sigma after a line search that took the fraction of d_ (full_step: at the first trial).
+  void adapt_regularisation(bool full_step, double fraction) {
+    const double dd = d_.squaredNorm();
+    if (!(dd > 0)) return;
+    const double curvature_of_b = (L_.transpose() * d_).squaredNorm() / dd;  // d'Bd / d'd
+    if (full_step) {
+      sigma_ /= 4;
+      if (sigma_ <= 1e-6 * curvature_of_b) sigma_ = 0;
+    } else {
+      // (B + sigma I)'s curvature along d over the next step's wanted length, five times the
+      // accepted one (|d| falls as 1/sigma where sigma dominates).
+      sigma_ = std::max(sigma_, (curvature_of_b + sigma_) / (5 * fraction));
+    }
+  }
+  // Sets sigma to 0 when it is positive and resets are left; whether it did.
+  bool drop_regularisation() {
+    if (!(sigma_ > 0) || regularisation_resets_left_ == 0) return false;
+    if (regularisation_resets_left_ > 0) --regularisation_resets_left_;
+    sigma_ = 0;
+    return true;
+  }
+
   Result& finish(Result& result, Vector& x) {
     if (have_best_) x = best_x_;
     return result;
@@ -437,6 +513,10 @@ class SqpSolver {
   void reset_hessian() { L_.setIdentity(); }
 
   Matrix L_ = Matrix::Identity();  // the quasi-Newton Hessian B = L L', kept as its factor
+  double sigma_ = 0;                // SqpOptions::step_regularisation's sigma
+  int regularisation_resets_left_ = 0;
+  Matrix regularised_;  // B + sigma I, then its factor
+  Eigen::LLT<Matrix> regularised_llt_;
   Rows A_, A0_, C_;
   AugRows C_aug_;
   Eigen::VectorXd c_, lambda_, mu_;

@@ -54,6 +54,12 @@ struct SynthesisOptions {
   SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
   // kCodexSqp only: SqpOptions::nonmonotone_memory (1: Kraft's monotone line search, as NLopt's).
   int sqp_nonmonotone_memory = 1;
+  // kCodexSqp only: SqpOptions::step_regularisation and regularisation_resets (false: Kraft's
+  // iteration). On: 2-3x fewer evaluations per feasible candidate, more restarts feasible, lower
+  // l_bar with 1 reset; with -1 (no limit) higher l_bar and success at Kraft's cost
+  // (benchmarks/README.md, issue 22).
+  bool sqp_step_regularisation = false;
+  int sqp_regularisation_resets = 1;
   int candidates_wanted = 5;
   int max_attempts = 400;
   double time_budget_s = 20.0;
@@ -223,6 +229,8 @@ class FunctionalGraspSynthesizer {
                                  std::to_string(options_.max_attempts), "must be >= 1");
     detail::check_nonmonotone_memory(options_.sqp_nonmonotone_memory,
                                      "SynthesisOptions::sqp_nonmonotone_memory");
+    detail::check_regularisation_resets(options_.sqp_regularisation_resets,
+                                        "SynthesisOptions::sqp_regularisation_resets");
     if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
       throw Error("object_bounds must be a finite, non-empty box");
     if (bounds_.sizes().maxCoeff() < options_.min_object_size_m)
@@ -355,6 +363,8 @@ class FunctionalGraspSynthesizer {
       so.time_limit_s = options_.solve_time_limit_s;
       so.feasibility_tolerance = options_.acceptance_slack;  // the point kept is one we accept
       so.nonmonotone_memory = options_.sqp_nonmonotone_memory;
+      so.step_regularisation = options_.sqp_step_regularisation;
+      so.regularisation_resets = options_.sqp_regularisation_resets;
       SqpSolver<kNumVariables> solver(so);
       using Vec = typename SqpSolver<kNumVariables>::Vector;
       Vec xv = Eigen::Map<const Vec>(x.data());
