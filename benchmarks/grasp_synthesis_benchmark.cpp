@@ -3,9 +3,11 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
-// The LEAP objects run three times in the same process: with each local solver (NLopt's SLSQP,
-// the default, and codex's SqpSolver), and with codex's SqpSolver under its non-monotone line
-// search (memory 5), so they are compared on the same machine state.
+// The LEAP objects run four times in the same process: with each local solver (NLopt's SLSQP,
+// the default, and codex's SqpSolver as Kraft's iteration), and with codex's SqpSolver under its
+// step regularisation, with one sigma reset and with no limit on them, so they are compared on the
+// same machine state. (The non-monotone line search, M = 5, was measured in session 21 and is
+// recorded in benchmarks/README.md.)
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
@@ -22,7 +24,9 @@
 namespace {
 
 codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
-int g_nonmonotone_memory = 1;  // kCodexSqp's SqpOptions::nonmonotone_memory
+// kCodexSqp's variant: SqpOptions::step_regularisation and regularisation_resets.
+bool g_regularise = false;
+int g_regularisation_resets = 1;
 
 struct Row {
   std::string hand, name, solver;
@@ -43,11 +47,15 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   row.hand = Hand::kName;
   row.name = name;
   row.solver = codex::to_string(g_solver);
-  if (g_nonmonotone_memory > 1) row.solver += " M=" + std::to_string(g_nonmonotone_memory);
+  if (g_regularise)
+    row.solver += g_regularisation_resets < 0
+                      ? std::string(" reg.")
+                      : " reg. " + std::to_string(g_regularisation_resets) + " reset";
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o;
     o.solver = g_solver;
-    o.sqp_nonmonotone_memory = g_nonmonotone_memory;
+    o.sqp_step_regularisation = g_regularise;
+    o.sqp_regularisation_resets = g_regularisation_resets;
     o.num_threads = 1;
     o.candidates_wanted = 1000;
     o.max_attempts = 200;
@@ -62,7 +70,8 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   {  // Both cores: time to five candidates (2 s budget).
     codex::SynthesisOptions o;
     o.solver = g_solver;
-    o.sqp_nonmonotone_memory = g_nonmonotone_memory;
+    o.sqp_step_regularisation = g_regularise;
+    o.sqp_regularisation_resets = g_regularisation_resets;
     o.num_threads = 2;
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
@@ -191,9 +200,12 @@ int main() {
   std::vector<Row> rows = leap_rows();
   g_solver = codex::SynthesisSolver::kCodexSqp;
   const std::vector<Row> sqp_rows = leap_rows();
-  g_nonmonotone_memory = 5;
-  const std::vector<Row> sqp_nm_rows = leap_rows();
-  g_nonmonotone_memory = 1;
+  g_regularise = true;
+  g_regularisation_resets = 1;
+  const std::vector<Row> reg_rows = leap_rows();
+  g_regularisation_resets = -1;
+  const std::vector<Row> reg_unlimited_rows = leap_rows();
+  g_regularise = false;
   g_solver = codex::SynthesisSolver::kNloptSlsqp;
   const codex::Box box(Vector3(0.03, 0.04, 0.06));
   // The Allegro hand on the objects without an actuator (its own rows; not in the LEAP medians).
@@ -224,21 +236,25 @@ int main() {
   for (const auto& r : allegro) per_allegro.push_back(r.per_candidate_1core_s);
   std::vector<Row> all_rows = rows;
   all_rows.insert(all_rows.end(), sqp_rows.begin(), sqp_rows.end());
-  all_rows.insert(all_rows.end(), sqp_nm_rows.begin(), sqp_nm_rows.end());
+  all_rows.insert(all_rows.end(), reg_rows.begin(), reg_rows.end());
+  all_rows.insert(all_rows.end(), reg_unlimited_rows.begin(), reg_unlimited_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
-  // Per-object times, all l_bar values and the mean restart success of one LEAP set.
-  const auto summarise = [](const std::vector<Row>& set, std::vector<double>& per,
-                            std::vector<double>& l_bars, double& success) {
+  // One codex SQP set's summary line: per-object times, all l_bar values, mean restart success.
+  const auto summarise = [](const char* what, const std::vector<Row>& set) {
+    std::vector<double> per, l_bars;
+    double success = 0;
     for (const auto& r : set) {
       per.push_back(r.per_candidate_1core_s);
       l_bars.insert(l_bars.end(), r.l_bars.begin(), r.l_bars.end());
       success += r.success_rate / set.size();
     }
+    std::printf(
+        "LEAP with %s: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
+        "core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart success %.0f %%\n",
+        what, 1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9), percentile(l_bars, 0.1),
+        percentile(l_bars, 0.5), percentile(l_bars, 0.9), l_bars.size(), 100 * success);
   };
-  std::vector<double> per_sqp, all_l_sqp, per_nm, all_l_nm;
-  double success_sqp = 0, success_nlopt = 0, success_nm = 0;
-  summarise(sqp_rows, per_sqp, all_l_sqp, success_sqp);
-  summarise(sqp_nm_rows, per_nm, all_l_nm, success_nm);
+  double success_nlopt = 0;
   for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
   for (const auto& r : all_rows) {
     if (r.hand == "leap" && r.solver == codex::to_string(codex::SynthesisSolver::kNloptSlsqp)) {
@@ -263,17 +279,9 @@ int main() {
               "success %.0f %%\n",
               percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size(),
               100 * success_nlopt);
-  std::printf(
-      "LEAP with codex_sqp: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
-      "core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart success %.0f %%\n",
-      1e3 * percentile(per_sqp, 0.5), 1e3 * percentile(per_sqp, 0.9), percentile(all_l_sqp, 0.1),
-      percentile(all_l_sqp, 0.5), percentile(all_l_sqp, 0.9), all_l_sqp.size(), 100 * success_sqp);
-  std::printf(
-      "LEAP with codex_sqp M=5 (non-monotone line search): median %.1f ms, 90th percentile %.1f ms "
-      "per feasible candidate on one core; l_bar 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean "
-      "restart success %.0f %%\n",
-      1e3 * percentile(per_nm, 0.5), 1e3 * percentile(per_nm, 0.9), percentile(all_l_nm, 0.1),
-      percentile(all_l_nm, 0.5), percentile(all_l_nm, 0.9), all_l_nm.size(), 100 * success_nm);
+  summarise("codex_sqp (Kraft's iteration)", sqp_rows);
+  summarise("codex_sqp, step regularisation, 1 reset", reg_rows);
+  summarise("codex_sqp, step regularisation, resets without limit", reg_unlimited_rows);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",
