@@ -347,7 +347,8 @@ TEST(Sqp, NonmonotoneLineSearchComparesWithTheLastMAcceptedPoints) {
 // The adaptive regularisation B + sigma I changes the path, not the answer: from 30 random starts
 // on a problem with two local optima every regularised run ends where Kraft's iteration ends from
 // the same start, and with a bounded number of sigma resets the line search rejects fewer trial
-// points in all (it would reject as many if the option were ignored).
+// points in all (it would reject as many if the option were ignored). Resets are counted and
+// bounded by regularisation_resets.
 TEST(Sqp, StepRegularisationEndsAtKraftsOptimaWithFewerBacktracks) {
   constexpr int N = 8;
   const Vec<N> lo = Vec<N>::Constant(-2), hi = Vec<N>::Constant(2);
@@ -374,6 +375,7 @@ TEST(Sqp, StepRegularisationEndsAtKraftsOptimaWithFewerBacktracks) {
     o.regularisation_resets = resets;
     codex::SqpSolver<N> solver(o);
     long backtracks = 0;
+    int most_resets = 0;
     for (std::size_t t = 0; t < starts.size(); ++t) {
       BallRosenbrock<N> p;
       Vec<N> x = starts[t];
@@ -383,6 +385,17 @@ TEST(Sqp, StepRegularisationEndsAtKraftsOptimaWithFewerBacktracks) {
       EXPECT_NEAR(r.objective, kraft_f[t], 1e-6) << resets << ", start " << t;
       EXPECT_LT((x - kraft_x[t]).norm(), 1e-3) << resets << ", start " << t;
       backtracks += r.backtracks;
+      if (resets >= 0) {
+        EXPECT_LE(r.regularisation_resets, resets) << "start " << t;
+      }
+      most_resets = std::max(most_resets, r.regularisation_resets);
+    }
+    // Steps made small by sigma do occur here, and are answered by resets up to the limit: some
+    // start uses all it is allowed, and without a limit some start needs more than one.
+    if (resets >= 0) {
+      EXPECT_EQ(most_resets, resets);
+    } else {
+      EXPECT_GT(most_resets, 1);
     }
     if (resets >= 0) {
       EXPECT_LT(backtracks, kraft_backtracks) << resets << " resets";

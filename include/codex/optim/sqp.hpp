@@ -211,7 +211,8 @@ class SqpSolver {
     double max_violation = std::numeric_limits<double>::infinity();  // max(0, max_j c_j) at x
     bool feasible = false;
     int evaluations = 0, iterations = 0, hessian_resets = 0;
-    int backtracks = 0;  // trial points the line search rejected
+    int backtracks = 0;             // trial points the line search rejected
+    int regularisation_resets = 0;  // times sigma was set to 0 instead of stopping
     // A converged run (the step fell below xtol), as NLopt would report success.
     bool converged() const { return status == SqpStatus::kXtolReached; }
   };
@@ -273,7 +274,7 @@ class SqpSolver {
       // A QP step within xtol of zero from a consistent linearisation: x is a KKT point (the
       // relaxed test Kraft and NLopt apply where the merit's slope vanishes).
       if (relax == 0 && within_xtol(d_, x)) {
-        if (drop_regularisation()) continue;  // small because of sigma: solve again without it
+        if (drop_regularisation(result)) continue;  // small because of sigma: solve without it
         result.status = SqpStatus::kXtolReached;
         return finish(result, x);
       }
@@ -322,7 +323,7 @@ class SqpSolver {
       if (options_.step_regularisation) adapt_regularisation(full_step_accepted, fraction);
       // Converged when no coordinate moved by more than xtol_rel of its size (unless only sigma
       // kept the step that small).
-      if (within_xtol(x - x0_, x) && !drop_regularisation()) {
+      if (within_xtol(x - x0_, x) && !drop_regularisation(result)) {
         result.status = SqpStatus::kXtolReached;
         return finish(result, x);
       }
@@ -494,10 +495,11 @@ class SqpSolver {
     }
   }
   // Sets sigma to 0 when it is positive and resets are left; whether it did.
-  bool drop_regularisation() {
+  bool drop_regularisation(Result& result) {
     if (!(sigma_ > 0) || regularisation_resets_left_ == 0) return false;
     if (regularisation_resets_left_ > 0) --regularisation_resets_left_;
     sigma_ = 0;
+    ++result.regularisation_resets;
     return true;
   }
 
