@@ -249,8 +249,8 @@ TEST(Synthesizer, NonmonotoneCodexSqpCandidatesPassTheSameIndependentCheck) {
                        "box, non-monotone codex sqp", 2, true, codex::SynthesisSolver::kCodexSqp, 5);
 }
 
-// The same with the SQP's step regularisation (SynthesisOptions::sqp_step_regularisation), on an
-// object with an actuator.
+// The same with the SQP's step regularisation (SynthesisOptions::sqp_step_regularisation), on the
+// box and on the spray bottle (with its trigger).
 TEST(Synthesizer, RegularisedCodexSqpCandidatesPassTheSameIndependentCheck) {
   const codex::Box b(Vector3(0.03, 0.04, 0.06));
   synthesize_and_check(b, Eigen::AlignedBox3d(-b.half_extents(), b.half_extents()),

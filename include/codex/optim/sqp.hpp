@@ -90,8 +90,10 @@ struct SqpOptions {
   int nonmonotone_memory = 1;
   static constexpr int kMaxNonmonotoneMemory = 100;
   // The adaptive regularisation B + sigma I of the QP's Hessian (see the top of this header);
-  // false is Kraft's iteration. In synthesis it cut the evaluations per feasible candidate 2-3x,
-  // with restart success up and the l_bar of the candidates lower (benchmarks/README.md).
+  // false is Kraft's iteration. In synthesis, with one reset, it cut the instructions per
+  // feasible candidate 45-65 % on four of five objects at about the same restart success, but the
+  // candidates' l_bar was lower; with no limit on resets, success rose 62 -> 81 % at Kraft's cost
+  // (benchmarks/README.md, issue 22).
   bool step_regularisation = false;
   // How many times a step made small by sigma is answered by setting sigma to 0 and going on
   // rather than by stopping; -1 for no limit (the run then ends on a small unregularised step or

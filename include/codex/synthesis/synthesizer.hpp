@@ -55,9 +55,9 @@ struct SynthesisOptions {
   // kCodexSqp only: SqpOptions::nonmonotone_memory (1: Kraft's monotone line search, as NLopt's).
   int sqp_nonmonotone_memory = 1;
   // kCodexSqp only: SqpOptions::step_regularisation and regularisation_resets (false: Kraft's
-  // iteration). On: 2-3x fewer evaluations per feasible candidate, more restarts feasible, lower
-  // l_bar with 1 reset; with -1 (no limit) higher l_bar and success at Kraft's cost
-  // (benchmarks/README.md, issue 22).
+  // iteration). On, with 1 reset: about 3x less time per feasible candidate at the same restart
+  // success, but lower l_bar; with -1 (no limit): more restarts feasible (62 -> 81 % over the
+  // benchmark's LEAP objects) and per-object l_bar no lower, at Kraft's cost (benchmarks/README.md).
   bool sqp_step_regularisation = false;
   int sqp_regularisation_resets = 1;
   int candidates_wanted = 5;
