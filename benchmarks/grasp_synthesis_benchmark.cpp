@@ -28,6 +28,15 @@ codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
 bool g_regularise = false;
 int g_regularisation_resets = 1;
 
+// The options of the set being measured (solver and its variant), the rest at their defaults.
+codex::SynthesisOptions solver_options() {
+  codex::SynthesisOptions o;
+  o.solver = g_solver;
+  o.sqp_step_regularisation = g_regularise;
+  o.sqp_regularisation_resets = g_regularisation_resets;
+  return o;
+}
+
 struct Row {
   std::string hand, name, solver;
   double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
@@ -52,10 +61,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
                       ? std::string(" reg.")
                       : " reg. " + std::to_string(g_regularisation_resets) + " reset";
   {  // One core: a fixed budget of attempts.
-    codex::SynthesisOptions o;
-    o.solver = g_solver;
-    o.sqp_step_regularisation = g_regularise;
-    o.sqp_regularisation_resets = g_regularisation_resets;
+    codex::SynthesisOptions o = solver_options();
     o.num_threads = 1;
     o.candidates_wanted = 1000;
     o.max_attempts = 200;
@@ -68,10 +74,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     for (const auto& c : r.candidates) row.l_bars.push_back(c.l_bar);
   }
   {  // Both cores: time to five candidates (2 s budget).
-    codex::SynthesisOptions o;
-    o.solver = g_solver;
-    o.sqp_step_regularisation = g_regularise;
-    o.sqp_regularisation_resets = g_regularisation_resets;
+    codex::SynthesisOptions o = solver_options();
     o.num_threads = 2;
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;

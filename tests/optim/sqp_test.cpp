@@ -514,36 +514,28 @@ TEST(Sqp, AgreesWithNloptSlsqpFromRandomStarts) {
 }
 
 TEST(Sqp, SolvingAgainAllocatesNothing) {
-  BallRosenbrock<8> p;
-  codex::SqpSolver<8> solver;
   const Vec<8> lo = Vec<8>::Constant(-2), hi = Vec<8>::Constant(2);
-  Vec<8> x = Vec<8>::Constant(0.3);
-  solver.minimize(p, x, lo, hi);  // sizes the workspace
-  x = Vec<8>::Constant(-0.4);
-  codex::SqpSolver<8>::Result r;
-  const long n = codex::testing::count_allocations([&] { r = solver.minimize(p, x, lo, hi); });
-  EXPECT_EQ(n, 0);
-  EXPECT_TRUE(r.feasible);
+  // A first solve sizes the workspace; the second, from another start, is counted.
+  const auto check_second_solve = [&](const codex::SqpOptions& o, const char* what) {
+    BallRosenbrock<8> p;
+    codex::SqpSolver<8> solver(o);
+    Vec<8> x = Vec<8>::Constant(0.3);
+    solver.minimize(p, x, lo, hi);
+    x = Vec<8>::Constant(-0.4);
+    codex::SqpSolver<8>::Result r;
+    const long n = codex::testing::count_allocations([&] { r = solver.minimize(p, x, lo, hi); });
+    EXPECT_EQ(n, 0) << what;
+    EXPECT_TRUE(r.feasible) << what;
+  };
+  check_second_solve({}, "Kraft's iteration");
   // The non-monotone history is sized with the rest.
-  codex::SqpOptions o;
-  o.nonmonotone_memory = 5;
-  codex::SqpSolver<8> nonmonotone(o);
-  x = Vec<8>::Constant(0.3);
-  nonmonotone.minimize(p, x, lo, hi);
-  x = Vec<8>::Constant(-0.4);
-  const long n5 = codex::testing::count_allocations([&] { r = nonmonotone.minimize(p, x, lo, hi); });
-  EXPECT_EQ(n5, 0);
-  EXPECT_TRUE(r.feasible);
+  codex::SqpOptions nonmonotone;
+  nonmonotone.nonmonotone_memory = 5;
+  check_second_solve(nonmonotone, "non-monotone, M = 5");
   // So is the regularised Hessian's factorisation (fixed size).
-  codex::SqpOptions ro;
-  ro.step_regularisation = true;
-  codex::SqpSolver<8> regularised(ro);
-  x = Vec<8>::Constant(0.3);
-  regularised.minimize(p, x, lo, hi);
-  x = Vec<8>::Constant(-0.4);
-  const long nr = codex::testing::count_allocations([&] { r = regularised.minimize(p, x, lo, hi); });
-  EXPECT_EQ(nr, 0);
-  EXPECT_TRUE(r.feasible);
+  codex::SqpOptions regularised;
+  regularised.step_regularisation = true;
+  check_second_solve(regularised, "step regularisation");
 }
 
 }  // namespace
