@@ -15,8 +15,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
+#include <utility>
 
 #include "../tests/support/meshes.hpp"
 #include "../tests/support/tool_objects.hpp"
@@ -41,7 +43,7 @@ struct Row {
   std::string hand, name, solver;
   double per_candidate_1core_s = 0, success_rate = 0, candidates_per_s_2core = 0,
          time_to_5_2core_s = 0;
-  int found_2core = 0, failed_exact_check_2core = 0;
+  int attempts = 0, found_2core = 0, failed_exact_check_2core = 0;
   std::vector<double> l_bars;
 };
 
@@ -69,6 +71,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.min_palm_separation_m = 0;
     Synthesizer s(hand, object, bounds, act, o, exact);
     const auto r = s.run();
+    row.attempts = r.stats.attempts;
     row.success_rate = double(r.stats.feasible) / r.stats.attempts;
     row.per_candidate_1core_s = r.stats.feasible ? r.stats.total_time_s / r.stats.feasible : 1e9;
     for (const auto& c : r.candidates) row.l_bars.push_back(c.l_bar);
@@ -257,6 +260,52 @@ int main() {
         what, 1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9), percentile(l_bars, 0.1),
         percentile(l_bars, 0.5), percentile(l_bars, 0.9), l_bars.size(), 100 * success);
   };
+  // A set's candidate quality against an anchor's, object by object, so that every object weighs
+  // the same however many candidates it gave (the pooled percentiles above weight objects by their
+  // candidate counts, which differ between sets): per object, the difference of the mean l_bar and
+  // of the restart success rate with normal-approximation 95 % intervals.
+  const auto compare_quality = [](const char* what, const std::vector<Row>& set,
+                                  const char* anchor_name, const std::vector<Row>& anchor) {
+    const auto mean_and_variance = [](const std::vector<double>& v) {
+      double mean = 0, var = 0;
+      for (double x : v) mean += x / v.size();
+      for (double x : v) var += (x - mean) * (x - mean) / std::max<std::size_t>(1, v.size() - 1);
+      return std::pair{mean, var};
+    };
+    std::printf("\nl_bar and restart success object by object, %s against %s (difference, 95 %% "
+                "interval):\n\n| object | mean l_bar, %s | mean l_bar, %s | difference | "
+                "success, %s | success, %s | difference |\n|---|---|---|---|---|---|---|\n",
+                what, anchor_name, anchor_name, what, anchor_name, what);
+    double balanced_set = 0, balanced_anchor = 0;
+    int lower = 0, higher = 0, success_lower = 0, success_higher = 0;
+    for (std::size_t k = 0; k < set.size() && k < anchor.size(); ++k) {
+      const Row &a = anchor[k], &b = set[k];
+      const auto [ma, va] = mean_and_variance(a.l_bars);
+      const auto [mb, vb] = mean_and_variance(b.l_bars);
+      const double dl = mb - ma;
+      const double hl = 1.96 * std::sqrt(va / std::max<std::size_t>(1, a.l_bars.size()) +
+                                         vb / std::max<std::size_t>(1, b.l_bars.size()));
+      const double pa = a.success_rate, pb = b.success_rate;
+      const double ds = pb - pa;
+      const double hs = 1.96 * std::sqrt(pa * (1 - pa) / std::max(1, a.attempts) +
+                                         pb * (1 - pb) / std::max(1, b.attempts));
+      balanced_set += mb / set.size();
+      balanced_anchor += ma / set.size();
+      lower += dl < -hl;
+      higher += dl > hl;
+      success_lower += ds < -hs;
+      success_higher += ds > hs;
+      std::printf("| %s | %.3f (n = %zu) | %.3f (n = %zu) | %+.3f ± %.3f | %.0f %% | %.0f %% | "
+                  "%+.0f ± %.0f %% |\n",
+                  a.name.c_str(), ma, a.l_bars.size(), mb, b.l_bars.size(), dl, hl, 100 * pa,
+                  100 * pb, 100 * ds, 100 * hs);
+    }
+    std::printf("\nObject-balanced mean l_bar: %s %.3f, %s %.3f; mean l_bar lower beyond the "
+                "interval on %d objects, higher on %d; restart success lower on %d, higher on %d "
+                "(of %zu)\n",
+                anchor_name, balanced_anchor, what, balanced_set, lower, higher, success_lower,
+                success_higher, set.size());
+  };
   double success_nlopt = 0;
   for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
   for (const auto& r : all_rows) {
@@ -285,6 +334,11 @@ int main() {
   summarise("codex_sqp (Kraft's iteration)", sqp_rows);
   summarise("codex_sqp, step regularisation, 1 reset", reg_rows);
   summarise("codex_sqp, step regularisation, resets without limit", reg_unlimited_rows);
+  compare_quality("nlopt_slsqp", rows, "codex_sqp Kraft", sqp_rows);
+  compare_quality("codex_sqp reg. 1 reset", reg_rows, "codex_sqp Kraft", sqp_rows);
+  compare_quality("codex_sqp reg.", reg_unlimited_rows, "codex_sqp Kraft", sqp_rows);
+  compare_quality("codex_sqp reg. 1 reset", reg_rows, "nlopt_slsqp", rows);
+  compare_quality("codex_sqp reg.", reg_unlimited_rows, "nlopt_slsqp", rows);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",
