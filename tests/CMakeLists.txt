@@ -55,6 +55,7 @@ set_tests_properties(package.find_package package.add_subdirectory package.fetch
 codex_add_test(grasp wrench_matrix)
 codex_add_test(grasp min_weight_lp)
 codex_add_test(grasp min_weight)
+codex_add_test(grasp smoothed_min_weight)
 codex_add_test(grasp batch)
 codex_add_test(grasp no_allocation)
 if(TARGET codex::qhull)

@@ -1,5 +1,6 @@
 // The min-weight metric's hot path does not touch the heap: once a solver or metric has seen a
-// problem size, solve(), gradient(), evaluate() and evaluate_with_gradient() allocate nothing, on
+// problem size, solve(), gradient(), evaluate(), evaluate_with_gradient() and the smoothed value
+// (smoothed_of_last_evaluation) allocate nothing, on
 // optimal, rank-deficient and infeasible problems alike. Both std (operator new) and Eigen
 // (std::malloc through EIGEN_RUNTIME_NO_MALLOC) allocations are counted.
 #include "../support/allocation_counter.hpp"
@@ -59,6 +60,7 @@ TEST(NoAllocation, MetricEvaluateAndGradientAfterTheFirstCallOfASize) {
       MinWeightMetric metric({0.5, ns, 1.0});
       std::vector<codex::ContactGradient> gradients;
       metric.evaluate_with_gradient(grasps.front(), gradients);  // sizes the workspace
+      metric.smoothed_of_last_evaluation(1e-3, grasps.front(), gradients);  // and the smoothed one
       int in_closure = 0, not_in_closure = 0;
       const long allocations = count_allocations([&] {
         for (const auto& g : grasps) {
@@ -67,6 +69,8 @@ TEST(NoAllocation, MetricEvaluateAndGradientAfterTheFirstCallOfASize) {
           metric.evaluate_with_gradient(g, gradients);
           metric.evaluate(g);
           metric.gradient_of_last_evaluation(g, gradients);
+          metric.evaluate(g);
+          metric.smoothed_of_last_evaluation(1e-3, g, gradients);  // the smoothed l* too
         }
       });
       EXPECT_EQ(allocations, 0) << nc << " contacts, " << ns << " edges";

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <codex/grasp/min_weight_lp.hpp>
+#include <codex/grasp/smoothed_min_weight.hpp>
 #include <codex/grasp/wrench_matrix.hpp>
 
 #include <vector>
@@ -59,18 +60,58 @@ class MinWeightMetric {
   // must be the ones that evaluate() was given, unchanged; the solution is returned again.
   const MinWeightSolution& gradient_of_last_evaluation(std::span<const Contact> contacts,
                                                        std::vector<ContactGradient>& gradients) {
+    check_last_evaluation(contacts, "gradient_of_last_evaluation");
     const MinWeightSolution& sol = solver_.solution();
-    if (static_cast<Eigen::Index>(contacts.size()) * model_.num_edges != W_.cols())
-      throw Error("MinWeightMetric::gradient_of_last_evaluation: " +
-                  std::to_string(contacts.size()) + " contacts, but the last evaluate() had " +
-                  std::to_string(W_.cols() / model_.num_edges) +
-                  " (pass the contacts that were evaluated)");
     gradients.resize(contacts.size());
     if (sol.status != LpStatus::kOptimal) {
       for (auto& g : gradients) g = ContactGradient{};
       return sol;
     }
-    const Eigen::Matrix<double, 6, 1>& y = solver_.dual();
+    contact_gradients(contacts, solver_.dual(), solver_.alpha(), gradients);
+    return sol;
+  }
+
+  // The barrier-smoothed l*, V (smoothed_min_weight.hpp, tau = kappa / m), of the grasp of the last
+  // evaluate(), started from that evaluation's LP optimum, and V's gradient with respect to every
+  // contact's position and normal (chained as l*'s is). contacts must be the ones evaluate() was
+  // given, unchanged. When the last LP was not optimal, or Newton's method did not converge, the
+  // solution says so (converged = false) and the gradients are zero.
+  const SmoothedMinWeightSolution& smoothed_of_last_evaluation(
+      double kappa, std::span<const Contact> contacts, std::vector<ContactGradient>& gradients) {
+    check_last_evaluation(contacts, "smoothed_of_last_evaluation");
+    gradients.resize(contacts.size());
+    const MinWeightSolution& sol = solver_.solution();
+    if (sol.status != LpStatus::kOptimal) {
+      smoothed_failed_ = SmoothedMinWeightSolution{};
+      for (auto& g : gradients) g = ContactGradient{};
+      return smoothed_failed_;
+    }
+    const SmoothedMinWeightSolution& smooth =
+        smoothed_.solve(W_, solver_.alpha(), sol.l_star, kappa);
+    if (!smooth.converged) {
+      for (auto& g : gradients) g = ContactGradient{};
+      return smooth;
+    }
+    contact_gradients(contacts, smoothed_.dual(), smoothed_.alpha(), gradients);
+    return smooth;
+  }
+
+  const MinWeightSolver& solver() const { return solver_; }
+  const SmoothedMinWeightSolver& smoothed_solver() const { return smoothed_; }
+  const WrenchMatrix& wrench_matrix() const { return W_; }
+
+ private:
+  void check_last_evaluation(std::span<const Contact> contacts, const char* what) const {
+    if (static_cast<Eigen::Index>(contacts.size()) * model_.num_edges != W_.cols())
+      throw Error(std::string("MinWeightMetric::") + what + ": " +
+                  std::to_string(contacts.size()) + " contacts, but the last evaluate() had " +
+                  std::to_string(W_.cols() / model_.num_edges) +
+                  " (pass the contacts that were evaluated)");
+  }
+  // dV/dp_i and dV/dn_i of a value V with dV/dW = y alpha' (l*, or its smoothed form).
+  void contact_gradients(std::span<const Contact> contacts, const Eigen::Matrix<double, 6, 1>& y,
+                         const Eigen::VectorXd& alpha,
+                         std::vector<ContactGradient>& gradients) const {
     const Vector3 y_f = y.head<3>();
     const Vector3 y_tau = y.tail<3>() / model_.torque_scale;
     const int ns = model_.num_edges;
@@ -78,7 +119,7 @@ class MinWeightMetric {
       const Contact& c = contacts[i];
       const double mu = c.mu.value_or(model_.mu);
       // Weighted sums of the pyramid edge coordinates: F_i = R_i e_bar.
-      const auto alpha_i = solver_.alpha().segment(static_cast<Eigen::Index>(i) * ns, ns);
+      const auto alpha_i = alpha.segment(static_cast<Eigen::Index>(i) * ns, ns);
       Vector3 e_bar = Vector3::Zero();
       if (c.mu && *c.mu != model_.mu) {
         for (int j = 0; j < ns; ++j) e_bar += alpha_i(j) * friction_pyramid_edge(mu, ns, j);
@@ -104,15 +145,12 @@ class MinWeightMetric {
       gradients[i].dl_dp = F.cross(y_tau);
       gradients[i].dl_dn = g_n - n.dot(g_n) * n;
     }
-    return sol;
   }
 
-  const MinWeightSolver& solver() const { return solver_; }
-  const WrenchMatrix& wrench_matrix() const { return W_; }
-
- private:
   FrictionModel model_;
   MinWeightSolver solver_;
+  SmoothedMinWeightSolver smoothed_;
+  SmoothedMinWeightSolution smoothed_failed_;
   PyramidEdges edges_;
   WrenchMatrix W_;
 };

@@ -1,0 +1,207 @@
+// The min-weight metric with its kinks smoothed by a logarithmic barrier, for optimisers that
+// maximise l*:
+//
+//   V(W) = max_{alpha, l}  l + tau sum_j log(alpha_j - l)   s.t.  W alpha = 0,  1'alpha = 1,
+//   tau = kappa / m   (W in R^{6 x m}, kappa > 0 dimensionless).
+//
+// Why. l*(W) is the value of a linear program (min_weight_lp.hpp): piecewise smooth in W, with a
+// gradient that jumps wherever the optimal basis changes, and the optima of grasp synthesis sit on
+// such kinks (in most directions l*'s second differences there scale like a kink's; session 23 in
+// benchmarks/README.md). A quasi-Newton SQP method models l* as smooth and stalls there. The barrier
+// problem is strictly concave in (alpha, l), so its maximiser is unique, lies on the LP's central
+// path, and V is smooth (analytic) in W. Its l, l_tau, is within the central path's duality gap of
+// l*:  l* - m tau = l* - kappa <= l_tau <= l*.  V itself is l_tau + tau sum log(alpha_j - l_tau)
+// (below l_tau when the gaps alpha_j - l_tau are below 1, as they are here).
+//
+// Gradient (envelope theorem): dV/dW = y alpha' at the maximiser, y = -lambda with lambda the
+// multiplier of W alpha = 0: the LP's form (dl*/dW = y alpha'), so MinWeightMetric chains it to
+// contact positions and normals the same way (min_weight.hpp).
+//
+// How it is solved. Newton's method in s = alpha - l 1 (> 0) and l, started from a point on the
+// constraints strictly inside the barrier (the LP's optimum with l lowered by a fraction of kappa,
+// which keeps W alpha = 0 and 1'alpha = 1), with a fraction-to-boundary rule and an Armijo line
+// search. s enters the objective through a diagonal Hessian tau / s^2 and l linearly, so each step
+// eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1] and a
+// scalar for the step in l: O(49 m) per step. The workspace is kept between calls: solving problems
+// of one size does not allocate. One solver per thread.
+#pragma once
+
+#include <codex/error.hpp>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+
+namespace codex {
+
+struct SmoothedMinWeightSolution {
+  bool converged = false;  // Newton's decrement fell below Options::tolerance within the iterations
+  double value = -std::numeric_limits<double>::infinity();   // V
+  double l = -std::numeric_limits<double>::infinity();       // l_tau, within kappa below l*
+  int iterations = 0;
+};
+
+class SmoothedMinWeightSolver {
+ public:
+  using WrenchMatrix = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+  struct Options {
+    int max_iterations = 50;
+    // Stop when Newton's decrement over tau, lambda^2 (scale-free: the barrier objective over tau
+    // is self-concordant), is at most this. The objective is then within tau lambda^2 / 2 of its
+    // maximum and the stationarity conditions hold to about lambda relative; the rounding floor
+    // of lambda^2 is about m 1e-16.
+    double tolerance = 1e-14;
+  };
+
+  SmoothedMinWeightSolver() = default;
+  explicit SmoothedMinWeightSolver(Options options) : options_(options) {}
+
+  // Maximises the barrier problem for W (6 x m) with tau = kappa / m, from the weights alpha0 of a
+  // point with W alpha0 = 0 and 1'alpha0 = 1 and its least weight l0 (the LP's optimum, or a
+  // previous maximiser). Throws codex::Error for kappa not > 0 or finite, or mismatched sizes.
+  const SmoothedMinWeightSolution& solve(const Eigen::Ref<const WrenchMatrix>& W,
+                                         const Eigen::VectorXd& alpha0, double l0, double kappa) {
+    const Eigen::Index m = W.cols();
+    if (!(kappa > 0) || !std::isfinite(kappa))
+      throw Error("SmoothedMinWeightSolver::solve: kappa = " + std::to_string(kappa) +
+                  "; it must be a finite number > 0 (the barrier weight, tau = kappa / m)");
+    if (m < 1 || alpha0.size() != m)
+      throw Error("SmoothedMinWeightSolver::solve: W has " + std::to_string(m) +
+                  " columns but the starting weights have " + std::to_string(alpha0.size()));
+    resize(m);
+    const double md = static_cast<double>(m);
+    const double tau = kappa / md;
+    solution_ = SmoothedMinWeightSolution{};
+    // The start: l below every weight by a part of the gap the central path keeps (s_j u_j = tau
+    // with the LP's bound multipliers u summing to 1, so the active gaps are a few tau).
+    l_ = std::min(l0, alpha0.minCoeff()) - 0.5 * kappa;
+    s_ = alpha0.array() - l_;
+    // a_l = [W 1; m], the constraints' column for l.
+    a_l_.head<6>() = W.rowwise().sum();
+    a_l_(6) = md;
+    double objective = barrier_objective(s_, l_, tau);
+    for (int it = 0;; ++it) {
+      solution_.iterations = it;
+      // S = A_s D A_s' with A_s = [W; 1'] and D = diag(s^2 / tau), and r = A_s s, column by
+      // column of A_s (a_j = [w_j; 1]): sums of fixed-size rank-one terms.
+      S_.setZero();
+      r_.setZero();
+      for (Eigen::Index j = 0; j < m; ++j) {
+        Vector7 a;
+        a.head<6>() = W.col(j);
+        a(6) = 1;
+        S_.noalias() += (s_(j) * s_(j) / tau) * a * a.transpose();
+        r_ += s_(j) * a;
+      }
+      llt_.compute(S_);
+      if (llt_.info() != Eigen::Success) return solution_;  // W alpha = 0 rank-deficient
+      const Vector7 Sr = llt_.solve(r_), Sa = llt_.solve(a_l_);
+      const double aSa = a_l_.dot(Sa);
+      if (!(aSa > 0)) return solution_;
+      const double dl = (1 - a_l_.dot(Sr)) / aSa;
+      w_ = Sr + dl * Sa;
+      // ds = s - D A_s' w.
+      for (Eigen::Index j = 0; j < m; ++j)
+        ds_(j) = s_(j) - s_(j) * s_(j) / tau * (W.col(j).dot(w_.head<6>()) + w_(6));
+      // Newton's decrement: the barrier objective's directional derivative along the step. G / tau
+      // (G the negated objective) is self-concordant, so lambda^2 = decrement / tau is the
+      // scale-free measure: a full step stays inside the barrier for lambda < 1 and converges
+      // quadratically for lambda < 1/4 (Boyd and Vandenberghe, Convex Optimization, 9.6).
+      const double lambda2 = (tau * (ds_.array() / s_.array()).sum() + dl) / tau;
+      if (lambda2 <= options_.tolerance) {
+        solution_.converged = true;
+        break;
+      }
+      if (it >= options_.max_iterations) {
+        solution_.converged = lambda2 <= 1e-10;  // at the rounding floor, not short of it
+        break;
+      }
+      if (lambda2 < 1.0 / 16) {  // the quadratic region: the full step
+        s_ += ds_;
+        l_ += dl;
+        objective = barrier_objective(s_, l_, tau);
+        continue;
+      }
+      double t = 1;
+      for (Eigen::Index j = 0; j < m; ++j)
+        if (ds_(j) < 0) t = std::min(t, -0.99 * s_(j) / ds_(j));
+      bool stepped = false;
+      for (int ls = 0; ls < 60; ++ls, t *= 0.5) {
+        trial_s_ = s_ + t * ds_;
+        const double trial = barrier_objective(trial_s_, l_ + t * dl, tau);
+        if (trial >= objective + 0.25 * t * lambda2 * tau) {
+          s_ = trial_s_;
+          l_ += t * dl;
+          objective = trial;
+          stepped = true;
+          break;
+        }
+      }
+      if (!stepped) break;  // no ascent outside the quadratic region: not converged
+    }
+    alpha_ = s_.array() + l_;
+    y_ = -w_.head<6>();
+    // The Lagrangian's value F - w'(A z - b) rather than F: W alpha = 0 and 1'alpha = 1 hold only
+    // to the rounding accumulated over the steps (~1e-12), which moves F to first order but the
+    // Lagrangian, stationary at the maximiser, only to second order. Difference quotients of V
+    // then resolve its gradient (the tests take them at 1e-7).
+    const double residual_sum = alpha_.sum() - 1;
+    objective -= w_(6) * residual_sum;
+    for (int i = 0; i < 6; ++i) objective -= w_(i) * W.row(i).dot(alpha_);
+    solution_.value = objective;
+    solution_.l = l_;
+    return solution_;
+  }
+
+  const SmoothedMinWeightSolution& solution() const { return solution_; }
+  // The maximiser's weights alpha (m) and y (dV/dW = y alpha'), unscaled wrench coordinates.
+  const Eigen::VectorXd& alpha() const { return alpha_; }
+  const Vector6& dual() const { return y_; }
+  const Options& options() const { return options_; }
+
+ private:
+  using Vector7 = Eigen::Matrix<double, 7, 1>;
+  using Matrix7 = Eigen::Matrix<double, 7, 7>;
+
+  // l + tau sum log s_j, by one logarithm of the product (kept in range by its binary exponent);
+  // -inf unless every s_j > 0.
+  static double barrier_objective(const Eigen::VectorXd& s, double l, double tau) {
+    double product = 1;
+    int exponent = 0;
+    for (Eigen::Index j = 0; j < s.size(); ++j) {
+      if (!(s(j) > 0)) return -std::numeric_limits<double>::infinity();
+      product *= s(j);
+      if (product < 1e-150 || product > 1e150) {
+        int e = 0;
+        product = std::frexp(product, &e);
+        exponent += e;
+      }
+    }
+    return l + tau * (std::log(product) + exponent * std::numbers::ln2);
+  }
+
+  void resize(Eigen::Index m) {
+    if (s_.size() == m) return;
+    s_.resize(m);
+    ds_.resize(m);
+    trial_s_.resize(m);
+    alpha_.resize(m);
+  }
+
+  Options options_;
+  SmoothedMinWeightSolution solution_;
+  Eigen::VectorXd s_, ds_, trial_s_, alpha_;
+  Matrix7 S_ = Matrix7::Zero();
+  Vector7 r_ = Vector7::Zero(), a_l_ = Vector7::Zero(), w_ = Vector7::Zero();
+  Eigen::LLT<Matrix7> llt_;
+  Vector6 y_ = Vector6::Zero();
+  double l_ = 0;
+};
+
+}  // namespace codex
