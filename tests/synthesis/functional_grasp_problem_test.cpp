@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <random>
+#include <string>
 
 namespace {
 
@@ -11,9 +14,11 @@ using codex::Vector3;
 
 template <typename Object>
 void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bool with_table,
-                     std::uint64_t seed, bool exclude_actuation_finger = false) {
+                     std::uint64_t seed, bool exclude_actuation_finger = false,
+                     double l_star_smoothing = 0) {
   const codex::LeapHand hand;
   codex::FunctionalGraspOptions o;
+  o.l_star_smoothing = l_star_smoothing;
   o.finger_collision = true;  // its rows' gradients are checked too
   if (with_table) o.table_height_m = bounds.min().z();
   codex::ActuationSpec act;
@@ -94,6 +99,82 @@ TEST(FunctionalGraspProblem, GradientsOnACylinder) {
   const codex::Cylinder cyl(0.03, 0.08);
   check_gradients(cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
                   true, 903);
+}
+
+// With the barrier-smoothed objective (l_star_smoothing > 0) the objective's gradient is V's,
+// chained through the same contact Jacobians; the constraints keep the exact l*.
+TEST(FunctionalGraspProblem, GradientsWithTheSmoothedObjective) {
+  const codex::Box box(Vector3(0.04, 0.03, 0.06));
+  check_gradients(box, Eigen::AlignedBox3d(-box.half_extents(), box.half_extents()), true, 905,
+                  false, 3e-3);
+  const codex::Cylinder cyl(0.03, 0.08);
+  check_gradients(cyl, Eigen::AlignedBox3d(Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)),
+                  false, 906, false, 1e-2);
+}
+
+// The smoothed objective is -V, within kappa (and the barrier's log term) of -l*, and never above
+// the exact objective's -l* by more than that; the force-closure constraint row is the exact one.
+TEST(FunctionalGraspProblem, SmoothedObjectiveIsCloseToLStarAndLeavesTheConstraintExact) {
+  const codex::LeapHand hand;
+  const codex::Sphere sphere(0.045);
+  codex::FunctionalGraspOptions exact_options, smooth_options;
+  smooth_options.l_star_smoothing = 1e-3;
+  codex::FunctionalGraspProblem<codex::Sphere> exact(hand, sphere, exact_options, std::nullopt,
+                                                     codex::LeapFinger::kIndex);
+  codex::FunctionalGraspProblem<codex::Sphere> smooth(hand, sphere, smooth_options, std::nullopt,
+                                                      codex::LeapFinger::kIndex);
+  std::mt19937_64 gen(907);
+  int optimal = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::array<double, 22> x{};
+    const codex::Pose palm = codex::make_pose<double>(
+        codex::random_rotation(gen), 0.1 * codex::random_normal3(gen).normalized());
+    const Vector3 r = codex::so3_log(palm.linear());
+    for (int k = 0; k < 3; ++k) {
+      x[k] = palm.translation()(k);
+      x[3 + k] = r(k);
+    }
+    for (int j = 0; j < 16; ++j)
+      x[6 + j] = hand.tree().lower_limits()(j) +
+                 std::uniform_real_distribution<double>(0.2, 0.8)(gen) *
+                     (hand.tree().upper_limits()(j) - hand.tree().lower_limits()(j));
+    exact.set_contact_tangents(x.data());
+    smooth.set_contact_tangents(x.data());
+    const double f_exact = exact.objective(x.data(), nullptr);
+    const double f_smooth = smooth.objective(x.data(), nullptr);
+    const auto ce = exact.evaluate_constraints(x.data());
+    const auto cs = smooth.evaluate_constraints(x.data());
+    EXPECT_EQ(ce.force_closure, cs.force_closure) << "trial " << trial;
+    if (ce.force_closure >= 0.3 + 1.0) continue;  // LP not optimal: both report the same floor
+    ++optimal;
+    // l_tau in [l* - kappa, l*], and V = l_tau + tau sum log(gap) with gaps in (tau-ish, 1 + kappa]
+    // when l* > 0: V <= l* + kappa^2 and l* - V <= kappa (1 + |log(kappa / m)|)-ish.
+    const double kappa = 1e-3;
+    EXPECT_LE(std::abs(f_smooth - f_exact), kappa * (1 + std::abs(std::log(kappa / 16))))
+        << "trial " << trial;
+    if (f_exact < 0) {
+      EXPECT_GE(f_smooth, f_exact - kappa * kappa - 1e-12) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(optimal, 20);
+}
+
+TEST(FunctionalGraspProblem, RejectsBadSmoothing) {
+  const codex::LeapHand hand;
+  const codex::Sphere sphere(0.05);
+  for (double bad : {-1e-3, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    codex::FunctionalGraspOptions o;
+    o.l_star_smoothing = bad;
+    try {
+      codex::FunctionalGraspProblem<codex::Sphere> p(hand, sphere, o, std::nullopt,
+                                                     codex::LeapFinger::kIndex);
+      FAIL() << "accepted l_star_smoothing = " << bad;
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("FunctionalGraspOptions::l_star_smoothing"),
+                std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 TEST(FunctionalGraspProblem, GradientsWithoutTheActuationFingerInForceClosure) {

@@ -14,7 +14,9 @@
 //         n_pad(q, i_act) . d_act >= cos(actuation_angle)     pressing along d_act
 //
 // l* is the min-weight metric over the fingertip contacts (all Hand::kNumFingers), or over all but
-// the actuation finger's when ActuationSpec::exclude_from_force_closure is set.
+// the actuation finger's when ActuationSpec::exclude_from_force_closure is set. With
+// FunctionalGraspOptions::l_star_smoothing = kappa > 0 the objective is l*'s barrier-smoothed
+// value V instead (smoothed_min_weight.hpp), a codex addition; the constraint keeps l*.
 //
 // Variables x (6 + Hand::kNumJoints): palm position t (3, m) and rotation vector r (3, rad) of
 // T_object_palm = (exp(r), t), then the hand's joints in its own order. Constraints are written
@@ -47,6 +49,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
@@ -87,6 +90,11 @@ struct FunctionalGraspOptions {
   // not been re-measured with it yet (benchmarks/README.md).
   bool finger_collision = false;
   double finger_collision_margin_m = 0.0;  // least distance between two fingers' capsules
+  // kappa of a barrier-smoothed objective (grasp/smoothed_min_weight.hpp): maximise V, smooth in
+  // q and within kappa of l* (l_tau in [l* - kappa, l*]), instead of l*, whose kinks a quasi-Newton
+  // method stalls on. The force-closure constraint l_bar >= l_bar_min stays exact, and candidates
+  // report the exact l*. 0: the exact l* (FRoGGeR's objective). A codex addition.
+  double l_star_smoothing = 0.0;
 };
 
 // Every constraint's value at a configuration (each <= 0 when satisfied), for reporting and checks.
@@ -132,6 +140,10 @@ class FunctionalGraspProblem {
         collision_{&hand.collision_capsules()},
         metric_(options.friction),
         state_(hand.tree().make_state()) {
+    if (!(options_.l_star_smoothing >= 0) || !std::isfinite(options_.l_star_smoothing))
+      throw Error("FunctionalGraspOptions::l_star_smoothing = " +
+                  std::to_string(options_.l_star_smoothing) +
+                  ": it must be a finite number >= 0 (0 for the exact l*)");
     if (actuation_) {
       detail::require_finite("ActuationSpec::p_act_object", actuation_->p_act_object);
       detail::require_unit("ActuationSpec::d_act_object", actuation_->d_act_object);
@@ -204,6 +216,16 @@ class FunctionalGraspProblem {
   double objective(const double* x, double* grad) {
     update(x);
     const MinWeightSolution& sol = force_closure(grad != nullptr);
+    if (options_.l_star_smoothing > 0 && sol.status == LpStatus::kOptimal) {
+      if (const auto* smooth = smoothed_objective(grad != nullptr)) {
+        if (grad) {
+          Eigen::Map<Eigen::Matrix<double, 1, kNumVariables>> g(grad);
+          g = -smoothed_gradient_;
+        }
+        return -smooth->value;
+      }
+      // Newton's method did not converge (a rank-deficient grasp): the exact l* at this x.
+    }
     const double l =
         sol.status == LpStatus::kOptimal ? sol.l_star : -1.0 / num_wrench_edges();
     if (grad) {
@@ -387,6 +409,7 @@ class FunctionalGraspProblem {
     have_x_ = true;
     tip_jacobian_valid_.fill(false);
     lp_solved_ = lp_has_gradient_ = geometry_valid_ = false;
+    smoothed_solved_ = false;
     hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
     left_jacobian_ = detail::so3_left_jacobian<double>(Vector3(x[3], x[4], x[5]));
     for (int i = 0; i < kNumFingers; ++i) {
@@ -442,12 +465,32 @@ class FunctionalGraspProblem {
                                    : metric_.evaluate(holding_contacts_);
     lp_solved_ = true;
     lp_has_gradient_ = with_gradient;
-    if (with_gradient && lp_solution_.status == LpStatus::kOptimal) lp_gradient_ = l_star_gradient();
+    if (with_gradient && lp_solution_.status == LpStatus::kOptimal)
+      lp_gradient_ = l_star_gradient(contact_grad_);
     return lp_solution_;
   }
 
-  // dl*/dx from the contact gradients of the last evaluate_with_gradient.
-  Eigen::Matrix<double, 1, kNumVariables> l_star_gradient() {
+  // The smoothed objective V at the current x, once per x (after force_closure found the LP
+  // optimal), with dV/dx in smoothed_gradient_; null when Newton's method did not converge.
+  const SmoothedMinWeightSolution* smoothed_objective(bool with_gradient) {
+    if (!smoothed_solved_) {
+      // metric_'s last evaluate() is this x's (force_closure ran first).
+      smoothed_solution_ = metric_.smoothed_of_last_evaluation(
+          options_.l_star_smoothing, holding_contacts_, smoothed_contact_grad_);
+      smoothed_solved_ = true;
+      smoothed_has_gradient_ = false;
+    }
+    if (!smoothed_solution_.converged) return nullptr;
+    if (with_gradient && !smoothed_has_gradient_) {
+      smoothed_gradient_ = l_star_gradient(smoothed_contact_grad_);
+      smoothed_has_gradient_ = true;
+    }
+    return &smoothed_solution_;
+  }
+
+  // dl*/dx (or dV/dx) from the contact gradients of the last evaluation.
+  Eigen::Matrix<double, 1, kNumVariables> l_star_gradient(
+      const std::vector<ContactGradient>& contact_grad) {
     Eigen::Matrix<double, 1, kNumVariables> g = Eigen::Matrix<double, 1, kNumVariables>::Zero();
     for (std::size_t k = 0; k < holding_.size(); ++k) {
       const int i = holding_[k];
@@ -456,7 +499,7 @@ class FunctionalGraspProblem {
       const double gn = grad.norm();
       const Vector3 n = -grad / gn;
       const Matrix3 dn_dp = -(Matrix3::Identity() - n * n.transpose()) * object_->hessian(p) / gn;
-      const Vector3 total = contact_grad_[k].dl_dp + dn_dp.transpose() * contact_grad_[k].dl_dn;
+      const Vector3 total = contact_grad[k].dl_dp + dn_dp.transpose() * contact_grad[k].dl_dn;
       g += total.transpose() * tip_jacobian(i);
     }
     return g;
@@ -514,6 +557,7 @@ class FunctionalGraspProblem {
   std::vector<int> holding_;  // finger indices of the force-closure contacts
   std::vector<Contact> holding_contacts_;
   std::vector<ContactGradient> contact_grad_;
+  std::vector<ContactGradient> smoothed_contact_grad_;  // dV/dp, dV/dn (l_star_smoothing > 0)
   std::array<Vector3, kNumFingers> tangent_refs_;
   std::array<double, kNumVariables> x_{};
   bool have_x_ = false;
@@ -524,6 +568,10 @@ class FunctionalGraspProblem {
   MinWeightSolution lp_solution_;
   Eigen::Matrix<double, 1, kNumVariables> lp_gradient_ = Eigen::Matrix<double, 1, kNumVariables>::Zero();
   bool lp_solved_ = false, lp_has_gradient_ = false;
+  SmoothedMinWeightSolution smoothed_solution_;
+  Eigen::Matrix<double, 1, kNumVariables> smoothed_gradient_ =
+      Eigen::Matrix<double, 1, kNumVariables>::Zero();
+  bool smoothed_solved_ = false, smoothed_has_gradient_ = false;
   // measure_geometry()'s results at x_ (sized once, in the constructor).
   struct FingerPairClearance {
     double distance;  // between the pair's closest capsules, radii subtracted
