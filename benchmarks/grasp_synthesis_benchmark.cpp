@@ -3,11 +3,12 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
-// The LEAP objects run four times in the same process: with each local solver (NLopt's SLSQP,
-// the default, and codex's SqpSolver as Kraft's iteration), and with codex's SqpSolver under its
-// step regularisation, with one sigma reset and with no limit on them, so they are compared on the
-// same machine state. (The non-monotone line search, M = 5, was measured in session 21 and is
-// recorded in benchmarks/README.md.)
+// The LEAP objects run six times in the same process: with each local solver (NLopt's SLSQP, the
+// default, and codex's SqpSolver as Kraft's iteration), with codex's SqpSolver under its step
+// regularisation, with one sigma reset and with no limit on them, and with the barrier-smoothed
+// objective (FunctionalGraspOptions::l_star_smoothing) under one reset and under Kraft's
+// iteration, so they are compared on the same machine state. (The non-monotone line search,
+// M = 5, was measured in session 21 and is recorded in benchmarks/README.md.)
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
@@ -29,6 +30,11 @@ codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
 // kCodexSqp's variant: SqpOptions::step_regularisation and regularisation_resets.
 bool g_regularise = false;
 int g_regularisation_resets = 1;
+// FunctionalGraspOptions::l_star_smoothing of the set (0: the exact l* objective).
+double g_smoothing = 0;
+// The smoothed sets' kappa: 1e-3, 3e-3 and 1e-2 gave the same restart success and l_bar within
+// noise on four objects in session 23's prototype (benchmarks/results/2026-12-20/session23).
+constexpr double kSmoothing = 3e-3;
 
 // The options of the set being measured (solver and its variant), the rest at their defaults.
 codex::SynthesisOptions solver_options() {
@@ -36,6 +42,7 @@ codex::SynthesisOptions solver_options() {
   o.solver = g_solver;
   o.sqp_step_regularisation = g_regularise;
   o.sqp_regularisation_resets = g_regularisation_resets;
+  o.problem.l_star_smoothing = g_smoothing;
   return o;
 }
 
@@ -62,6 +69,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     row.solver += g_regularisation_resets < 0
                       ? std::string(" reg.")
                       : " reg. " + std::to_string(g_regularisation_resets) + " reset";
+  if (g_smoothing > 0) row.solver += " smoothed";
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o = solver_options();
     o.num_threads = 1;
@@ -211,7 +219,13 @@ int main() {
   const std::vector<Row> reg_rows = leap_rows();
   g_regularisation_resets = -1;
   const std::vector<Row> reg_unlimited_rows = leap_rows();
+  // The barrier-smoothed objective, with one reset and with Kraft's iteration.
+  g_smoothing = kSmoothing;
+  g_regularisation_resets = 1;
+  const std::vector<Row> reg_smoothed_rows = leap_rows();
   g_regularise = false;
+  const std::vector<Row> sqp_smoothed_rows = leap_rows();
+  g_smoothing = 0;
   g_solver = codex::SynthesisSolver::kNloptSlsqp;
   const codex::Box box(Vector3(0.03, 0.04, 0.06));
   // The Allegro hand on the objects without an actuator (its own rows; not in the LEAP medians).
@@ -244,6 +258,8 @@ int main() {
   all_rows.insert(all_rows.end(), sqp_rows.begin(), sqp_rows.end());
   all_rows.insert(all_rows.end(), reg_rows.begin(), reg_rows.end());
   all_rows.insert(all_rows.end(), reg_unlimited_rows.begin(), reg_unlimited_rows.end());
+  all_rows.insert(all_rows.end(), reg_smoothed_rows.begin(), reg_smoothed_rows.end());
+  all_rows.insert(all_rows.end(), sqp_smoothed_rows.begin(), sqp_smoothed_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
   // One codex SQP set's summary line: per-object times, all l_bar values, mean restart success.
   const auto summarise = [](const char* what, const std::vector<Row>& set) {
@@ -334,11 +350,17 @@ int main() {
   summarise("codex_sqp (Kraft's iteration)", sqp_rows);
   summarise("codex_sqp, step regularisation, 1 reset", reg_rows);
   summarise("codex_sqp, step regularisation, resets without limit", reg_unlimited_rows);
+  summarise("codex_sqp, step regularisation, 1 reset, smoothed l*", reg_smoothed_rows);
+  summarise("codex_sqp (Kraft's iteration), smoothed l*", sqp_smoothed_rows);
   compare_quality("nlopt_slsqp", rows, "codex_sqp Kraft", sqp_rows);
   compare_quality("codex_sqp reg. 1 reset", reg_rows, "codex_sqp Kraft", sqp_rows);
   compare_quality("codex_sqp reg.", reg_unlimited_rows, "codex_sqp Kraft", sqp_rows);
   compare_quality("codex_sqp reg. 1 reset", reg_rows, "nlopt_slsqp", rows);
   compare_quality("codex_sqp reg.", reg_unlimited_rows, "nlopt_slsqp", rows);
+  compare_quality("codex_sqp reg. 1 reset smoothed", reg_smoothed_rows, "codex_sqp Kraft",
+                  sqp_rows);
+  compare_quality("codex_sqp reg. 1 reset smoothed", reg_smoothed_rows, "nlopt_slsqp", rows);
+  compare_quality("codex_sqp smoothed", sqp_smoothed_rows, "codex_sqp Kraft", sqp_rows);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",
