@@ -96,13 +96,13 @@ TEST(SmoothedMinWeight, TendsToLStarAsKappaFalls) {
 }
 
 // V depends on W only through {alpha : W alpha = 0}: an invertible map of wrench space (W -> D W)
-// changes neither V nor the maximiser, and y maps by D^-T.
+// changes neither V nor the maximiser, and y maps by D^-T. The start does not matter either.
 TEST(SmoothedMinWeight, InvariantUnderAChangeOfWrenchCoordinates) {
   std::mt19937_64 gen(63);
   const FrictionModel model{0.5, 4, 1.0};
   MinWeightMetric metric(model);
   codex::MinWeightSolver lp;
-  SmoothedMinWeightSolver a, b;
+  SmoothedMinWeightSolver a, b, c;
   std::normal_distribution<double> normal;
   for (const auto& grasp :
        codex::testing::random_force_closure_grasps(Shape::kCylinder, 4, model, 10, gen)) {
@@ -121,6 +121,15 @@ TEST(SmoothedMinWeight, InvariantUnderAChangeOfWrenchCoordinates) {
     EXPECT_NEAR(va, vb, 1e-11);  // W alpha = 0 holds to rounding, ~1e-11, in each
     EXPECT_LT((a.alpha() - b.alpha()).norm(), 1e-6);
     EXPECT_LT((D.transpose() * b.dual() - a.dual()).norm(), 1e-5 * (1 + a.dual().norm()));
+    // Started off the constraints from the LP's bound multipliers (MinWeightMetric's start), the
+    // same maximiser.
+    const Eigen::VectorXd mu = lp.dual_offset() - (W.transpose() * lp.dual()).array();
+    EXPECT_GT(mu.minCoeff(), -1e-9);
+    EXPECT_NEAR(mu.sum(), 1.0, 1e-9);
+    const double vc = c.solve(W, alpha0, exact.l_star, 1e-3, &mu).value;
+    EXPECT_TRUE(c.solution().converged);
+    EXPECT_NEAR(va, vc, 1e-11);
+    EXPECT_LT((a.alpha() - c.alpha()).norm(), 1e-6);
   }
 }
 

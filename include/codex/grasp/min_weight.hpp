@@ -86,8 +86,12 @@ class MinWeightMetric {
       for (auto& g : gradients) g = ContactGradient{};
       return smoothed_failed_;
     }
+    // The LP's bound multipliers mu_j = z - w_j'y start Newton's method near the central path.
+    mu_.resize(W_.cols());
+    mu_.noalias() = W_.transpose() * solver_.dual();
+    mu_ = solver_.dual_offset() - mu_.array();
     const SmoothedMinWeightSolution& smooth =
-        smoothed_.solve(W_, solver_.alpha(), sol.l_star, kappa);
+        smoothed_.solve(W_, solver_.alpha(), sol.l_star, kappa, &mu_);
     if (!smooth.converged) {
       for (auto& g : gradients) g = ContactGradient{};
       return smooth;
@@ -151,6 +155,7 @@ class MinWeightMetric {
   MinWeightSolver solver_;
   SmoothedMinWeightSolver smoothed_;
   SmoothedMinWeightSolution smoothed_failed_;
+  Eigen::VectorXd mu_;  // the LP's bound multipliers (smoothed_of_last_evaluation)
   PyramidEdges edges_;
   WrenchMatrix W_;
 };

@@ -65,8 +65,14 @@ class SmoothedMinWeightSolver {
   // Maximises the barrier problem for W (6 x m) with tau = kappa / m, from the weights alpha0 of a
   // point with W alpha0 = 0 and 1'alpha0 = 1 and its least weight l0 (the LP's optimum, or a
   // previous maximiser). Throws codex::Error for kappa not > 0 or finite, or mismatched sizes.
+  //
+  // With the LP's bound multipliers mu (mu_j = z - w_j'y >= 0, summing to 1; null for none) the
+  // start is instead the central path's first-order guess, s_j = alpha0_j - l0 + tau / max(mu_j,
+  // 0.05) at l = l0, which is off the constraints; the first full Newton step puts it on them
+  // (the infeasible-start Newton method, Boyd and Vandenberghe 10.3), usually in fewer steps.
   const SmoothedMinWeightSolution& solve(const Eigen::Ref<const WrenchMatrix>& W,
-                                         const Eigen::VectorXd& alpha0, double l0, double kappa) {
+                                         const Eigen::VectorXd& alpha0, double l0, double kappa,
+                                         const Eigen::VectorXd* bound_multipliers = nullptr) {
     const Eigen::Index m = W.cols();
     if (!(kappa > 0) || !std::isfinite(kappa))
       throw Error("SmoothedMinWeightSolver::solve: kappa = " + std::to_string(kappa) +
@@ -80,8 +86,18 @@ class SmoothedMinWeightSolver {
     solution_ = SmoothedMinWeightSolution{};
     // The start: l below every weight by a part of the gap the central path keeps (s_j u_j = tau
     // with the LP's bound multipliers u summing to 1, so the active gaps are a few tau).
-    l_ = std::min(l0, alpha0.minCoeff()) - 0.5 * kappa;
-    s_ = alpha0.array() - l_;
+    bool on_constraints = bound_multipliers == nullptr;
+    if (on_constraints) {
+      l_ = std::min(l0, alpha0.minCoeff()) - 0.5 * kappa;
+      s_ = alpha0.array() - l_;
+    } else {
+      if (bound_multipliers->size() != m)
+        throw Error("SmoothedMinWeightSolver::solve: W has " + std::to_string(m) +
+                    " columns but the bound multipliers have " +
+                    std::to_string(bound_multipliers->size()));
+      l_ = std::min(l0, alpha0.minCoeff());
+      s_ = alpha0.array() - l_ + tau / bound_multipliers->array().max(0.05);
+    }
     // a_l = [W 1; m], the constraints' column for l.
     a_l_.head<6>() = W.rowwise().sum();
     a_l_(6) = md;
@@ -99,6 +115,11 @@ class SmoothedMinWeightSolver {
         S_.noalias() += (s_(j) * s_(j) / tau) * a * a.transpose();
         r_ += s_(j) * a;
       }
+      if (!on_constraints) {  // the residual of [W alpha = 0; 1'alpha = 1] joins r
+        Vector7 residual = r_ + l_ * a_l_;
+        residual(6) -= 1;
+        r_ += residual;
+      }
       llt_.compute(S_);
       if (llt_.info() != Eigen::Success) return solution_;  // W alpha = 0 rank-deficient
       const Vector7 Sr = llt_.solve(r_), Sa = llt_.solve(a_l_);
@@ -114,6 +135,18 @@ class SmoothedMinWeightSolver {
       // scale-free measure: a full step stays inside the barrier for lambda < 1 and converges
       // quadratically for lambda < 1/4 (Boyd and Vandenberghe, Convex Optimization, 9.6).
       const double lambda2 = (tau * (ds_.array() / s_.array()).sum() + dl) / tau;
+      if (!on_constraints) {
+        // Off the constraints: the longest step up to 1 that keeps s > 0; a full one lands on them.
+        double t = 1;
+        for (Eigen::Index j = 0; j < m; ++j)
+          if (ds_(j) < 0) t = std::min(t, -0.99 * s_(j) / ds_(j));
+        s_ += t * ds_;
+        l_ += t * dl;
+        on_constraints = t == 1;
+        objective = barrier_objective(s_, l_, tau);
+        if (it >= options_.max_iterations) break;
+        continue;
+      }
       if (lambda2 <= options_.tolerance) {
         solution_.converged = true;
         break;
