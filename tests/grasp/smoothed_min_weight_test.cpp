@@ -86,8 +86,8 @@ TEST(SmoothedMinWeight, TendsToLStarAsKappaFalls) {
     std::vector<codex::ContactGradient> grad;
     double previous = std::numeric_limits<double>::infinity();
     for (double kappa : {1e-2, 1e-3, 1e-4, 1e-5, 1e-6}) {
-      const double error = std::abs(metric.smoothed_of_last_evaluation(kappa, grasp, grad).value -
-                                    l_star);
+      const double error =
+          std::abs(metric.smoothed_of_last_evaluation(kappa, grasp, grad).value - l_star);
       EXPECT_LT(error, previous) << "kappa " << kappa;
       previous = error;
     }

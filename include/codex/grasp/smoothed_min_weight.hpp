@@ -7,23 +7,25 @@
 // Why. l*(W) is the value of a linear program (min_weight_lp.hpp): piecewise smooth in W, with a
 // gradient that jumps wherever the optimal basis changes, and the optima of grasp synthesis sit on
 // such kinks (in most directions l*'s second differences there scale like a kink's; session 23 in
-// benchmarks/README.md). A quasi-Newton SQP method models l* as smooth and stalls there. The barrier
-// problem is strictly concave in (alpha, l), so its maximiser is unique, lies on the LP's central
-// path, and V is smooth (analytic) in W. Its l, l_tau, is within the central path's duality gap of
-// l*:  l* - m tau = l* - kappa <= l_tau <= l*.  V itself is l_tau + tau sum log(alpha_j - l_tau)
-// (below l_tau when the gaps alpha_j - l_tau are below 1, as they are here).
+// benchmarks/README.md). A quasi-Newton SQP method models l* as smooth and stalls there. The
+// barrier problem is strictly concave in (alpha, l), so its maximiser is unique, lies on the LP's
+// central path, and V is smooth (analytic) in W. Its l, l_tau, is within the central path's duality
+// gap of l*:  l* - m tau = l* - kappa <= l_tau <= l*.  V itself is l_tau + tau sum log(alpha_j -
+// l_tau) (below l_tau when the gaps alpha_j - l_tau are below 1, as they are here).
 //
 // Gradient (envelope theorem): dV/dW = y alpha' at the maximiser, y = -lambda with lambda the
 // multiplier of W alpha = 0: the LP's form (dl*/dW = y alpha'), so MinWeightMetric chains it to
 // contact positions and normals the same way (min_weight.hpp).
 //
-// How it is solved. Newton's method in s = alpha - l 1 (> 0) and l, started from a point on the
-// constraints strictly inside the barrier (the LP's optimum with l lowered by a fraction of kappa,
-// which keeps W alpha = 0 and 1'alpha = 1), with a fraction-to-boundary rule and an Armijo line
-// search. s enters the objective through a diagonal Hessian tau / s^2 and l linearly, so each step
-// eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1] and a
-// scalar for the step in l: O(49 m) per step. The workspace is kept between calls: solving problems
-// of one size does not allocate. One solver per thread.
+// How it is solved. Newton's method in s = alpha - l 1 (> 0) and l, with a fraction-to-boundary
+// rule and an Armijo line search outside the quadratic region, started either on the constraints
+// (the LP's optimum with l lowered by a fraction of kappa, which keeps W alpha = 0 and 1'alpha = 1)
+// or, given the LP's bound multipliers, at the central path's first-order guess off them, which
+// the first full step brings onto them (MinWeightMetric's choice: ~7 steps on 4-contact grasps
+// against ~8). s enters the objective through a diagonal Hessian tau / s^2 and l linearly, so each
+// step eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1]
+// and a scalar for the step in l: O(49 m) per step. The workspace is kept between calls: solving
+// problems of one size does not allocate. One solver per thread.
 #pragma once
 
 #include <codex/error.hpp>
@@ -40,8 +42,8 @@ namespace codex {
 
 struct SmoothedMinWeightSolution {
   bool converged = false;  // Newton's decrement fell below Options::tolerance within the iterations
-  double value = -std::numeric_limits<double>::infinity();   // V
-  double l = -std::numeric_limits<double>::infinity();       // l_tau, within kappa below l*
+  double value = -std::numeric_limits<double>::infinity();  // V
+  double l = -std::numeric_limits<double>::infinity();      // l_tau, within kappa below l*
   int iterations = 0;
 };
 
