@@ -12,6 +12,25 @@ namespace {
 
 using codex::Vector3;
 
+// A random configuration: the palm at distance from center in a random orientation, every joint
+// within the middle 60 % of its range.
+std::array<double, 22> random_configuration(const codex::LeapHand& hand, const Vector3& center,
+                                            double distance, std::mt19937_64& gen) {
+  std::array<double, 22> x{};
+  const codex::Pose palm = codex::make_pose<double>(
+      codex::random_rotation(gen), center + distance * codex::random_normal3(gen).normalized());
+  const Vector3 r = codex::so3_log(palm.linear());
+  for (int k = 0; k < 3; ++k) {
+    x[k] = palm.translation()(k);
+    x[3 + k] = r(k);
+  }
+  for (int j = 0; j < 16; ++j)
+    x[6 + j] = hand.tree().lower_limits()(j) +
+               std::uniform_real_distribution<double>(0.2, 0.8)(gen) *
+                   (hand.tree().upper_limits()(j) - hand.tree().lower_limits()(j));
+  return x;
+}
+
 template <typename Object>
 void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bool with_table,
                      std::uint64_t seed, bool exclude_actuation_finger = false,
@@ -30,19 +49,7 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
   std::mt19937_64 gen(seed);
   int compared = 0;
   for (int trial = 0; trial < 6; ++trial) {
-    std::array<double, 22> x{};
-    const codex::Pose palm =
-        codex::make_pose<double>(codex::random_rotation(gen),
-                                 bounds.center() + 0.12 * codex::random_normal3(gen).normalized());
-    const Vector3 r = codex::so3_log(palm.linear());
-    for (int k = 0; k < 3; ++k) {
-      x[k] = palm.translation()(k);
-      x[3 + k] = r(k);
-    }
-    for (int j = 0; j < 16; ++j)
-      x[6 + j] = hand.tree().lower_limits()(j) +
-                 std::uniform_real_distribution<double>(0.2, 0.8)(gen) *
-                     (hand.tree().upper_limits()(j) - hand.tree().lower_limits()(j));
+    std::array<double, 22> x = random_configuration(hand, bounds.center(), 0.12, gen);
     problem.set_contact_tangents(x.data());
     std::vector<double> c(m), jac(m * 22), cp(m), cm(m), c0(m);
     problem.constraints(x.data(), c.data(), jac.data());
@@ -126,18 +133,7 @@ TEST(FunctionalGraspProblem, SmoothedObjectiveIsCloseToLStarAndLeavesTheConstrai
   std::mt19937_64 gen(907);
   int optimal = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    std::array<double, 22> x{};
-    const codex::Pose palm = codex::make_pose<double>(
-        codex::random_rotation(gen), 0.1 * codex::random_normal3(gen).normalized());
-    const Vector3 r = codex::so3_log(palm.linear());
-    for (int k = 0; k < 3; ++k) {
-      x[k] = palm.translation()(k);
-      x[3 + k] = r(k);
-    }
-    for (int j = 0; j < 16; ++j)
-      x[6 + j] = hand.tree().lower_limits()(j) +
-                 std::uniform_real_distribution<double>(0.2, 0.8)(gen) *
-                     (hand.tree().upper_limits()(j) - hand.tree().lower_limits()(j));
+    const std::array<double, 22> x = random_configuration(hand, Vector3::Zero(), 0.1, gen);
     exact.set_contact_tangents(x.data());
     smooth.set_contact_tangents(x.data());
     const double f_exact = exact.objective(x.data(), nullptr);

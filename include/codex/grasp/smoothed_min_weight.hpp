@@ -33,6 +33,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -139,9 +140,7 @@ class SmoothedMinWeightSolver {
       const double lambda2 = (tau * (ds_.array() / s_.array()).sum() + dl) / tau;
       if (!on_constraints) {
         // Off the constraints: the longest step up to 1 that keeps s > 0; a full one lands on them.
-        double t = 1;
-        for (Eigen::Index j = 0; j < m; ++j)
-          if (ds_(j) < 0) t = std::min(t, -0.99 * s_(j) / ds_(j));
+        const double t = step_inside_barrier();
         s_ += t * ds_;
         l_ += t * dl;
         on_constraints = t == 1;
@@ -163,9 +162,7 @@ class SmoothedMinWeightSolver {
         objective = barrier_objective(s_, l_, tau);
         continue;
       }
-      double t = 1;
-      for (Eigen::Index j = 0; j < m; ++j)
-        if (ds_(j) < 0) t = std::min(t, -0.99 * s_(j) / ds_(j));
+      double t = step_inside_barrier();
       bool stepped = false;
       for (int ls = 0; ls < 60; ++ls, t *= 0.5) {
         trial_s_ = s_ + t * ds_;
@@ -219,6 +216,15 @@ class SmoothedMinWeightSolver {
       }
     }
     return l + tau * (std::log(product) + exponent * std::numbers::ln2);
+  }
+
+  // The longest step along ds_ up to 1 that keeps every s_j above 1 % of its value (the
+  // fraction-to-boundary rule).
+  double step_inside_barrier() const {
+    double t = 1;
+    for (Eigen::Index j = 0; j < s_.size(); ++j)
+      if (ds_(j) < 0) t = std::min(t, -0.99 * s_(j) / ds_(j));
+    return t;
   }
 
   void resize(Eigen::Index m) {
