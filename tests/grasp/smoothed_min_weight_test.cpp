@@ -117,9 +117,12 @@ TEST(SmoothedMinWeight, InvariantUnderAChangeOfWrenchCoordinates) {
     const double va = a.solve(W, alpha0, exact.l_star, 1e-3).value;
     const double vb = b.solve(DW, alpha0, exact.l_star, 1e-3).value;
     // Each answer is within tau lambda^2 / 2 (lambda^2 <= 1e-14) of the maximum in value, and
-    // within about lambda relative in the maximiser and the multipliers.
+    // within about lambda of the maximiser in the barrier's local norm, |d|^2 = sum tau d_j^2 /
+    // s_j^2 (self-concordance); in the plain norm that is up to lambda max_j s_j / sqrt(tau).
     EXPECT_NEAR(va, vb, 1e-11);  // W alpha = 0 holds to rounding, ~1e-11, in each
-    EXPECT_LT((a.alpha() - b.alpha()).norm(), 1e-6);
+    const double tau = 1e-3 / static_cast<double>(W.cols());
+    const Eigen::ArrayXd gaps = a.alpha().array() - a.solution().l;
+    EXPECT_LT(std::sqrt(tau * ((a.alpha() - b.alpha()).array() / gaps).square().sum()), 1e-6);
     EXPECT_LT((D.transpose() * b.dual() - a.dual()).norm(), 1e-5 * (1 + a.dual().norm()));
     // Started off the constraints from the LP's bound multipliers (MinWeightMetric's start), the
     // same maximiser.

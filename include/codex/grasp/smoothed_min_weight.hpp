@@ -24,13 +24,15 @@
 // the first full step brings onto them (MinWeightMetric's choice: ~7 steps on 4-contact grasps
 // against ~8). s enters the objective through a diagonal Hessian tau / s^2 and l linearly, so each
 // step eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1]
-// and a scalar for the step in l: O(49 m) per step. The workspace is kept between calls: solving
-// problems of one size does not allocate. One solver per thread.
+// and a scalar for the step in l: O(28 m) per step (S's lower triangle as one matrix-vector
+// product of the columns' outer products, tabulated once per call, then a 7 x 7 Cholesky
+// factorisation written out in fixed-size loops). The
+// workspace is kept between calls: solving problems of one size does not allocate. One solver per
+// thread.
 #pragma once
 
 #include <codex/error.hpp>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -101,38 +103,47 @@ class SmoothedMinWeightSolver {
       l_ = std::min(l0, alpha0.minCoeff());
       s_ = alpha0.array() - l_ + tau / bound_multipliers->array().max(0.05);
     }
-    // a_l = [W 1; m], the constraints' column for l.
+    // a_l = [W 1; m], the constraints' column for l; P's column j the 28 products a_ij a_kj
+    // (i >= k) of a_j = [w_j; 1], the lower triangle of a_j a_j', so that S's lower triangle
+    // is P d.
     a_l_.head<6>() = W.rowwise().sum();
     a_l_(6) = md;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      Vector7 a;
+      a.head<6>() = W.col(j);
+      a(6) = 1;
+      int row = 0;
+      for (int k = 0; k < 7; ++k)
+        for (int i = k; i < 7; ++i) P_(row++, j) = a(i) * a(k);
+    }
     double objective = barrier_objective(s_, l_, tau);
     for (int it = 0;; ++it) {
       solution_.iterations = it;
-      // S = A_s D A_s' with A_s = [W; 1'] and D = diag(s^2 / tau), and r = A_s s, column by
-      // column of A_s (a_j = [w_j; 1]): sums of fixed-size rank-one terms.
-      S_.setZero();
-      r_.setZero();
-      for (Eigen::Index j = 0; j < m; ++j) {
-        Vector7 a;
-        a.head<6>() = W.col(j);
-        a(6) = 1;
-        S_.noalias() += (s_(j) * s_(j) / tau) * a * a.transpose();
-        r_ += s_(j) * a;
-      }
+      // S = A_s D A_s' with A_s = [W; 1'] and D = diag(d), d = s^2 / tau (its lower triangle,
+      // P d: one matrix-vector product), and r = A_s s.
+      d_ = s_.array().square() / tau;
+      packed_S_.noalias() = P_ * d_;
+      int row = 0;
+      for (int k = 0; k < 7; ++k)
+        for (int i = k; i < 7; ++i) S_(i, k) = packed_S_(row++);
+      r_.head<6>().noalias() = W * s_;
+      r_(6) = s_.sum();
       if (!on_constraints) {  // the residual of [W alpha = 0; 1'alpha = 1] joins r
         Vector7 residual = r_ + l_ * a_l_;
         residual(6) -= 1;
         r_ += residual;
       }
-      llt_.compute(S_);
-      if (llt_.info() != Eigen::Success) return solution_;  // W alpha = 0 rank-deficient
-      const Vector7 Sr = llt_.solve(r_), Sa = llt_.solve(a_l_);
-      const double aSa = a_l_.dot(Sa);
+      if (!cholesky7()) return solution_;  // W alpha = 0 rank-deficient
+      Sr_ = r_;
+      Sa_ = a_l_;
+      cholesky7_solve(Sr_, Sa_);
+      const double aSa = a_l_.dot(Sa_);
       if (!(aSa > 0)) return solution_;
-      const double dl = (1 - a_l_.dot(Sr)) / aSa;
-      w_ = Sr + dl * Sa;
+      const double dl = (1 - a_l_.dot(Sr_)) / aSa;
+      w_ = Sr_ + dl * Sa_;
       // ds = s - D A_s' w.
-      for (Eigen::Index j = 0; j < m; ++j)
-        ds_(j) = s_(j) - s_(j) * s_(j) / tau * (W.col(j).dot(w_.head<6>()) + w_(6));
+      ds_.noalias() = W.transpose() * w_.head<6>();
+      ds_ = s_.array() - d_.array() * (ds_.array() + w_(6));
       // Newton's decrement: the barrier objective's directional derivative along the step. G / tau
       // (G the negated objective) is self-concordant, so lambda^2 = decrement / tau is the
       // scale-free measure: a full step stays inside the barrier for lambda < 1 and converges
@@ -227,8 +238,48 @@ class SmoothedMinWeightSolver {
     return t;
   }
 
+  // The Cholesky factor of S's lower triangle, in place (S = L L', L in S_'s lower triangle);
+  // false unless S is positive definite. Seven is too few for a blocked factorisation to pay.
+  bool cholesky7() {
+    for (int j = 0; j < 7; ++j) {
+      double djj = S_(j, j);
+      for (int k = 0; k < j; ++k) djj -= S_(j, k) * S_(j, k);
+      if (!(djj > 0)) return false;
+      const double ljj = std::sqrt(djj);
+      S_(j, j) = ljj;
+      const double inv = 1 / ljj;
+      for (int i = j + 1; i < 7; ++i) {
+        double sij = S_(i, j);
+        for (int k = 0; k < j; ++k) sij -= S_(i, k) * S_(j, k);
+        S_(i, j) = sij * inv;
+      }
+    }
+    return true;
+  }
+  // b <- S^-1 b and c <- S^-1 c by the factor cholesky7() left in S_.
+  void cholesky7_solve(Vector7& b, Vector7& c) const {
+    for (int i = 0; i < 7; ++i) {
+      for (int k = 0; k < i; ++k) {
+        b(i) -= S_(i, k) * b(k);
+        c(i) -= S_(i, k) * c(k);
+      }
+      b(i) /= S_(i, i);
+      c(i) /= S_(i, i);
+    }
+    for (int i = 6; i >= 0; --i) {
+      for (int k = i + 1; k < 7; ++k) {
+        b(i) -= S_(k, i) * b(k);
+        c(i) -= S_(k, i) * c(k);
+      }
+      b(i) /= S_(i, i);
+      c(i) /= S_(i, i);
+    }
+  }
+
   void resize(Eigen::Index m) {
     if (s_.size() == m) return;
+    P_.resize(28, m);
+    d_.resize(m);
     s_.resize(m);
     ds_.resize(m);
     trial_s_.resize(m);
@@ -237,10 +288,12 @@ class SmoothedMinWeightSolver {
 
   Options options_;
   SmoothedMinWeightSolution solution_;
-  Eigen::VectorXd s_, ds_, trial_s_, alpha_;
-  Matrix7 S_ = Matrix7::Zero();
-  Vector7 r_ = Vector7::Zero(), a_l_ = Vector7::Zero(), w_ = Vector7::Zero();
-  Eigen::LLT<Matrix7> llt_;
+  Eigen::VectorXd s_, ds_, trial_s_, alpha_, d_;
+  Eigen::Matrix<double, 28, Eigen::Dynamic> P_;  // the lower triangles of a_j a_j', by column
+  Eigen::Matrix<double, 28, 1> packed_S_ = Eigen::Matrix<double, 28, 1>::Zero();
+  Matrix7 S_ = Matrix7::Zero();  // A_s D A_s' (lower triangle), then its Cholesky factor
+  Vector7 r_ = Vector7::Zero(), a_l_ = Vector7::Zero(), w_ = Vector7::Zero(), Sr_ = Vector7::Zero(),
+          Sa_ = Vector7::Zero();
   Vector6 y_ = Vector6::Zero();
   double l_ = 0;
 };
