@@ -438,7 +438,12 @@ class SqpSolver {
     // The QP's Hessian: B, or B + sigma I by its Cholesky factor (fixed size, no allocation).
     const Matrix* factor = &L_;
     if (sigma_ > 0) {
-      regularised_ = L_ * L_.transpose();
+      // The lower triangle of L L' (all the factorisation reads), column by column of L: a sixth
+      // of a general product's multiplications for L lower triangular.
+      regularised_.setZero();
+      for (int j = 0; j < L_.cols(); ++j)
+        for (int k = j; k < L_.rows(); ++k)
+          regularised_.col(k).tail(L_.rows() - k) += L_(k, j) * L_.col(j).tail(L_.rows() - k);
       regularised_.diagonal().array() += sigma_;
       regularised_llt_.compute(regularised_);
       if (regularised_llt_.info() == Eigen::Success) {
