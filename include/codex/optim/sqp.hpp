@@ -10,7 +10,10 @@
 //   1. the QP  min 1/2 d'Bd + g'd  s.t.  c + A d <= 0,  lo - x <= d <= hi - x  (A = dc/dx);
 //      when its linearisation is inconsistent, Kraft's augmented QP with one more variable
 //      delta in [0, 1] relaxing the violated rows, c + A d - delta max(c, 0) <= 0, at the cost
-//      rho delta^2 / 2 (rho = 100, times 10 up to five times);
+//      rho delta^2 / 2 (rho = 100, times 10 up to five times while delta stays at 1; Kraft's
+//      SLSQP multiplies rho only while the augmented problem is itself inconsistent, and takes
+//      its first solution whatever delta is: a deviation measured in benchmarks/README.md,
+//      session 24, and kept for now);
 //   2. an L1 merit function f + sum mu_j max(c_j, 0) with Kraft's penalty update
 //      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
 //      search (accept when the merit falls by a tenth of its predicted decrease, else shrink by
