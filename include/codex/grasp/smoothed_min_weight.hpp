@@ -26,9 +26,8 @@
 // step eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1]
 // and a scalar for the step in l: O(28 m) per step (S's lower triangle as one matrix-vector
 // product of the columns' outer products, tabulated once per call, then a 7 x 7 Cholesky
-// factorisation written out in fixed-size loops). The
-// workspace is kept between calls: solving problems of one size does not allocate. One solver per
-// thread.
+// factorisation written out in fixed-size loops). The workspace is kept between calls: solving
+// problems of one size does not allocate. One solver per thread.
 #pragma once
 
 #include <codex/error.hpp>
@@ -239,7 +238,8 @@ class SmoothedMinWeightSolver {
   }
 
   // The Cholesky factor of S's lower triangle, in place (S = L L', L in S_'s lower triangle);
-  // false unless S is positive definite. Seven is too few for a blocked factorisation to pay.
+  // false unless S is positive definite. Written out for the fixed size: Eigen's LLT spent ~3k
+  // instructions on each 7 x 7 factorisation and its two solves here (session 24).
   bool cholesky7() {
     for (int j = 0; j < 7; ++j) {
       double djj = S_(j, j);
