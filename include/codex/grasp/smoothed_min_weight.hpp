@@ -121,10 +121,10 @@ class SmoothedMinWeightSolver {
       // S = A_s D A_s' with A_s = [W; 1'] and D = diag(d), d = s^2 / tau (its lower triangle,
       // P d: one matrix-vector product), and r = A_s s.
       d_ = s_.array().square() / tau;
-      packed_S_.noalias() = P_ * d_;
+      const Eigen::Matrix<double, 28, 1> packed_S = P_ * d_;
       int row = 0;
       for (int k = 0; k < 7; ++k)
-        for (int i = k; i < 7; ++i) S_(i, k) = packed_S_(row++);
+        for (int i = k; i < 7; ++i) S_(i, k) = packed_S(row++);
       r_.head<6>().noalias() = W * s_;
       r_(6) = s_.sum();
       if (!on_constraints) {  // the residual of [W alpha = 0; 1'alpha = 1] joins r
@@ -133,13 +133,12 @@ class SmoothedMinWeightSolver {
         r_ += residual;
       }
       if (!cholesky7()) return solution_;  // W alpha = 0 rank-deficient
-      Sr_ = r_;
-      Sa_ = a_l_;
-      cholesky7_solve(Sr_, Sa_);
-      const double aSa = a_l_.dot(Sa_);
+      Vector7 Sr = r_, Sa = a_l_;
+      cholesky7_solve(Sr, Sa);
+      const double aSa = a_l_.dot(Sa);
       if (!(aSa > 0)) return solution_;
-      const double dl = (1 - a_l_.dot(Sr_)) / aSa;
-      w_ = Sr_ + dl * Sa_;
+      const double dl = (1 - a_l_.dot(Sr)) / aSa;
+      w_ = Sr + dl * Sa;
       // ds = s - D A_s' w.
       ds_.noalias() = W.transpose() * w_.head<6>();
       ds_ = s_.array() - d_.array() * (ds_.array() + w_(6));
@@ -290,10 +289,8 @@ class SmoothedMinWeightSolver {
   SmoothedMinWeightSolution solution_;
   Eigen::VectorXd s_, ds_, trial_s_, alpha_, d_;
   Eigen::Matrix<double, 28, Eigen::Dynamic> P_;  // the lower triangles of a_j a_j', by column
-  Eigen::Matrix<double, 28, 1> packed_S_ = Eigen::Matrix<double, 28, 1>::Zero();
   Matrix7 S_ = Matrix7::Zero();  // A_s D A_s' (lower triangle), then its Cholesky factor
-  Vector7 r_ = Vector7::Zero(), a_l_ = Vector7::Zero(), w_ = Vector7::Zero(), Sr_ = Vector7::Zero(),
-          Sa_ = Vector7::Zero();
+  Vector7 r_ = Vector7::Zero(), a_l_ = Vector7::Zero(), w_ = Vector7::Zero();
   Vector6 y_ = Vector6::Zero();
   double l_ = 0;
 };
