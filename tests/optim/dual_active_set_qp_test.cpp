@@ -200,14 +200,88 @@ TEST(DualActiveSetQp, IndefiniteHessianIsRefused) {
             codex::QpStatus::kNotPositiveDefinite);
 }
 
+// raise_diagonal: the closed form of a pinned coordinate (min 1/2 |x|^2 + a'x with x_1 held by
+// a bound), where raising G_11 by D moves the bound's multiplier by D x_1 while x stays.
+TEST(DualActiveSetQp, RaisingAPinnedDiagonalEntryShiftsOnlyTheMultipliers) {
+  codex::DualActiveSetQp<2> qp;
+  Qp<2> p;
+  p.G.setIdentity();
+  p.a = Eigen::Vector2d(-1, 2);  // unconstrained minimum (1, -2)
+  p.C.resize(0, 2);
+  p.b.resize(0);
+  p.lo = Eigen::Vector2d(-kInf, -1);  // x_1 >= -1 holds x_1 at -1 with multiplier G x + a = 1
+  p.hi.setConstant(kInf);
+  auto s = qp.solve(p.G, p.a, p.C, p.b, p.lo, p.hi);
+  ASSERT_EQ(s.status, codex::QpStatus::kOptimal);
+  EXPECT_NEAR(qp.lower_multipliers()(1), 1.0, 1e-12);
+  // Coordinate 0 is free: its curvature moves x, so there is no shortcut and nothing changes.
+  EXPECT_FALSE(qp.raise_diagonal(0, 3.0, s));
+  EXPECT_NEAR(qp.lower_multipliers()(1), 1.0, 1e-12);
+  // Raising G_11 by 0.5: the multiplier becomes 1 + 0.5 * (-1) and x stays (1, -1).
+  const double before = s.objective;
+  ASSERT_TRUE(qp.raise_diagonal(1, 0.5, s));
+  EXPECT_NEAR(qp.lower_multipliers()(1), 0.5, 1e-12);
+  EXPECT_NEAR(s.objective, before + 0.5 * 0.5 * 1.0, 1e-12);
+  EXPECT_NEAR(s.x(0), 1.0, 1e-12);
+  EXPECT_NEAR(s.x(1), -1.0, 1e-12);
+  // Raising it by 2 more would turn the multiplier negative: the minimiser of the changed
+  // problem leaves the bound (x_1 = -2/3.5), so raise_diagonal refuses and changes nothing.
+  EXPECT_FALSE(qp.raise_diagonal(1, 2.0, s));
+  EXPECT_NEAR(qp.lower_multipliers()(1), 0.5, 1e-12);
+  // A bad index or a negative increase is refused.
+  EXPECT_FALSE(qp.raise_diagonal(2, 1.0, s));
+  EXPECT_FALSE(qp.raise_diagonal(-1, 1.0, s));
+  EXPECT_FALSE(qp.raise_diagonal(1, -1.0, s));
+}
+
+// On random problems (vertex solutions made common by a large linear term and tight bounds),
+// whenever raise_diagonal accepts, a fresh solve of the changed problem gives the same x,
+// multipliers and objective; and it accepts and refuses both often enough to mean something.
+TEST(DualActiveSetQp, RaisedDiagonalMatchesAFreshSolve) {
+  std::mt19937_64 gen(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  codex::DualActiveSetQp<6> qp, fresh;
+  int accepted = 0, refused = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    auto p = random_qp<6>(3 + trial % 6, gen, true);
+    p.a *= 10;
+    auto s = qp.solve(p.G, p.a, p.C, p.b, p.lo, p.hi);
+    ASSERT_EQ(s.status, codex::QpStatus::kOptimal);
+    const int k = trial % 6;
+    const double increase = 10 * unit(gen);
+    const Eigen::VectorXd rows_before = qp.row_multipliers();
+    if (!qp.raise_diagonal(k, increase, s)) {
+      ++refused;
+      EXPECT_EQ(qp.row_multipliers(), rows_before) << "trial " << trial;
+      continue;
+    }
+    ++accepted;
+    Qp<6> q = p;
+    q.G(k, k) += increase;
+    const auto t = fresh.solve(q.G, q.a, q.C, q.b, q.lo, q.hi);
+    ASSERT_EQ(t.status, codex::QpStatus::kOptimal);
+    EXPECT_LT((t.x - s.x).norm(), 1e-9 * (1 + t.x.norm())) << "trial " << trial;
+    EXPECT_NEAR(t.objective, s.objective, 1e-9 * (1 + std::abs(t.objective)));
+    EXPECT_LT((fresh.row_multipliers() - qp.row_multipliers()).norm(), 1e-8) << "trial " << trial;
+    EXPECT_LT((fresh.lower_multipliers() - qp.lower_multipliers()).norm(), 1e-8);
+    EXPECT_LT((fresh.upper_multipliers() - qp.upper_multipliers()).norm(), 1e-8);
+    expect_kkt(q, qp, s);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(accepted, 40);
+  EXPECT_GT(refused, 40);
+}
+
 TEST(DualActiveSetQp, SolvingAgainAllocatesNothing) {
   std::mt19937_64 gen(3);
   auto p = random_qp<23>(30, gen, true);
   codex::DualActiveSetQp<23> qp;
   qp.solve(p.G, p.a, p.C, p.b, p.lo, p.hi);  // sizes the multiplier vector
   typename codex::DualActiveSetQp<23>::Solution s;
-  const long n = codex::testing::count_allocations(
-      [&] { s = qp.solve(p.G, p.a, p.C, p.b, p.lo, p.hi); });
+  const long n = codex::testing::count_allocations([&] {
+    s = qp.solve(p.G, p.a, p.C, p.b, p.lo, p.hi);
+    qp.raise_diagonal(0, 1.0, s);
+  });
   EXPECT_EQ(n, 0);
   expect_kkt(p, qp, s, 1e-7);
 }

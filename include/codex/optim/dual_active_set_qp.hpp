@@ -88,6 +88,34 @@ class DualActiveSetQp {
   const Vector& lower_multipliers() const { return u_lo_; }
   const Vector& upper_multipliers() const { return u_hi_; }
 
+  // Post-optimal sensitivity: whether the last solution x stays the minimiser when G's diagonal
+  // entry k grows by `increase` >= 0 (the constraints and a unchanged), and if so the multipliers
+  // and s.objective become those of the changed problem without a new solve. It holds when the
+  // active constraints fix coordinate k (the null space of their normals, spanned by J's columns
+  // q..N-1, has no component along e_k: relative to row k of J at most `tolerance`) and the
+  // multipliers stay nonnegative: then (G + increase e_k e_k') x + a = N_A (u + increase x_k w)
+  // with N_A w = e_k, w = R^-1 (J's first q columns)' e_k, since J' N_A = [R; 0]. x is unchanged
+  // (a strictly convex QP has one minimiser). Kraft's augmented SQP subproblem uses it for its
+  // penalty rho on the relaxation variable, which the violated rows often pin at 1. Call it only
+  // after a solve that returned kOptimal; on false nothing changes.
+  bool raise_diagonal(int k, double increase, Solution& s, double tolerance = 1e-12) {
+    if (k < 0 || k >= N || !(increase >= 0) || s.status != QpStatus::kOptimal) return false;
+    const double scale = J_.row(k).cwiseAbs().maxCoeff();
+    for (int j = q_; j < N; ++j)
+      if (std::abs(J_(k, j)) > tolerance * scale) return false;
+    solve_R(J_.row(k).transpose());  // r_ <- w (solve_R reads the first q_ entries)
+    const double step = increase * s.x(k);
+    for (int j = 0; j < q_; ++j)
+      if (u_(j) + step * r_(j) < 0) return false;
+    for (int j = 0; j < q_; ++j) u_(j) += step * r_(j);
+    u_rows_.setZero();
+    u_lo_.setZero();
+    u_hi_.setZero();
+    scatter_multipliers(static_cast<int>(u_rows_.size()));
+    s.objective += 0.5 * increase * s.x(k) * s.x(k);
+    return true;
+  }
+
   // Solves the QP. C and b give the general constraints C x >= b (C may have zero rows); lo and hi
   // the bounds (-inf / +inf for none). Constraints count as satisfied within `tolerance`.
   Solution solve(const Matrix& G, const Vector& a, const Rows& C, const Eigen::VectorXd& b,
@@ -277,6 +305,12 @@ class DualActiveSetQp {
   }
   Solution& finish(Solution& out, const Matrix& L, const Vector& a, int m) {
     out.active = q_;
+    scatter_multipliers(m);
+    out.objective = 0.5 * (L.transpose() * out.x).squaredNorm() + a.dot(out.x);
+    return out;
+  }
+  // The active constraints' multipliers into the per-row and per-bound vectors (zeroed before).
+  void scatter_multipliers(int m) {
     for (int j = 0; j < q_; ++j) {
       const int i = active_[static_cast<std::size_t>(j)];
       if (i < m)
@@ -286,8 +320,6 @@ class DualActiveSetQp {
       else
         u_hi_(i - m - N) = u_(j);
     }
-    out.objective = 0.5 * (L.transpose() * out.x).squaredNorm() + a.dot(out.x);
-    return out;
   }
 
   Eigen::LLT<Matrix> llt_;

@@ -13,7 +13,9 @@
 //      rho delta^2 / 2 (rho = 100, times 10 up to five times while delta stays at 1; Kraft's
 //      SLSQP multiplies rho only while the augmented problem is itself inconsistent, and takes
 //      its first solution whatever delta is: a deviation measured in benchmarks/README.md,
-//      session 24, and kept for now);
+//      session 24, and kept for now; where the active rows pin delta, every larger rho has the
+//      same minimiser, and the last rho's multipliers follow from the first solve by
+//      DualActiveSetQp::raise_diagonal instead of five more solves);
 //   2. an L1 merit function f + sum mu_j max(c_j, 0) with Kraft's penalty update
 //      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
 //      search (accept when the merit falls by a tenth of its predicted decrease, else shrink by
@@ -474,13 +476,20 @@ class SqpSolver {
     hi(N) = 1;
     C_aug_.template leftCols<N>() = C_;
     for (int j = 0; j < m; ++j) C_aug_(j, N) = std::max(c_(j), 0.0);
-    double rho = 100;
-    for (int attempt = 0; attempt < 6; ++attempt, rho *= 10) {
+    constexpr int kAttempts = 6;
+    constexpr double kFirstRho = 100, kLastRho = 1e7;  // 100 * 10^(kAttempts - 1)
+    double rho = kFirstRho;
+    for (int attempt = 0; attempt < kAttempts; ++attempt, rho *= 10) {
       G(N, N) = std::sqrt(rho);
-      const auto t = qp_aug_.solve_factored(G, a, C_aug_, c_, lo, hi);
+      auto t = qp_aug_.solve_factored(G, a, C_aug_, c_, lo, hi);
       if (t.status != QpStatus::kOptimal) return t.status;
       relax = t.x(N);
-      if (relax < 1 - 1e-12 || attempt == 5) {
+      // When the active rows pin delta (at 1: the rows violated at d = 0 cannot be reduced),
+      // every larger rho has the same minimiser, so the last attempt's result, multipliers
+      // included, follows from this one without solving the others (on the box, 164 of 211
+      // inconsistent linearisations).
+      if (relax < 1 - 1e-12 || attempt == kAttempts - 1 ||
+          qp_aug_.raise_diagonal(N, kLastRho - rho, t)) {
         d_ = t.x.template head<N>();
         lambda_ = qp_aug_.row_multipliers();
         return QpStatus::kOptimal;
