@@ -68,7 +68,6 @@
 #include <codex/error.hpp>
 #include <codex/optim/dual_active_set_qp.hpp>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -134,6 +133,32 @@ inline const char* to_string(SqpStatus s) {
 }
 
 namespace detail {
+
+// The Cholesky factor F of L L' + sigma I (L lower triangular, sigma >= 0), without forming the
+// product: column j of L L' is sum_{i <= j} L(j, i) L.col(i) (L's zeros above its diagonal make
+// that the whole symmetric column), and F is built left-looking from it, F.col(j) = (column j -
+// sum_{k < j} F(j, k) F.col(k)) / sqrt(pivot) with the rows above j zeroed. Every operation is on
+// a whole fixed-size column, which Eigen vectorises without the set-up cost of variable-length
+// segments: for N = 22, 23k instructions against 34k for the lower triangle of the product plus
+// Eigen's LLT (session 25's microbenchmark). False, with F partly written, when a pivot is not
+// positive (rounding; not for sigma > 0 in exact arithmetic).
+template <int N>
+bool regularised_cholesky_factor(const Eigen::Matrix<double, N, N>& L, double sigma,
+                                 Eigen::Matrix<double, N, N>& F) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  for (int j = 0; j < N; ++j) {
+    Vector v = L(j, 0) * L.col(0);
+    for (int i = 1; i <= j; ++i) v += L(j, i) * L.col(i);
+    v(j) += sigma;
+    for (int k = 0; k < j; ++k) v -= F(j, k) * F.col(k);
+    const double pivot = v(j);
+    if (!(pivot > 0) || !std::isfinite(pivot)) return false;
+    v *= 1.0 / std::sqrt(pivot);
+    v.head(j).setZero();
+    F.col(j) = v;
+  }
+  return true;
+}
 
 // The BFGS update B+ = B + yy'/(s'y) - Bs s'B/(s'Bs) of B = LL' applied to the lower-triangular
 // factor L in O(N^2), in the factored form of Dennis and Schnabel (Numerical Methods for
@@ -442,20 +467,8 @@ class SqpSolver {
     C_ = -A_;  // c + A d <= 0  <=>  -A d >= c
     // The QP's Hessian: B, or B + sigma I by its Cholesky factor (fixed size, no allocation).
     const Matrix* factor = &L_;
-    if (sigma_ > 0) {
-      // The lower triangle of L L' (all the factorisation reads), column by column of L: a sixth
-      // of a general product's multiplications for L lower triangular.
-      regularised_.setZero();
-      for (int j = 0; j < L_.cols(); ++j)
-        for (int k = j; k < L_.rows(); ++k)
-          regularised_.col(k).tail(L_.rows() - k) += L_(k, j) * L_.col(j).tail(L_.rows() - k);
-      regularised_.diagonal().array() += sigma_;
-      regularised_llt_.compute(regularised_);
-      if (regularised_llt_.info() == Eigen::Success) {
-        regularised_ = regularised_llt_.matrixL();
-        factor = &regularised_;
-      }
-    }
+    if (sigma_ > 0 && detail::regularised_cholesky_factor(L_, sigma_, regularised_))
+      factor = &regularised_;
     const auto s = qp_.solve_factored(*factor, g_, C_, c_, dlo, dhi);
     if (s.status == QpStatus::kOptimal) {
       d_ = s.x;
@@ -536,8 +549,7 @@ class SqpSolver {
   Matrix L_ = Matrix::Identity();  // the quasi-Newton Hessian B = L L', kept as its factor
   double sigma_ = 0;                // SqpOptions::step_regularisation's sigma
   int regularisation_resets_left_ = 0;
-  Matrix regularised_;  // B + sigma I, then its factor
-  Eigen::LLT<Matrix> regularised_llt_;
+  Matrix regularised_;  // the Cholesky factor of B + sigma I
   Rows A_, A0_, C_;
   AugRows C_aug_;
   Eigen::VectorXd c_, lambda_, mu_;
