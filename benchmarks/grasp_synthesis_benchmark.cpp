@@ -17,8 +17,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
+#include <string>
 #include <utility>
 
 #include "../tests/support/meshes.hpp"
@@ -27,6 +30,8 @@
 namespace {
 
 codex::SynthesisSolver g_solver = codex::SynthesisSolver::kNloptSlsqp;
+// The restarts' seed for the one-core measurement (--seed; the two-core one uses the next).
+std::uint64_t g_seed = 1;
 // kCodexSqp's variant: SqpOptions::step_regularisation and regularisation_resets.
 bool g_regularise = false;
 int g_regularisation_resets = 1;
@@ -77,6 +82,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.max_attempts = 200;
     o.time_budget_s = 60;
     o.min_palm_separation_m = 0;
+    o.seed = g_seed;
     Synthesizer s(hand, object, bounds, act, o, exact);
     const auto r = s.run();
     row.attempts = r.stats.attempts;
@@ -89,7 +95,7 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
     o.num_threads = 2;
     o.candidates_wanted = 5;
     o.time_budget_s = 2.0;
-    o.seed = 2;
+    o.seed = g_seed + 1;
     Synthesizer s(hand, object, bounds, act, o, exact);
     const auto r = s.run();
     row.found_2core = static_cast<int>(r.candidates.size());
@@ -209,8 +215,40 @@ std::vector<Row> leap_rows() {
   return rows;
 }
 
-int main() {
+int main(int argc, char** argv) {
   using codex::Vector3;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::printf(
+          "usage: grasp_synthesis_benchmark [--seed S]\n\n"
+          "Functional grasp synthesis over the benchmark's objects with the LEAP hand under each\n"
+          "local solver set (and the Allegro hand under NLopt's): time per feasible candidate on\n"
+          "one core (200 restarts), restart success, l_bar, and object-by-object quality\n"
+          "comparisons, as markdown on stdout. S (default 1) seeds the one-core restarts; the\n"
+          "two-core measurement uses S + 1.\n");
+      return 0;
+    } else if (a == "--seed" && i + 1 < argc) {
+      const char* text = argv[++i];
+      char* end = nullptr;
+      const unsigned long long v = std::strtoull(text, &end, 10);
+      if (end == text || *end != '\0' || text[0] == '-') {
+        std::fprintf(stderr,
+                     "grasp_synthesis_benchmark: --seed must be a non-negative integer (got "
+                     "'%s')\n",
+                     text);
+        return 2;
+      }
+      g_seed = v;
+    } else {
+      std::fprintf(stderr,
+                   "grasp_synthesis_benchmark: unknown or incomplete option '%s' (see --help)\n",
+                   a.c_str());
+      return 2;
+    }
+  }
+  std::printf("restart seed %llu (one core), %llu (two cores)\n\n",
+              static_cast<unsigned long long>(g_seed), static_cast<unsigned long long>(g_seed + 1));
   std::vector<Row> rows = leap_rows();
   g_solver = codex::SynthesisSolver::kCodexSqp;
   const std::vector<Row> sqp_rows = leap_rows();
