@@ -40,6 +40,11 @@ namespace codex {
 
 // The local solver each restart runs. kNloptSlsqp stays the default until the six example tasks
 // have been measured end to end with kCodexSqp's candidates (benchmarks/README.md, issue 22).
+// The fastest setting measured with candidate quality no worse than NLopt's, object by object:
+// solver = kCodexSqp, sqp_step_regularisation = true, sqp_regularisation_resets = 1 and
+// problem.l_star_smoothing = 3e-3. Over three seeds of the synthesis benchmark's eight LEAP
+// objects it took 3.1-3.8 ms median per feasible candidate where NLopt took 12.4-15.1 ms, with
+// higher restart success on every object (benchmarks/README.md, session 25).
 enum class SynthesisSolver {
   kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
   kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
