@@ -15,6 +15,7 @@
 #include <codex/synthesis/synthesizer.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -231,8 +232,9 @@ int main(int argc, char** argv) {
     } else if (a == "--seed" && i + 1 < argc) {
       const char* text = argv[++i];
       char* end = nullptr;
+      errno = 0;
       const unsigned long long v = std::strtoull(text, &end, 10);
-      if (end == text || *end != '\0' || text[0] == '-') {
+      if (end == text || *end != '\0' || text[0] == '-' || errno == ERANGE) {
         std::fprintf(stderr,
                      "grasp_synthesis_benchmark: --seed must be a non-negative integer (got "
                      "'%s')\n",

@@ -490,7 +490,12 @@ class SqpSolver {
     C_aug_.template leftCols<N>() = C_;
     for (int j = 0; j < m; ++j) C_aug_(j, N) = std::max(c_(j), 0.0);
     constexpr int kAttempts = 6;
-    constexpr double kFirstRho = 100, kLastRho = 1e7;  // 100 * 10^(kAttempts - 1)
+    constexpr double kFirstRho = 100;
+    constexpr double kLastRho = [] {  // the loop's rho at its last attempt (1e7)
+      double r = kFirstRho;
+      for (int i = 1; i < kAttempts; ++i) r *= 10;
+      return r;
+    }();
     double rho = kFirstRho;
     for (int attempt = 0; attempt < kAttempts; ++attempt, rho *= 10) {
       G(N, N) = std::sqrt(rho);
