@@ -402,6 +402,15 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
     const TaskSpec t = parse_task(json.dump(), "edited");
     EXPECT_EQ(t.contact_friction, mu);
     EXPECT_EQ(grasp_synthesis_options(t, GraspSettings{}).problem.friction.mu, mu);
+    // The settings' solver reaches synthesis: codex's in its fast setting (use_fast_codex_sqp).
+    GraspSettings fast;
+    fast.solver = SynthesisSolver::kCodexSqp;
+    const SynthesisOptions so = grasp_synthesis_options(t, fast);
+    EXPECT_EQ(so.solver, SynthesisSolver::kCodexSqp);
+    EXPECT_TRUE(so.sqp_step_regularisation);
+    EXPECT_EQ(so.problem.l_star_smoothing, 3e-3);
+    EXPECT_EQ(so.problem.friction.mu, mu);
+    EXPECT_EQ(grasp_synthesis_options(t, GraspSettings{}).solver, SynthesisSolver::kNloptSlsqp);
     const LeapHand hand;
     const auto model = MujocoModel::from_string(scene_mjcf(hand, t), t.mechanism.joint_name);
     MujocoSim sim(model, nominal_options(t));

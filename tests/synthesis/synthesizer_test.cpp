@@ -116,10 +116,12 @@ void synthesize_and_check(
     std::optional<codex::BasicActuationSpec<typename Hand::Finger>> act, const std::string& what,
     std::uint64_t seed, bool finger_collision = false,
     codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp,
-    int sqp_nonmonotone_memory = 1, bool sqp_step_regularisation = false) {
+    int sqp_nonmonotone_memory = 1, bool sqp_step_regularisation = false,
+    double l_star_smoothing = 0.0) {
   const Hand hand;
   codex::SynthesisOptions o;
   o.solver = solver;
+  o.problem.l_star_smoothing = l_star_smoothing;
   o.sqp_nonmonotone_memory = sqp_nonmonotone_memory;
   o.sqp_step_regularisation = sqp_step_regularisation;
   o.problem.finger_collision = finger_collision;
@@ -261,6 +263,41 @@ TEST(Synthesizer, RegularisedCodexSqpCandidatesPassTheSameIndependentCheck) {
                        spray_bottle_fcl_parts(), spray_bottle_trigger(),
                        "spray bottle, regularised codex sqp", 3, false,
                        codex::SynthesisSolver::kCodexSqp, 1, true);
+}
+
+// The programs' --synthesis-solver names: "nlopt" and "codex" (use_fast_codex_sqp), anything else
+// refused by name; the fast setting's candidates pass the same independent check, their l_bar the
+// exact LP's although the solver saw the smoothed l*.
+TEST(Synthesizer, SolverNamesSelectNloptOrTheFastCodexSetting) {
+  EXPECT_EQ(codex::parse_synthesis_solver("nlopt"), codex::SynthesisSolver::kNloptSlsqp);
+  EXPECT_EQ(codex::parse_synthesis_solver("codex"), codex::SynthesisSolver::kCodexSqp);
+  for (const char* bad : {"", "NLopt", "codex_sqp", "slsqp", "codex "}) {
+    try {
+      codex::parse_synthesis_solver(bad);
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("synthesis solver '" + std::string(bad) +
+                                           "' is not one of nlopt"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  for (const auto s : {codex::SynthesisSolver::kNloptSlsqp, codex::SynthesisSolver::kCodexSqp})
+    EXPECT_EQ(codex::parse_synthesis_solver(codex::synthesis_solver_name(s)), s);
+  codex::SynthesisOptions o;
+  codex::use_synthesis_solver(o, codex::SynthesisSolver::kCodexSqp);
+  EXPECT_EQ(o.solver, codex::SynthesisSolver::kCodexSqp);
+  EXPECT_TRUE(o.sqp_step_regularisation);
+  EXPECT_EQ(o.sqp_regularisation_resets, 1);
+  EXPECT_EQ(o.problem.l_star_smoothing, 3e-3);
+  codex::SynthesisOptions n;
+  codex::use_synthesis_solver(n, codex::SynthesisSolver::kNloptSlsqp);
+  EXPECT_EQ(n.solver, codex::SynthesisSolver::kNloptSlsqp);
+  EXPECT_EQ(n.problem.l_star_smoothing, 0.0);
+  synthesize_and_check(codex::testing::spray_bottle(), codex::testing::spray_bottle_bounds(),
+                       spray_bottle_fcl_parts(), spray_bottle_trigger(),
+                       "spray bottle, fast codex sqp", 3, false, o.solver, 1,
+                       o.sqp_step_regularisation, o.problem.l_star_smoothing);
 }
 
 TEST(Synthesizer, MeshCandidatesPassAnIndependentCheck) {

@@ -9,6 +9,7 @@
 //                    "l_star", "l_bar", "worst_constraint", "solve_time_s", "attempt"}, ...],
 //    "stats": {"attempts", "solver_converged", "feasible", "duplicates", "failed_exact_check",
 //              "total_time_s"},
+//    "synthesis": {"solver": "nlopt_slsqp"|"codex_sqp", "step_regularisation", "l_star_smoothing"},
 //    "object_model": {"kind", and for a mesh "triangles", "repair": {counts, "closed"},
 //                     "sign": "pseudonormal"|"winding number", "grid_spacing_m"},
 //    "reason": why there are no candidates (empty otherwise)}
@@ -139,6 +140,11 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
             {"duplicates", result.stats.duplicates},
             {"failed_exact_check", result.stats.failed_exact_check},
             {"total_time_s", result.stats.total_time_s}}},
+          {"synthesis",
+           {{"solver", to_string(request.options.solver)},
+            {"step_regularisation", request.options.solver == SynthesisSolver::kCodexSqp &&
+                                        request.options.sqp_step_regularisation},
+            {"l_star_smoothing", request.options.problem.l_star_smoothing}}},
           {"reason", sanitize_utf8(result.reason)}};
 }
 

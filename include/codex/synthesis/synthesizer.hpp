@@ -35,16 +35,18 @@
 #include <atomic>
 #include <chrono>
 #include <random>
+#include <string>
+#include <string_view>
 
 namespace codex {
 
-// The local solver each restart runs. kNloptSlsqp stays the default until the six example tasks
-// have been measured end to end with kCodexSqp's candidates (benchmarks/README.md, issue 22).
-// The fastest setting measured with candidate quality no worse than NLopt's, object by object:
-// solver = kCodexSqp, sqp_step_regularisation = true, sqp_regularisation_resets = 1 and
-// problem.l_star_smoothing = 3e-3. Over three seeds of the synthesis benchmark's eight LEAP
-// objects it took 3.1-3.8 ms median per feasible candidate where NLopt took 12.4-15.1 ms, with
-// higher restart success on every object (benchmarks/README.md, session 25).
+// The local solver each restart runs. kNloptSlsqp (FRoGGeR's) is the default. The fastest setting
+// measured with candidate quality close to NLopt's is use_fast_codex_sqp (below): over five seeds
+// of the synthesis benchmark's eight LEAP objects it took 3.1-4.5 ms median per feasible candidate
+// where NLopt took 12.4-16.9 ms in the same runs (3.4-4.2x), with higher restart success on every
+// object, and mean l_bar lower beyond the 95 % interval on 0-2 objects per seed. Over the seven
+// example tasks end to end (five seeds) its candidates' Analytical success was NLopt's within
+// noise, their grasp stability 0.05 +- 0.06 lower (benchmarks/README.md, issue 22, session 26).
 enum class SynthesisSolver {
   kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
   kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
@@ -92,6 +94,41 @@ struct SynthesisOptions {
   // constraint values and l* are the exact field's.
   double exact_check_slack = 2e-4;
 };
+
+// The fastest synthesis setting measured with candidate quality close to NLopt's (issue 22; see
+// SynthesisSolver): codex's SQP with step regularisation and one reset, on l* smoothed by
+// kappa = 3e-3 (the candidates' l* and l_bar are still the exact LP's). What a program's
+// `--synthesis-solver codex` selects.
+inline void use_fast_codex_sqp(SynthesisOptions& o) {
+  o.solver = SynthesisSolver::kCodexSqp;
+  o.sqp_step_regularisation = true;
+  o.sqp_regularisation_resets = 1;
+  o.problem.l_star_smoothing = 3e-3;
+}
+
+// The synthesis settings programs offer by name (codex-demo and codex-synthesize
+// --synthesis-solver): "nlopt" (NLopt's SLSQP on the exact l*, the default) and "codex"
+// (use_fast_codex_sqp). Anything else is refused by name.
+inline SynthesisSolver parse_synthesis_solver(std::string_view name) {
+  if (name == "nlopt") return SynthesisSolver::kNloptSlsqp;
+  if (name == "codex") return SynthesisSolver::kCodexSqp;
+  throw Error("synthesis solver '" + std::string(name) +
+              "' is not one of nlopt (NLopt's SLSQP, the default) and codex (codex's SQP in its "
+              "fastest setting, use_fast_codex_sqp)");
+}
+
+// The program-level name of a solver choice, as parse_synthesis_solver reads it back.
+inline const char* synthesis_solver_name(SynthesisSolver s) {
+  return s == SynthesisSolver::kCodexSqp ? "codex" : "nlopt";
+}
+
+// Options set to the program-level choice: NLopt's SLSQP as it is, or use_fast_codex_sqp.
+inline void use_synthesis_solver(SynthesisOptions& o, SynthesisSolver s) {
+  if (s == SynthesisSolver::kCodexSqp)
+    use_fast_codex_sqp(o);
+  else
+    o.solver = SynthesisSolver::kNloptSlsqp;
+}
 
 // A synthesised grasp of a hand whose fingers are Finger (Hand::Finger); GraspCandidate is LEAP's.
 template <typename Finger>

@@ -22,6 +22,8 @@ struct GraspSettings {
   int num_threads = 0;
   std::uint64_t seed = 1;
   double goal_table_clearance_m = 0.005;  // hand capsules above the table with the object at T*
+  // The local solver: NLopt's SLSQP, or kCodexSqp in its fast setting (use_fast_codex_sqp).
+  SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
 };
 
 // What synthesis gave for one of the task's force-closure options.
@@ -60,7 +62,8 @@ double lowest_hand_point(const Hand& hand, const Pose& T_world_palm, const Eigen
 
 // The synthesis options synthesize_grasps uses for a task (before each option's seed): the
 // settings' budget, the table under the object at its start pose, the task's hand-tool friction
-// for the force-closure cones, and twice the candidates wanted (some fail the goal-pose check).
+// for the force-closure cones, twice the candidates wanted (some fail the goal-pose check), and the
+// settings' solver.
 template <HandModel Hand>
 SynthesisOptions grasp_synthesis_options(const BasicFunctionalTask<Hand>& task,
                                          const GraspSettings& s) {
@@ -73,6 +76,7 @@ SynthesisOptions grasp_synthesis_options(const BasicFunctionalTask<Hand>& task,
   o.problem.table_height_m = -task.T_world_object_start.translation().z();
   o.problem.friction.mu = task.contact_friction;
   o.candidates_wanted = 2 * s.candidates_wanted;
+  use_synthesis_solver(o, s.solver);
   return o;
 }
 
