@@ -103,6 +103,17 @@ if(CODEX_BUILD_TESTS)
             -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_resume_edited_task.cmake)
   set_tests_properties(examples.mujoco.demo_resume_edited_task PROPERTIES LABELS "examples"
                        FIXTURES_REQUIRED codex_demo_output)
+  add_test(NAME examples.mujoco.demo_resume_other_solver
+    COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:codex-demo>
+            -DSMOKE_RUN=${CMAKE_CURRENT_BINARY_DIR}/demo_smoke/spray_plant
+            -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/demo_other_solver
+            -P ${PROJECT_SOURCE_DIR}/tests/mujoco/demo_resume_other_solver.cmake)
+  set_tests_properties(examples.mujoco.demo_resume_other_solver PROPERTIES LABELS "examples"
+                       FIXTURES_REQUIRED codex_demo_output)
+  codex_add_cli_test(NAME examples.mujoco.demo_unknown_synthesis_solver PROGRAM codex-demo
+                     ARGS --task spray_plant --synthesis-solver ipopt
+                     EXPECT_ERR "synthesis solver 'ipopt' is not one of nlopt" EXPECT_RC 2
+                     NO_STDOUT)
   # Two MPI ranks train one policy and resume it (when MPI is found).
   if(TARGET codex::mpi)
     string(REPLACE ";" "|" codex_demo_mpirun_arg "${CODEX_MPIRUN_2}")

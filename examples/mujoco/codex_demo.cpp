@@ -80,7 +80,7 @@ constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
     "                  [--resume] [--no-render] [--video N] [--tasks-dir DIR]\n"
-    "                  [--robot floating|panda]\n"
+    "                  [--robot floating|panda] [--synthesis-solver nlopt|codex]\n"
     "                  [--scorer geometric|vlm] [--proposer cem|pivot|vlm] [--vlm-url URL]\n"
     "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
     "\n"
@@ -101,6 +101,9 @@ constexpr const char* kUsage =
     "                    unreachable targets, IK failures and arm-table collisions fail the trial,\n"
     "                    with the reason in the report) or floating (a floating palm: no reach,\n"
     "                    joint limits or arm collisions)\n"
+    "  --synthesis-solver S  grasp synthesis's local solver: nlopt (NLopt's SLSQP, default) or\n"
+    "                    codex (codex's SQP with step regularisation on l* smoothed by 3e-3,\n"
+    "                    about 4x faster per candidate; benchmarks/README.md)\n"
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
     "                    made for this version of the task file (otherwise they are recomputed)\n"
     "  --no-render       no rendering at all: no PNG renders, training plot or videos\n"
@@ -137,6 +140,7 @@ struct Options {
   std::uint64_t seed = 1;
   std::filesystem::path out = "codex-demo-out", tasks_dir = CODEX_MUJOCO_TASKS_DIR;
   std::string scorer = "geometric", proposer = "cem", vlm_url, vlm_model;
+  SynthesisSolver synthesis_solver = SynthesisSolver::kNloptSlsqp;  // --synthesis-solver
   double vlm_timeout_s = 60;  // per request attempt
   double cem_covariance_momentum = GoalSearchSettings{}.cem_covariance_momentum;
   double drop_credit = 0.2;  // CreditDropsWhenReturnsAreZero's credit; 0: never
@@ -502,6 +506,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
     sel.synthesis.candidates_wanted = o.candidates;  // for each force-closure option, per round
     sel.synthesis.num_threads = r.threads;
     sel.synthesis.seed = o.seed;
+    sel.synthesis.solver = o.synthesis_solver;
     sel.screening.keep = static_cast<std::size_t>(o.candidates);
     sel.screening.seed = o.seed + kScreeningSeedOffset;
     sel.screening.num_threads = r.threads;
@@ -604,6 +609,8 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
                            {"feasible", stats.feasible},
                            {"rejected_at_goal", selection.rejected_at_goal()},
                            {"seconds", dt},
+                           {"synthesis_solver", synthesis_solver_name(o.synthesis_solver)},
+                           {"synthesis_seconds", stats.total_time_s},
                            {"force_closure_options", options},
                            {"synthesis_rounds", {{"rounds", rounds},
                                                  {"max_rounds", sel.max_rounds},
@@ -1320,7 +1327,11 @@ std::string grasp_sentence(const json& candidates) {
          " kept by a physical check (the Analytical execution from " +
          std::to_string(screening.at("starts").get<int>()) +
          " screening starts each, drops graded)." + rounds + " Pressing fingers of the kept: " +
-         pressing + ".";
+         pressing + "." +
+         (candidates.contains("synthesis_solver") &&
+                  candidates.at("synthesis_solver") == "codex"
+              ? " Synthesised with codex's SQP (--synthesis-solver codex)."
+              : "");
 }
 
 // The robot and why test trials failed: "The hand is carried by ... Failed test trials by reason:
@@ -1478,6 +1489,19 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
         if (robot != scene_robot_name(o.robot))
           file.fail("task.robot", "is " + robot + ": this run was made with the other robot than "
                                   "--robot " + scene_robot_name(o.robot));
+        // Synthesised candidates of the other solver are not reused (a candidates file made
+        // before the option existed was NLopt's).
+        if (std::string(name) == "candidates.json" && o.candidates_file.empty()) {
+          const auto& root = file.root();
+          const std::string solver =
+              root.contains("synthesis_solver") && root["synthesis_solver"].is_string()
+                  ? root["synthesis_solver"].get<std::string>()
+                  : std::string("nlopt");
+          if (root.contains("restarts") && solver != synthesis_solver_name(o.synthesis_solver))
+            file.fail("synthesis_solver", "is " + solver + ": these candidates were synthesised "
+                                          "with another solver than --synthesis-solver " +
+                                          synthesis_solver_name(o.synthesis_solver));
+        }
       } catch (const Error& e) {
         std::cerr << "codex-demo: not resuming: " << e.what()
                   << "\n  the goal pose, the candidates and the policy are recomputed\n";
@@ -1492,6 +1516,7 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
               {"task_file", task_file.string()},
               {"seed", o.seed},
               {"robot", scene_robot_name(o.robot)},
+              {"synthesis_solver", synthesis_solver_name(o.synthesis_solver)},
               {"threads", threads}};
   return r;
 }
@@ -1658,6 +1683,13 @@ int main(int argc, char** argv) {
         o.robot = SceneRobot::kFloatingHand;
       else
         usage("--robot must be floating or panda (got '" + v + "')");
+    }
+    else if (a == "--synthesis-solver") {
+      try {
+        o.synthesis_solver = parse_synthesis_solver(value());
+      } catch (const Error& e) {
+        usage(e.what());
+      }
     }
     else if (a == "--resume")
       o.resume = true;

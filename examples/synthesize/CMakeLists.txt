@@ -15,6 +15,14 @@ if(CODEX_BUILD_TESTS)
   codex_add_cli_test(NAME examples.synthesize.box_with_trigger PROGRAM codex-synthesize
     ARGS --object box:0.03,0.04,0.06 --p-act 0.03,0,0.02 --d-act -1,0,0 --count 3 --seed 5 --threads 2
     EXPECT "\"actuation_finger\": \"index\".*\"q_motor_order\"")
+  # codex's SQP in its fast setting by name; the JSON says which solver ran.
+  codex_add_cli_test(NAME examples.synthesize.codex_solver PROGRAM codex-synthesize
+    ARGS --object box:0.03,0.04,0.06 --p-act 0.03,0,0.02 --d-act -1,0,0 --count 2 --seed 5
+         --threads 2 --synthesis-solver codex
+    EXPECT "\"actuation_finger\": \"index\".*\"solver\": \"codex_sqp\",.*\"step_regularisation\": true")
+  codex_add_cli_test(NAME examples.synthesize.unknown_solver PROGRAM codex-synthesize
+    ARGS --object sphere:0.04 --synthesis-solver ipopt
+    EXPECT_ERR "synthesis solver 'ipopt' is not one of nlopt" EXPECT_RC 2 NO_STDOUT)
   codex_add_cli_test(NAME examples.synthesize.bad_object PROGRAM codex-synthesize
     ARGS --object sphere:-1 EXPECT_ERR "Sphere radius" EXPECT_RC 1 NO_STDOUT)
   codex_add_cli_test(NAME examples.synthesize.top_button_held_by_the_others PROGRAM codex-synthesize

@@ -34,7 +34,7 @@ constexpr const char* kUsage =
     "       [--p-act X,Y,Z --d-act X,Y,Z [--fingers index,middle,ring,thumb]\n"
     "        [--hold-without-actuation-finger]] [--count N] [--seed S]\n"
     "       [--threads T] [--table-height Z] [--out FILE] [--hand leap|allegro]\n"
-    "       [--avoid-finger-collisions]\n"
+    "       [--avoid-finger-collisions] [--synthesis-solver nlopt|codex]\n"
     "\n"
     "Functional grasp candidates for a hand on an object (Eq. 1 of CoDex), as JSON with the\n"
     "candidate fields every codex program reads (T_object_palm, q_motor_order, actuation_finger;\n"
@@ -46,6 +46,9 @@ constexpr const char* kUsage =
     "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in the\n"
     "hand's own joint order, and the file's \"hand\" field says which.\n"
     "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default for now).\n"
+    "--synthesis-solver: nlopt (NLopt's SLSQP, default) or codex (codex's SQP with step\n"
+    "regularisation on l* smoothed by 3e-3: about 4x faster per candidate, more restarts\n"
+    "feasible, l_bar close to NLopt's: benchmarks/README.md; l* and l_bar are exact either way).\n"
     "Exit status: 0 with at least one candidate, 3 when none was found (the JSON says why),\n"
     "1 on bad input, 2 on bad arguments.\n";
 
@@ -98,6 +101,8 @@ int main(int argc, char** argv) {
         request.hold_without_actuation_finger = true;
       else if (a == "--avoid-finger-collisions")
         options.problem.finger_collision = true;
+      else if (a == "--synthesis-solver")
+        codex::use_synthesis_solver(options, codex::parse_synthesis_solver(value()));
       else if (a == "--hand") {
         request.hand = value();
         if (request.hand != "leap" && request.hand != "allegro")

@@ -22,7 +22,7 @@ py::object to_python(const io::Json& j) {
 io::SynthesisRequest request_from(int count, long long seed, int threads, const py::object& actuation,
                                   const std::string& hand, const py::object& table_height,
                                   bool avoid_finger_collisions, int max_attempts,
-                                  double time_budget_s) {
+                                  double time_budget_s, const std::string& solver) {
   io::SynthesisRequest r;
   r.hand = hand;
   if (count < 1) throw py::value_error("count must be >= 1 (got " + std::to_string(count) + ")");
@@ -36,6 +36,11 @@ io::SynthesisRequest request_from(int count, long long seed, int threads, const 
   r.options.max_attempts = max_attempts;
   r.options.time_budget_s = time_budget_s;
   r.options.problem.finger_collision = avoid_finger_collisions;
+  try {
+    use_synthesis_solver(r.options, parse_synthesis_solver(solver));
+  } catch (const Error& e) {
+    throw py::value_error(std::string("solver: ") + e.what());
+  }
   if (!table_height.is_none()) {
     const double z = table_height.cast<double>();
     if (!std::isfinite(z)) throw py::value_error("table_height must be finite");
@@ -100,10 +105,11 @@ TriangleMesh mesh_from_arrays(const py::handle& vertices, const py::handle& face
 py::object synthesize(const py::object& object, int count, long long seed, int threads,
                       const py::object& actuation, const std::string& hand,
                       const py::object& table_height, bool avoid_finger_collisions,
-                      int max_attempts, double time_budget_s, double scale) {
+                      int max_attempts, double time_budget_s, double scale,
+                      const std::string& solver) {
   const io::SynthesisRequest request =
       request_from(count, seed, threads, actuation, hand, table_height, avoid_finger_collisions,
-                   max_attempts, time_budget_s);
+                   max_attempts, time_budget_s, solver);
   if (!(scale > 0 && std::isfinite(scale))) throw py::value_error("scale must be positive");
 
   // Ctrl-C: checked (with the GIL) after each batch of restarts.
@@ -163,7 +169,7 @@ void bind_synthesis(py::module_& m) {
   m.def("synthesize", &synthesize, "object"_a, "count"_a = 5, "seed"_a = 0, "threads"_a = 0,
         "actuation"_a = py::none(), "hand"_a = "leap", "table_height"_a = py::none(),
         "avoid_finger_collisions"_a = false, "max_attempts"_a = 400, "time_budget_s"_a = 20.0,
-        "scale"_a = 1.0,
+        "scale"_a = 1.0, "solver"_a = "nlopt",
         R"(Functional grasp candidates (Eq. 1 of CoDex) for the LEAP or Allegro right hand.
 
 object: 'sphere:R', 'box:HX,HY,HZ' (half extents), 'cylinder:R,HALF_HEIGHT',
@@ -175,10 +181,13 @@ above 1000 triangles solved on a 3 mm grid with every candidate checked on the e
 result's 'object_model' says what was done. actuation: {'p_act': (3,), 'd_act': (3,) inward normal,
 'fingers': ['index', ...], 'hold_without_actuation_finger': False}: candidates press p_act along
 d_act with one of the fingers. table_height: the table plane z in the object frame.
+solver: 'nlopt' (NLopt's SLSQP, the default) or 'codex' (codex's SQP with step regularisation on
+l* smoothed by 3e-3: about 4x faster per candidate, more restarts feasible, l_bar close to NLopt's;
+benchmarks/README.md). The candidates' l* and l_bar are the exact LP's either way.
 Returns the dict codex-synthesize writes: 'candidates' (best l_bar first, each with
 'T_object_palm' {'position', 'quaternion_wxyz'}, 'q_motor_order', 'actuation_finger',
 'contacts', 'l_star', 'l_bar', 'worst_constraint', 'solve_time_s', 'attempt'), 'stats', 'reason',
-'object', 'hand'. For a given seed and thread count the result is deterministic.)");
+'object', 'hand', 'synthesis' (the solver used). For a given seed and thread count the result is deterministic.)");
 }
 
 }  // namespace codex::python

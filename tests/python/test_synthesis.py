@@ -65,6 +65,33 @@ def test_same_request_same_candidates_as_the_cli(trigger_result, tmp_path):
         assert a["l_bar"] == pytest.approx(b["l_bar"], abs=1e-12)
 
 
+def test_the_codex_solver_gives_the_cli_candidates_and_says_so(trigger_result, tmp_path):
+    r = codex.synthesize("box:0.03,0.04,0.06", count=2, seed=5, threads=2, actuation=TRIGGER,
+                         solver="codex")
+    assert trigger_result["synthesis"]["solver"] == "nlopt_slsqp"
+    assert r["synthesis"] == {"solver": "codex_sqp", "step_regularisation": True,
+                              "l_star_smoothing": 3e-3}
+    assert len(r["candidates"]) == 2 and r["reason"] == ""
+    h = np.array([0.03, 0.04, 0.06])
+    for c in r["candidates"]:
+        assert c["actuation_finger"] == "index" and c["l_bar"] > 0
+        for contact in c["contacts"]:
+            assert abs(box_distance(np.array(contact["p"]), h)) < 1e-3
+    cli = os.environ.get("CODEX_SYNTHESIZE")
+    if not cli:
+        pytest.skip("codex-synthesize was not built")
+    out = tmp_path / "c.json"
+    subprocess.run([cli, "--object", "box:0.03,0.04,0.06", "--p-act", "0.03,0,0.02", "--d-act",
+                    "-1,0,0", "--count", "2", "--seed", "5", "--threads", "2",
+                    "--synthesis-solver", "codex", "--out", str(out)],
+                   check=True, capture_output=True)
+    expected = json.loads(out.read_text())
+    assert expected["synthesis"] == r["synthesis"]
+    for a, b in zip(expected["candidates"], r["candidates"], strict=True):
+        assert a["attempt"] == b["attempt"]
+        np.testing.assert_allclose(a["q_motor_order"], b["q_motor_order"], atol=1e-12)
+
+
 def test_a_mesh_from_arrays_and_from_a_file_give_candidates(tmp_path):
     h = np.array([0.03, 0.03, 0.05])
     v, f = box_mesh(h)
@@ -110,6 +137,8 @@ def test_bad_requests_are_refused_by_name():
         codex.synthesize((v, f))
     with pytest.raises(ValueError, match="count must be >= 1"):
         codex.synthesize("sphere:0.04", count=0)
+    with pytest.raises(ValueError, match="synthesis solver 'ipopt' is not one of nlopt"):
+        codex.synthesize("sphere:0.04", solver="ipopt")
     with pytest.raises(ValueError, match="scale applies to meshes only"):
         codex.synthesize("sphere:0.04", scale=2.0)
     # p_act off the surface: no candidates, and the reason says why.
