@@ -38,9 +38,10 @@ bool g_regularise = false;
 int g_regularisation_resets = 1;
 // FunctionalGraspOptions::l_star_smoothing of the set (0: the exact l* objective).
 double g_smoothing = 0;
-// The smoothed sets' kappa: 1e-3, 3e-3 and 1e-2 gave the same restart success and l_bar within
-// noise on four objects in session 23's prototype (benchmarks/results/2026-12-20/session23).
-constexpr double kSmoothing = 3e-3;
+// The smoothed sets' kappa, the library's fast setting's (use_fast_codex_sqp): 1e-3, 3e-3 and 1e-2
+// gave the same restart success and l_bar within noise on four objects in session 23's prototype
+// (benchmarks/results/2026-12-20/session23).
+constexpr double kSmoothing = codex::kFastCodexSqpLStarSmoothing;
 
 // The options of the set being measured (solver and its variant), the rest at their defaults.
 codex::SynthesisOptions solver_options() {

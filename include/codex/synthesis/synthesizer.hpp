@@ -98,12 +98,14 @@ struct SynthesisOptions {
 // The fastest synthesis setting measured with candidate quality close to NLopt's (issue 22; see
 // SynthesisSolver): codex's SQP with step regularisation and one reset, on l* smoothed by
 // kappa = 3e-3 (the candidates' l* and l_bar are still the exact LP's). What a program's
-// `--synthesis-solver codex` selects.
+// `--synthesis-solver codex` selects. kFastCodexSqpLStarSmoothing is its kappa, which
+// grasp_synthesis_benchmark's smoothed sets also use.
+inline constexpr double kFastCodexSqpLStarSmoothing = 3e-3;
 inline void use_fast_codex_sqp(SynthesisOptions& o) {
   o.solver = SynthesisSolver::kCodexSqp;
   o.sqp_step_regularisation = true;
   o.sqp_regularisation_resets = 1;
-  o.problem.l_star_smoothing = 3e-3;
+  o.problem.l_star_smoothing = kFastCodexSqpLStarSmoothing;
 }
 
 // The synthesis settings programs offer by name (codex-demo and codex-synthesize
