@@ -21,6 +21,11 @@ restarts, up to four rounds, while none holds the tool). With num_envs > 1 the e
 in parallel on `threads` cores, observations and actions gain a leading num_envs axis, and the
 autoreset is Gymnasium's same-step one: step() returns the next episodes' observations and
 info["final_observation"] the finished ones'.
+
+synthesis_solver picks the local solver of that synthesis, as codex-demo's --synthesis-solver
+does: "nlopt" (NLopt's SLSQP, the default) or "codex" (codex's SQP in its fast setting,
+codex::use_fast_codex_sqp: about 3x less synthesis time, candidate quality close to NLopt's but not
+shown equal; benchmarks/README.md, issue 22). It does not apply to candidates read from a file.
 """
 
 import numpy as np
@@ -67,15 +72,15 @@ def _box(shape):
 
 class PrimitiveEnv:
     """PrimitiveEnv(task, goal=None, candidates=None, num_envs=1, num_candidates=2, seed=1,
-    threads=0): see the module's documentation."""
+    threads=0, synthesis_solver="nlopt"): see the module's documentation."""
 
     metadata = {"render_modes": []}
 
     def __init__(self, task, goal=None, candidates=None, num_envs=1, num_candidates=2, seed=1,
-                 threads=0):
+                 threads=0, synthesis_solver="nlopt"):
         self._env = _core.PrimitiveEnvCore(str(task), goal, None if candidates is None
                                            else str(candidates), num_envs, num_candidates, seed,
-                                           threads)
+                                           threads, str(synthesis_solver))
         n, o, a = self._env.num_envs, self._env.observation_size, self._env.action_size
         self.num_envs = n
         self.observation_space = _box((o,) if n == 1 else (n, o))

@@ -36,13 +36,19 @@ class PythonPrimitiveEnv {
  public:
   PythonPrimitiveEnv(const std::string& task_name, const py::object& goal,
                      const py::object& candidates, int num_envs, int num_candidates,
-                     long long seed, int threads)
+                     long long seed, int threads, const std::string& synthesis_solver)
       : task_(mujoco::load_task(
             mujoco::resolve_task(task_name, std::filesystem::path(CODEX_MUJOCO_TASKS_DIR)))) {
     if (num_envs < 1) throw py::value_error("num_envs must be >= 1");
     if (num_candidates < 1) throw py::value_error("num_candidates must be >= 1");
     if (seed < 0) throw py::value_error("seed must be >= 0");
     if (threads < 0) throw py::value_error("threads must be >= 0 (0 = every core)");
+    SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
+    try {  // refused by name even when candidates are given, where it does not apply
+      solver = parse_synthesis_solver(synthesis_solver);
+    } catch (const Error& e) {
+      throw py::value_error(std::string("synthesis_solver: ") + e.what());
+    }
     // The goal pose: given, read from a goal file, or searched (the geometric scorer, as codex-demo).
     if (goal.is_none()) {
       GoalSearchSettings gs;
@@ -67,6 +73,7 @@ class PythonPrimitiveEnv {
     if (candidates.is_none()) {
       GraspSelectionSettings s;
       s.synthesis.candidates_wanted = num_candidates;
+      s.synthesis.solver = solver;
       s.synthesis.num_threads = threads;
       s.synthesis.seed = static_cast<std::uint64_t>(seed);
       s.screening.keep = static_cast<std::size_t>(num_candidates);
@@ -239,9 +246,9 @@ void bind_environment(py::module_& m) {
   py::class_<PythonPrimitiveEnv>(m, "PrimitiveEnvCore",
                                  "The MuJoCo primitive environment; use codex.mujoco.PrimitiveEnv")
       .def(py::init<const std::string&, const py::object&, const py::object&, int, int, long long,
-                    int>(),
+                    int, const std::string&>(),
            "task"_a, "goal"_a = py::none(), "candidates"_a = py::none(), "num_envs"_a = 1,
-           "num_candidates"_a = 2, "seed"_a = 1, "threads"_a = 0)
+           "num_candidates"_a = 2, "seed"_a = 1, "threads"_a = 0, "synthesis_solver"_a = "nlopt")
       .def("reset", &PythonPrimitiveEnv::reset, "seed"_a = py::none())
       .def("step", &PythonPrimitiveEnv::step, "action"_a)
       .def_property_readonly("num_envs", &PythonPrimitiveEnv::num_envs)

@@ -74,3 +74,19 @@ def test_vector_environments(env, tmp_path):
     assert info["final_observation"].shape == (2, 38) and info["success"].shape == (2,)
     with pytest.raises(ValueError, match=r"\(num_envs, 38\)"):
         venv.step(np.zeros(38))
+
+
+def test_the_synthesis_solver_is_chosen_by_name(env):
+    with pytest.raises(ValueError, match="synthesis_solver: .*synthesis solver 'ipopt' is not "
+                                         "one of nlopt"):
+        codex.mujoco.PrimitiveEnv("spray_plant", goal=env.goal, synthesis_solver="ipopt")
+    # The same goal, seed and screening with codex's fast setting: its own candidates (the option
+    # reaches the synthesis), and a working environment.
+    fast = codex.mujoco.PrimitiveEnv("spray_plant", goal=env.goal, num_candidates=2, seed=1,
+                                     threads=2, synthesis_solver="codex")
+    assert len(fast.candidates) == 2
+    assert not any(np.array_equal(a["T_object_palm"], b["T_object_palm"])
+                   for a in fast.candidates for b in env.candidates)
+    obs, _ = fast.reset(seed=4)
+    assert obs.shape == env.observation_space.shape
+    assert np.isfinite(fast.step(np.zeros(38))[1])
