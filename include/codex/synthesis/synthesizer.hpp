@@ -44,9 +44,13 @@ namespace codex {
 // measured with candidate quality close to NLopt's is use_fast_codex_sqp (below): over five seeds
 // of the synthesis benchmark's eight LEAP objects it took 3.1-4.5 ms median per feasible candidate
 // where NLopt took 12.4-16.9 ms in the same runs (3.4-4.2x), with higher restart success on every
-// object, and mean l_bar lower beyond the 95 % interval on 0-2 objects per seed. Over the seven
-// example tasks end to end (five seeds) its candidates' Analytical success was NLopt's within
-// noise, their grasp stability 0.05 +- 0.06 lower (benchmarks/README.md, issue 22, session 26).
+// object, and mean l_bar lower beyond the 95 % interval on 0-2 objects per seed. Paired by start
+// (attempt i draws the same initial guess under either solver), its grasp is NLopt's within noise
+// on the box, spray bottle, flashlight and mesh box (the lower means come from the extra restarts
+// it makes feasible), higher on the cylinder, and lower on the mesh sphere by about 0.02-0.03
+// (session 27). Over the seven example tasks end to end (five seeds) its candidates' Analytical
+// success was NLopt's within noise, their grasp stability 0.05 +- 0.06 lower (benchmarks/README.md,
+// issue 22, session 26).
 enum class SynthesisSolver {
   kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
   kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
