@@ -9,6 +9,7 @@
 // in parallel without the GIL, with Gymnasium's same-step autoreset: step() returns the next
 // episodes' observations and info["final_observation"] the finished ones'.
 #include "arrays.hpp"
+#include "solver_argument.hpp"
 
 #include <codex/env/primitive_env.hpp>
 #include <codex/eval/grasp_selection.hpp>
@@ -43,12 +44,8 @@ class PythonPrimitiveEnv {
     if (num_candidates < 1) throw py::value_error("num_candidates must be >= 1");
     if (seed < 0) throw py::value_error("seed must be >= 0");
     if (threads < 0) throw py::value_error("threads must be >= 0 (0 = every core)");
-    SynthesisSolver solver = SynthesisSolver::kNloptSlsqp;
-    try {  // refused by name even when candidates are given, where it does not apply
-      solver = parse_synthesis_solver(synthesis_solver);
-    } catch (const Error& e) {
-      throw py::value_error(std::string("synthesis_solver: ") + e.what());
-    }
+    // Refused by name even when candidates are given, where it does not apply.
+    const SynthesisSolver solver = synthesis_solver_argument(synthesis_solver, "synthesis_solver");
     // The goal pose: given, read from a goal file, or searched (the geometric scorer, as codex-demo).
     if (goal.is_none()) {
       GoalSearchSettings gs;

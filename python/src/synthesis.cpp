@@ -3,6 +3,7 @@
 // The GIL is released while the restarts run on all cores; Ctrl-C stops after the current batch of
 // restarts and raises KeyboardInterrupt.
 #include "arrays.hpp"
+#include "solver_argument.hpp"
 
 #include <codex/io/synthesis_json.hpp>
 
@@ -36,11 +37,7 @@ io::SynthesisRequest request_from(int count, long long seed, int threads, const 
   r.options.max_attempts = max_attempts;
   r.options.time_budget_s = time_budget_s;
   r.options.problem.finger_collision = avoid_finger_collisions;
-  try {
-    use_synthesis_solver(r.options, parse_synthesis_solver(solver));
-  } catch (const Error& e) {
-    throw py::value_error(std::string("solver: ") + e.what());
-  }
+  use_synthesis_solver(r.options, synthesis_solver_argument(solver, "solver"));
   if (!table_height.is_none()) {
     const double z = table_height.cast<double>();
     if (!std::isfinite(z)) throw py::value_error("table_height must be finite");
