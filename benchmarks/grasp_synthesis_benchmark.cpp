@@ -3,12 +3,13 @@
 // feasible candidate on one core (median and 90th percentile over objects), restart success rate,
 // candidates per second on both cores, time to five candidates on both cores, and the distribution
 // of l_bar. FRoGGeR's published figure (median 0.834 s per grasp) is for the Allegro hand.
-// The LEAP objects run six times in the same process: with each local solver (NLopt's SLSQP, the
+// The LEAP objects run seven times in the same process: with each local solver (NLopt's SLSQP, the
 // default, and codex's SqpSolver as Kraft's iteration), with codex's SqpSolver under its step
-// regularisation, with one sigma reset and with no limit on them, and with the barrier-smoothed
+// regularisation, with one sigma reset and with no limit on them, with the barrier-smoothed
 // objective (FunctionalGraspOptions::l_star_smoothing) under one reset and under Kraft's
-// iteration, so they are compared on the same machine state. (The non-monotone line search,
-// M = 5, was measured in session 21 and is recorded in benchmarks/README.md.)
+// iteration, and smoothed with no reset and a polishing solve (SynthesisOptions::
+// sqp_polish_evaluations), so they are compared on the same machine state. (The non-monotone
+// line search, M = 5, was measured in session 21 and is recorded in benchmarks/README.md.)
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
@@ -38,6 +39,8 @@ bool g_regularise = false;
 int g_regularisation_resets = 1;
 // FunctionalGraspOptions::l_star_smoothing of the set (0: the exact l* objective).
 double g_smoothing = 0;
+// SynthesisOptions::sqp_polish_evaluations of the set (0: no polishing solve).
+int g_polish_evaluations = 0;
 // The smoothed sets' kappa, the library's fast setting's (use_fast_codex_sqp): 1e-3, 3e-3 and 1e-2
 // gave the same restart success and l_bar within noise on four objects in session 23's prototype
 // (benchmarks/results/2026-12-20/session23).
@@ -50,6 +53,7 @@ codex::SynthesisOptions solver_options() {
   o.sqp_step_regularisation = g_regularise;
   o.sqp_regularisation_resets = g_regularisation_resets;
   o.problem.l_star_smoothing = g_smoothing;
+  o.sqp_polish_evaluations = g_polish_evaluations;
   return o;
 }
 
@@ -75,8 +79,10 @@ Row measure(const std::string& name, const Object& object, const Eigen::AlignedB
   if (g_regularise)
     row.solver += g_regularisation_resets < 0
                       ? std::string(" reg.")
-                      : " reg. " + std::to_string(g_regularisation_resets) + " reset";
+                      : " reg. " + std::to_string(g_regularisation_resets) +
+                            (g_regularisation_resets == 1 ? " reset" : " resets");
   if (g_smoothing > 0) row.solver += " smoothed";
+  if (g_polish_evaluations > 0) row.solver += " + polish " + std::to_string(g_polish_evaluations);
   {  // One core: a fixed budget of attempts.
     codex::SynthesisOptions o = solver_options();
     o.num_threads = 1;
@@ -266,6 +272,16 @@ int main(int argc, char** argv) {
   const std::vector<Row> reg_smoothed_rows = leap_rows();
   g_regularise = false;
   const std::vector<Row> sqp_smoothed_rows = leap_rows();
+  // The regularised solve stopped at its first small step (no reset), and a feasible end polished
+  // by a fresh solve of at most 75 evaluations with one reset (SynthesisOptions::
+  // sqp_polish_evaluations), on the smoothed l*: session 28's candidate for the fast setting.
+  g_regularise = true;
+  g_regularisation_resets = 0;
+  g_polish_evaluations = 75;
+  const std::vector<Row> polished_rows = leap_rows();
+  g_regularise = false;
+  g_regularisation_resets = 1;
+  g_polish_evaluations = 0;
   g_smoothing = 0;
   g_solver = codex::SynthesisSolver::kNloptSlsqp;
   const codex::Box box(Vector3(0.03, 0.04, 0.06));
@@ -301,6 +317,7 @@ int main(int argc, char** argv) {
   all_rows.insert(all_rows.end(), reg_unlimited_rows.begin(), reg_unlimited_rows.end());
   all_rows.insert(all_rows.end(), reg_smoothed_rows.begin(), reg_smoothed_rows.end());
   all_rows.insert(all_rows.end(), sqp_smoothed_rows.begin(), sqp_smoothed_rows.end());
+  all_rows.insert(all_rows.end(), polished_rows.begin(), polished_rows.end());
   all_rows.insert(all_rows.end(), allegro.begin(), allegro.end());
   // One codex SQP set's summary line: per-object times, all l_bar values, mean restart success.
   const auto summarise = [](const char* what, const std::vector<Row>& set) {
@@ -393,6 +410,7 @@ int main(int argc, char** argv) {
   summarise("codex_sqp, step regularisation, resets without limit", reg_unlimited_rows);
   summarise("codex_sqp, step regularisation, 1 reset, smoothed l*", reg_smoothed_rows);
   summarise("codex_sqp (Kraft's iteration), smoothed l*", sqp_smoothed_rows);
+  summarise("codex_sqp, step regularisation, 0 resets, smoothed l*, polish 75", polished_rows);
   compare_quality("nlopt_slsqp", rows, "codex_sqp Kraft", sqp_rows);
   compare_quality("codex_sqp reg. 1 reset", reg_rows, "codex_sqp Kraft", sqp_rows);
   compare_quality("codex_sqp reg.", reg_unlimited_rows, "codex_sqp Kraft", sqp_rows);
@@ -402,6 +420,10 @@ int main(int argc, char** argv) {
                   sqp_rows);
   compare_quality("codex_sqp reg. 1 reset smoothed", reg_smoothed_rows, "nlopt_slsqp", rows);
   compare_quality("codex_sqp smoothed", sqp_smoothed_rows, "codex_sqp Kraft", sqp_rows);
+  compare_quality("codex_sqp reg. 0 resets smoothed + polish 75", polished_rows, "nlopt_slsqp",
+                  rows);
+  compare_quality("codex_sqp reg. 0 resets smoothed + polish 75", polished_rows,
+                  "codex_sqp reg. 1 reset smoothed", reg_smoothed_rows);
   std::printf(
       "Allegro over its %zu objects: median %.1f ms per feasible candidate on one core "
       "(FRoGGeR's published median for the Allegro hand: 834 ms per grasp, its own machine)\n",

@@ -117,9 +117,12 @@ void synthesize_and_check(
     std::uint64_t seed, bool finger_collision = false,
     codex::SynthesisSolver solver = codex::SynthesisSolver::kNloptSlsqp,
     int sqp_nonmonotone_memory = 1, bool sqp_step_regularisation = false,
-    double l_star_smoothing = 0.0) {
+    double l_star_smoothing = 0.0, int sqp_regularisation_resets = 1,
+    int sqp_polish_evaluations = 0) {
   const Hand hand;
   codex::SynthesisOptions o;
+  o.sqp_regularisation_resets = sqp_regularisation_resets;
+  o.sqp_polish_evaluations = sqp_polish_evaluations;
   o.solver = solver;
   o.problem.l_star_smoothing = l_star_smoothing;
   o.sqp_nonmonotone_memory = sqp_nonmonotone_memory;
@@ -263,6 +266,49 @@ TEST(Synthesizer, RegularisedCodexSqpCandidatesPassTheSameIndependentCheck) {
                        spray_bottle_fcl_parts(), spray_bottle_trigger(),
                        "spray bottle, regularised codex sqp", 3, false,
                        codex::SynthesisSolver::kCodexSqp, 1, true);
+}
+
+// The polishing solve (SynthesisOptions::sqp_polish_evaluations): its candidates pass the same
+// independent check, on the spray bottle with its trigger and l* smoothed, as in the fast setting.
+TEST(Synthesizer, PolishedCodexSqpCandidatesPassTheSameIndependentCheck) {
+  synthesize_and_check(codex::testing::spray_bottle(), codex::testing::spray_bottle_bounds(),
+                       spray_bottle_fcl_parts(), spray_bottle_trigger(),
+                       "spray bottle, polished codex sqp", 3, false,
+                       codex::SynthesisSolver::kCodexSqp, 1, true, 3e-3, 0, 75);
+}
+
+// The polishing solve starts at the first solve's feasible end and keeps the best feasible point
+// it evaluates, so on the exact l* objective (no smoothing) a polished restart's l* is never below
+// the same restart's unpolished l*, and the same restarts end feasible (it runs only on feasible
+// ends). It must also do something: on some restarts l* rises. Box, attempts 0-39.
+TEST(Synthesizer, PolishingNeverLowersARestartsLStarAndRaisesSome) {
+  const codex::LeapHand hand;
+  const codex::Box box(Vector3(0.03, 0.04, 0.06));
+  const Eigen::AlignedBox3d bounds(-box.half_extents(), box.half_extents());
+  codex::SynthesisOptions o;
+  o.solver = codex::SynthesisSolver::kCodexSqp;
+  o.sqp_step_regularisation = true;
+  o.sqp_regularisation_resets = 0;
+  o.seed = 7;
+  codex::SynthesisOptions polished = o;
+  polished.sqp_polish_evaluations = 100;
+  const codex::FunctionalGraspSynthesizer<codex::Box> plain_synth(hand, box, bounds, std::nullopt,
+                                                                  o);
+  const codex::FunctionalGraspSynthesizer<codex::Box> polished_synth(hand, box, bounds,
+                                                                     std::nullopt, polished);
+  int feasible = 0, raised = 0;
+  for (int i = 0; i < 40; ++i) {
+    bool converged = false;
+    const auto plain = plain_synth.attempt(i, converged);
+    const auto better = polished_synth.attempt(i, converged);
+    ASSERT_EQ(plain.has_value(), better.has_value()) << "attempt " << i;
+    if (!plain) continue;
+    ++feasible;
+    EXPECT_GE(better->l_star, plain->l_star - 1e-9) << "attempt " << i;
+    raised += better->l_star > plain->l_star + 1e-6;
+  }
+  EXPECT_GE(feasible, 5);
+  EXPECT_GE(raised, 1) << "of " << feasible << " feasible restarts";
 }
 
 // The programs' --synthesis-solver names: "nlopt" and "codex" (use_fast_codex_sqp), anything else
@@ -444,6 +490,25 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
         << e.what();
   }
   o.sqp_regularisation_resets = 1;
+  o.sqp_polish_regularisation_resets = -2;
+  try {
+    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
+    FAIL() << "sqp_polish_regularisation_resets -2 was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sqp_polish_regularisation_resets"), std::string::npos)
+        << e.what();
+  }
+  o.sqp_polish_regularisation_resets = 1;
+  o.sqp_polish_evaluations = -1;
+  try {
+    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
+    FAIL() << "sqp_polish_evaluations -1 was accepted";
+  } catch (const codex::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("SynthesisOptions::sqp_polish_evaluations"),
+              std::string::npos)
+        << e.what();
+  }
+  o.sqp_polish_evaluations = 0;
   // A speck (a mesh in millimetres read as metres and scaled down by 1e-6, say) is refused by size.
   o.candidates_wanted = 1;
   const codex::Sphere speck(4e-8);

@@ -71,6 +71,18 @@ struct SynthesisOptions {
   // benchmark's LEAP objects) and per-object l_bar no lower, at Kraft's cost (benchmarks/README.md).
   bool sqp_step_regularisation = false;
   int sqp_regularisation_resets = 1;
+  // kCodexSqp only: the polishing solve (0: none). When > 0, a restart whose solve ends at a
+  // feasible point is solved once more from that point by a fresh SqpSolver (B = I and sigma = 0
+  // again, penalty weights from zero, the same options otherwise), with at most this many
+  // evaluations and sqp_polish_regularisation_resets resets, within what is left of
+  // solve_time_limit_s. A restart that ends infeasible is not polished. The polished point is the
+  // best feasible point that solve evaluated, and it starts from a feasible one, so its objective
+  // is never above the first solve's. In synthesis, the quasi-Newton B and the penalty weights the
+  // first solve has built up by the time it stops are what keep it from going further: from the
+  // same point, the fresh solve finds higher l_bar in a few dozen evaluations (benchmarks/README.md,
+  // issue 22, session 28).
+  int sqp_polish_evaluations = 0;
+  int sqp_polish_regularisation_resets = 1;
   int candidates_wanted = 5;
   int max_attempts = 400;
   double time_budget_s = 20.0;
@@ -279,6 +291,12 @@ class FunctionalGraspSynthesizer {
                                      "SynthesisOptions::sqp_nonmonotone_memory");
     detail::check_regularisation_resets(options_.sqp_regularisation_resets,
                                         "SynthesisOptions::sqp_regularisation_resets");
+    detail::check_regularisation_resets(options_.sqp_polish_regularisation_resets,
+                                        "SynthesisOptions::sqp_polish_regularisation_resets");
+    if (!(options_.sqp_polish_evaluations >= 0))
+      detail::throw_bad_argument("SynthesisOptions::sqp_polish_evaluations",
+                                 std::to_string(options_.sqp_polish_evaluations),
+                                 "must be >= 0 (0: no polishing solve)");
     if (bounds_.isEmpty() || !bounds_.min().allFinite() || !bounds_.max().allFinite())
       throw Error("object_bounds must be a finite, non-empty box");
     if (bounds_.sizes().maxCoeff() < options_.min_object_size_m)
@@ -420,6 +438,20 @@ class FunctionalGraspSynthesizer {
       const auto r = solver.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
                                      Eigen::Map<const Vec>(hi.data()));
       converged = r.converged();
+      if (options_.sqp_polish_evaluations > 0 && r.feasible) {
+        const double left =
+            options_.solve_time_limit_s -
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (left > 0) {
+          SqpOptions po = so;
+          po.max_evaluations = options_.sqp_polish_evaluations;
+          po.regularisation_resets = options_.sqp_polish_regularisation_resets;
+          po.time_limit_s = left;
+          SqpSolver<kNumVariables> polisher(po);
+          polisher.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
+                            Eigen::Map<const Vec>(hi.data()));
+        }
+      }
       Eigen::Map<Vec>(x.data()) = xv;
     } else {
       nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
