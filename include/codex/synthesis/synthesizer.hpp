@@ -77,10 +77,13 @@ struct SynthesisOptions {
   // evaluations and sqp_polish_regularisation_resets resets, within what is left of
   // solve_time_limit_s. A restart that ends infeasible is not polished. The polished point is the
   // best feasible point that solve evaluated, and it starts from a feasible one, so its objective
-  // is never above the first solve's. In synthesis, the quasi-Newton B and the penalty weights the
-  // first solve has built up by the time it stops are what keep it from going further: from the
-  // same point, the fresh solve finds higher l_bar in a few dozen evaluations (benchmarks/README.md,
-  // issue 22, session 28).
+  // is never above the first solve's. From the same point, the fresh solve finds higher l_bar in a
+  // few dozen evaluations. With no reset in the first solve (sqp_regularisation_resets = 0) and
+  // a polish of 75, on the fast setting's smoothed l*: the same time per feasible candidate as
+  // use_fast_codex_sqp in the same runs, fewer restarts feasible (still more than NLopt's on every
+  // object) and higher mean l_bar, mostly because the restarts it no longer makes feasible had low
+  // l_bar. Over five held-out seeds its mean l_bar was never lower than NLopt's beyond the
+  // interval on more than one object (benchmarks/README.md, issue 22, session 28).
   int sqp_polish_evaluations = 0;
   int sqp_polish_regularisation_resets = 1;
   int candidates_wanted = 5;
