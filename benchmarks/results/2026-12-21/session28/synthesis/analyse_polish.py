@@ -111,3 +111,15 @@ for o in OBJECTS:
             evals += h['evals']
         row.append(f'{1e4 * good / evals:10.2f}')
     print(f'{o:11s} ' + ' '.join(row))
+
+# The chosen variant (no reset + polish 75 with one reset) against NLopt from the same starts, on
+# the restarts both make feasible (session 27's paired comparison), seeds 1-5 pooled.
+print('\nno reset + polish 75 (r0p75r1) - NLopt, paired by start, seeds 1-5 [95 %]')
+for o in OBJECTS:
+    d = []
+    for s in range(1, 6):
+        nl = nlopt(o, s)
+        f, _ = parse(section('r0p75r1', o, s), 'fast')
+        d += [f[k] - nl[k] for k in set(f) & set(nl)]
+    print(f'  {o:11s} {st.mean(d):+.3f} +- {1.96 * st.stdev(d) / math.sqrt(len(d)):.3f} '
+          f'(n = {len(d)})')
