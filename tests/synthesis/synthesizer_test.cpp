@@ -473,41 +473,28 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
   EXPECT_THROW((codex::FunctionalGraspSynthesizer<codex::Sphere>(hand, s, box, std::nullopt, o)),
                codex::Error);
   o.candidates_wanted = 1;
+  // Options a synthesizer refuses, with the field named in the error.
+  const auto expect_refused = [&](const codex::SynthesisOptions& bad_options,
+                                  const std::string& accepted, const std::string& named) {
+    try {
+      codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt,
+                                                           bad_options);
+      FAIL() << accepted << " was accepted";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
+  };
   o.sqp_nonmonotone_memory = 0;
-  try {
-    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
-    FAIL() << "sqp_nonmonotone_memory 0 was accepted";
-  } catch (const codex::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sqp_nonmonotone_memory"), std::string::npos) << e.what();
-  }
+  expect_refused(o, "sqp_nonmonotone_memory 0", "sqp_nonmonotone_memory");
   o.sqp_nonmonotone_memory = 1;
   o.sqp_regularisation_resets = -2;
-  try {
-    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
-    FAIL() << "sqp_regularisation_resets -2 was accepted";
-  } catch (const codex::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sqp_regularisation_resets"), std::string::npos)
-        << e.what();
-  }
+  expect_refused(o, "sqp_regularisation_resets -2", "sqp_regularisation_resets");
   o.sqp_regularisation_resets = 1;
   o.sqp_polish_regularisation_resets = -2;
-  try {
-    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
-    FAIL() << "sqp_polish_regularisation_resets -2 was accepted";
-  } catch (const codex::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("sqp_polish_regularisation_resets"), std::string::npos)
-        << e.what();
-  }
+  expect_refused(o, "sqp_polish_regularisation_resets -2", "sqp_polish_regularisation_resets");
   o.sqp_polish_regularisation_resets = 1;
   o.sqp_polish_evaluations = -1;
-  try {
-    codex::FunctionalGraspSynthesizer<codex::Sphere> bad(hand, s, box, std::nullopt, o);
-    FAIL() << "sqp_polish_evaluations -1 was accepted";
-  } catch (const codex::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("SynthesisOptions::sqp_polish_evaluations"),
-              std::string::npos)
-        << e.what();
-  }
+  expect_refused(o, "sqp_polish_evaluations -1", "SynthesisOptions::sqp_polish_evaluations");
   o.sqp_polish_evaluations = 0;
   // A speck (a mesh in millimetres read as metres and scaled down by 1e-6, say) is refused by size.
   o.candidates_wanted = 1;
