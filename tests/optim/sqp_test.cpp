@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <vector>
 #include <nlopt.h>
 
@@ -498,6 +499,79 @@ TEST(Sqp, FactoredBfgsUpdateMatchesTheDenseFormula) {
   Eigen::Matrix<double, 2, 2> L = Eigen::Matrix<double, 2, 2>::Identity();
   EXPECT_FALSE(codex::detail::bfgs_update_cholesky_factor<2>(L, Vec<2>(1, 0), Vec<2>(-1, 0)));
   EXPECT_EQ(L, (Eigen::Matrix<double, 2, 2>::Identity()));
+}
+
+// The update as it was first written, rotating rows of R = L' one entry at a time. The library's
+// rotates columns of R' instead (contiguous, vectorised); the arithmetic per entry is the same, so
+// the factors must agree to the bit (without fused multiply-adds, which a compiler may contract
+// differently in the two forms), and synthesis's candidates with them (benchmarks/README.md,
+// session 29).
+template <int N>
+bool row_rotation_bfgs_update(Eigen::Matrix<double, N, N>& L, const Vec<N>& s, const Vec<N>& y) {
+  const Vec<N> Lts = L.transpose() * s;
+  const double sBs = Lts.squaredNorm(), sy = s.dot(y);
+  if (!(sBs > 0) || !(sy > 0)) return false;
+  Vec<N> v = std::sqrt(sy / sBs) * Lts;
+  const Vec<N> u = (y - L * v) / sy;
+  Eigen::Matrix<double, N, N> R = L.transpose();
+  const auto rotate_rows = [&R](int i, int k, double c, double sn) {
+    for (int j = 0; j < N; ++j) {
+      const double a = R(i, j), b = R(k, j);
+      R(i, j) = c * a + sn * b;
+      R(k, j) = -sn * a + c * b;
+    }
+  };
+  for (int k = N - 1; k > 0; --k) {
+    const double h = codex::detail::givens_norm(v(k - 1), v(k));
+    if (h == 0) continue;
+    const double c = v(k - 1) / h, sn = v(k) / h;
+    v(k - 1) = h;
+    v(k) = 0;
+    rotate_rows(k - 1, k, c, sn);
+  }
+  R.row(0) += v(0) * u.transpose();
+  for (int k = 0; k + 1 < N; ++k) {
+    const double h = codex::detail::givens_norm(R(k, k), R(k + 1, k));
+    if (h == 0) continue;
+    rotate_rows(k, k + 1, R(k, k) / h, R(k + 1, k) / h);
+    R(k + 1, k) = 0;
+  }
+  for (int i = 0; i < N; ++i)
+    if (R(i, i) < 0) R.row(i) *= -1;
+  L = R.transpose();
+  return true;
+}
+
+template <int N>
+void expect_bit_for_bit_row_rotation_form(std::uint64_t seed) {
+  std::mt19937_64 gen(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::Matrix<double, N, N> M;
+    for (int i = 0; i < N * N; ++i) M.data()[i] = g(gen);
+    Eigen::Matrix<double, N, N> L =
+        (M * M.transpose() + 0.01 * Eigen::Matrix<double, N, N>::Identity()).llt().matrixL();
+    Eigen::Matrix<double, N, N> reference = L;
+    Vec<N> s, y;
+    for (int i = 0; i < N; ++i) {
+      s(i) = g(gen);
+      y(i) = g(gen);
+    }
+    if (s.dot(y) < 0) y = -y;
+    ASSERT_TRUE(codex::detail::bfgs_update_cholesky_factor(L, s, y));
+    ASSERT_TRUE(row_rotation_bfgs_update(reference, s, y));
+#ifndef __FMA__
+    for (int i = 0; i < N * N; ++i)
+      ASSERT_EQ(L.data()[i], reference.data()[i]) << "N = " << N << ", trial " << trial;
+#else  // the compiler may fuse multiply-adds differently in the two forms
+    ASSERT_LT((L - reference).norm(), 1e-14 * reference.norm()) << "N = " << N;
+#endif
+  }
+}
+
+TEST(Sqp, FactoredBfgsUpdateIsBitForBitTheRowRotationForm) {
+  expect_bit_for_bit_row_rotation_form<9>(11);
+  expect_bit_for_bit_row_rotation_form<22>(12);  // synthesis's size (LEAP: 6 + 16)
 }
 
 // The regularised QP's factor: F F' = L L' + sigma I with F lower triangular and a positive

@@ -175,13 +175,13 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
   if (!(sBs > 0) || !(sy > 0) || !std::isfinite(sy) || !std::isfinite(sBs)) return false;
   Vector v = std::sqrt(sy / sBs) * Lts;
   const Vector u = (y - L * v) / sy;
-  Eigen::Matrix<double, N, N> R = L.transpose();
-  const auto rotate_rows = [&R](int i, int k, double c, double sn) {
-    for (int j = 0; j < N; ++j) {
-      const double a = R(i, j), b = R(k, j);
-      R(i, j) = c * a + sn * b;
-      R(k, j) = -sn * a + c * b;
-    }
+  // The rotations act on rows of R = J', which are columns of Rt = R' (column-major, so each
+  // rotation is two contiguous columns, which Eigen vectorises; the same arithmetic per entry).
+  Eigen::Matrix<double, N, N> Rt = L;
+  const auto rotate = [&Rt](int i, int k, double c, double sn) {
+    const Vector a = Rt.col(i);
+    Rt.col(i) = c * a + sn * Rt.col(k);
+    Rt.col(k) = -sn * a + c * Rt.col(k);
   };
   // Rotate v into its first entry (R becomes upper Hessenberg), add the rank one, and rotate R
   // back to triangular.
@@ -191,19 +191,19 @@ bool bfgs_update_cholesky_factor(Eigen::Matrix<double, N, N>& L, const Eigen::Ma
     const double c = v(k - 1) / h, sn = v(k) / h;
     v(k - 1) = h;
     v(k) = 0;
-    rotate_rows(k - 1, k, c, sn);
+    rotate(k - 1, k, c, sn);
   }
-  R.row(0) += v(0) * u.transpose();
+  Rt.col(0) += v(0) * u;
   for (int k = 0; k + 1 < N; ++k) {
-    const double h = detail::givens_norm(R(k, k), R(k + 1, k));
+    const double h = detail::givens_norm(Rt(k, k), Rt(k, k + 1));
     if (h == 0) continue;
-    rotate_rows(k, k + 1, R(k, k) / h, R(k + 1, k) / h);
-    R(k + 1, k) = 0;
+    rotate(k, k + 1, Rt(k, k) / h, Rt(k, k + 1) / h);
+    Rt(k, k + 1) = 0;
   }
   for (int i = 0; i < N; ++i)
-    if (R(i, i) < 0) R.row(i) *= -1;
-  if (!(R.diagonal().minCoeff() > 0) || !R.allFinite()) return false;
-  L = R.transpose();
+    if (Rt(i, i) < 0) Rt.col(i) *= -1;
+  if (!(Rt.diagonal().minCoeff() > 0) || !Rt.allFinite()) return false;
+  L = Rt;
   return true;
 }
 
