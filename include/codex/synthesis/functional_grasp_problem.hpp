@@ -408,6 +408,7 @@ class FunctionalGraspProblem {
     std::copy(x, x + kNumVariables, x_.begin());
     have_x_ = true;
     tip_jacobian_valid_.fill(false);
+    normal_jacobian_valid_.fill(false);
     lp_solved_ = lp_has_gradient_ = geometry_valid_ = false;
     smoothed_solved_ = false;
     hand_->tree().forward_kinematics(joints(x), palm_pose(x), state_);
@@ -494,15 +495,28 @@ class FunctionalGraspProblem {
     Eigen::Matrix<double, 1, kNumVariables> g = Eigen::Matrix<double, 1, kNumVariables>::Zero();
     for (std::size_t k = 0; k < holding_.size(); ++k) {
       const int i = holding_[k];
-      const Vector3 p = contacts_[static_cast<std::size_t>(i)].p_object;
-      const Vector3 grad = object_->gradient(p);
-      const double gn = grad.norm();
-      const Vector3 n = -grad / gn;
-      const Matrix3 dn_dp = -(Matrix3::Identity() - n * n.transpose()) * object_->hessian(p) / gn;
+      const Matrix3& dn_dp = normal_jacobian(i);
       const Vector3 total = contact_grad[k].dl_dp + dn_dp.transpose() * contact_grad[k].dl_dn;
       g += total.transpose() * tip_jacobian(i);
     }
     return g;
+  }
+
+  // dn/dp of fingertip i's contact normal n = -grad sdf / |grad sdf| at its point, after update(x):
+  // -(I - n n') H / |grad sdf| with H the field's Hessian; once per x (dl*/dx and dV/dx both
+  // need it at an accepted point).
+  const Matrix3& normal_jacobian(int i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (!normal_jacobian_valid_[k]) {
+      const Vector3 p = contacts_[k].p_object;
+      const Vector3 grad = object_->gradient(p);
+      const double gn = grad.norm();
+      const Vector3 n = -grad / gn;
+      normal_jacobians_[k] =
+          -(Matrix3::Identity() - n * n.transpose()) * object_->hessian(p) / gn;
+      normal_jacobian_valid_[k] = true;
+    }
+    return normal_jacobians_[k];
   }
 
   // Capsule k's end points in the object frame.
@@ -565,6 +579,8 @@ class FunctionalGraspProblem {
   KinematicTree::Jacobian J6_ = KinematicTree::Jacobian(6, kNumVariables);
   std::array<Eigen::Matrix<double, 3, kNumVariables>, kNumFingers> tip_jacobians_;
   std::array<bool, kNumFingers> tip_jacobian_valid_{};
+  std::array<Matrix3, kNumFingers> normal_jacobians_;
+  std::array<bool, kNumFingers> normal_jacobian_valid_{};
   MinWeightSolution lp_solution_;
   Eigen::Matrix<double, 1, kNumVariables> lp_gradient_ = Eigen::Matrix<double, 1, kNumVariables>::Zero();
   bool lp_solved_ = false, lp_has_gradient_ = false;
