@@ -24,9 +24,9 @@
 // the first full step brings onto them (MinWeightMetric's choice: ~7 steps on 4-contact grasps
 // against ~8). s enters the objective through a diagonal Hessian tau / s^2 and l linearly, so each
 // step eliminates s and solves one 7 x 7 system for the multipliers of [W alpha = 0; 1'alpha = 1]
-// and a scalar for the step in l: O(28 m) per step (S's lower triangle as one matrix-vector
-// product of the columns' outer products, tabulated once per call, then a 7 x 7 Cholesky
-// factorisation written out in fixed-size loops). The workspace is kept between calls: solving
+// and a scalar for the step in l: O(28 m) per step (S's lower triangle as the sum of the columns'
+// outer products, tabulated once per call, weighted by d, then a 7 x 7 Cholesky factorisation
+// written out in fixed-size loops). The workspace is kept between calls: solving
 // problems of one size does not allocate. One solver per thread.
 #pragma once
 
@@ -112,20 +112,33 @@ class SmoothedMinWeightSolver {
       a.head<6>() = W.col(j);
       a(6) = 1;
       int row = 0;
+#pragma GCC unroll 7
       for (int k = 0; k < 7; ++k)
+#pragma GCC unroll 7
         for (int i = k; i < 7; ++i) P_(row++, j) = a(i) * a(k);
     }
     double objective = barrier_objective(s_, l_, tau);
     for (int it = 0;; ++it) {
       solution_.iterations = it;
       // S = A_s D A_s' with A_s = [W; 1'] and D = diag(d), d = s^2 / tau (its lower triangle,
-      // P d: one matrix-vector product), and r = A_s s.
+      // P d), and r = A_s s.
       d_ = s_.array().square() / tau;
-      const Eigen::Matrix<double, 28, 1> packed_S = P_ * d_;
+      // P d and W s column by column, each entry summed in column order as Eigen 3.4's
+      // column-major matrix-vector kernel sums it (the synthesis benchmark's candidates were the
+      // same to the bit), without that kernel's run-time-sized set-up. With the unrolled loops,
+      // 36 % fewer instructions per solve on 4-contact grasps (benchmarks/README.md, session 29).
+      Eigen::Matrix<double, 28, 1> packed_S = Eigen::Matrix<double, 28, 1>::Zero();
+      Vector6 Ws = Vector6::Zero();
+      for (Eigen::Index j = 0; j < m; ++j) {
+        packed_S += P_.col(j) * d_(j);
+        Ws += W.col(j) * s_(j);
+      }
       int row = 0;
+#pragma GCC unroll 7
       for (int k = 0; k < 7; ++k)
+#pragma GCC unroll 7
         for (int i = k; i < 7; ++i) S_(i, k) = packed_S(row++);
-      r_.head<6>().noalias() = W * s_;
+      r_.head<6>() = Ws;
       r_(6) = s_.sum();
       if (!on_constraints) {  // the residual of [W alpha = 0; 1'alpha = 1] joins r
         Vector7 residual = r_ + l_ * a_l_;
@@ -238,17 +251,23 @@ class SmoothedMinWeightSolver {
 
   // The Cholesky factor of S's lower triangle, in place (S = L L', L in S_'s lower triangle);
   // false unless S is positive definite. Written out for the fixed size: Eigen's LLT spent ~3k
-  // instructions on each 7 x 7 factorisation and its two solves here (session 24).
+  // instructions on each 7 x 7 factorisation and its two solves here (session 24). The pragmas
+  // ask for complete unrolling, which GCC 12 does not do by itself for these triangular loops
+  // (the same operations in the same order; clang reads the same pragma).
   bool cholesky7() {
+#pragma GCC unroll 7
     for (int j = 0; j < 7; ++j) {
       double djj = S_(j, j);
+#pragma GCC unroll 7
       for (int k = 0; k < j; ++k) djj -= S_(j, k) * S_(j, k);
       if (!(djj > 0)) return false;
       const double ljj = std::sqrt(djj);
       S_(j, j) = ljj;
       const double inv = 1 / ljj;
+#pragma GCC unroll 7
       for (int i = j + 1; i < 7; ++i) {
         double sij = S_(i, j);
+#pragma GCC unroll 7
         for (int k = 0; k < j; ++k) sij -= S_(i, k) * S_(j, k);
         S_(i, j) = sij * inv;
       }
@@ -257,7 +276,9 @@ class SmoothedMinWeightSolver {
   }
   // b <- S^-1 b and c <- S^-1 c by the factor cholesky7() left in S_.
   void cholesky7_solve(Vector7& b, Vector7& c) const {
+#pragma GCC unroll 7
     for (int i = 0; i < 7; ++i) {
+#pragma GCC unroll 7
       for (int k = 0; k < i; ++k) {
         b(i) -= S_(i, k) * b(k);
         c(i) -= S_(i, k) * c(k);
@@ -265,7 +286,9 @@ class SmoothedMinWeightSolver {
       b(i) /= S_(i, i);
       c(i) /= S_(i, i);
     }
+#pragma GCC unroll 7
     for (int i = 6; i >= 0; --i) {
+#pragma GCC unroll 7
       for (int k = i + 1; k < 7; ++k) {
         b(i) -= S_(k, i) * b(k);
         c(i) -= S_(k, i) * c(k);
