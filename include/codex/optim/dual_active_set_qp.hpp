@@ -246,18 +246,21 @@ class DualActiveSetQp {
       r_(j) = s / R_(j, j);
     }
   }
-  // J = L^-T, upper triangular, by back substitution column by column (N^3/6 multiply-adds; a
-  // general triangular solve against the identity costs several times that at these sizes).
+  // J = L^-T, upper triangular, by back substitution: J(i, j) = -sum_{k=i+1..j} L(k, i) J(k, j) /
+  // L(i, i) from the bottom row up (N^3/6 multiply-adds; a general triangular solve against the
+  // identity costs several times that at these sizes). Row i of J is formed as a whole row of
+  // X = J' (column i), sum_k L(k, i) X.col(k) over k = i+1..N-1 in that order: each entry adds its
+  // terms in the order of the scalar recurrence (the extra terms, k > j, are products with J's
+  // zeros below its diagonal), and whole fixed-size columns vectorise.
   void invert_transposed_factor(const Matrix& L) {
-    J_.setZero();
-    for (int j = 0; j < N; ++j) {
-      J_(j, j) = 1.0 / L(j, j);
-      for (int i = j - 1; i >= 0; --i) {
-        double sum = 0;
-        for (int k = i + 1; k <= j; ++k) sum += L(k, i) * J_(k, j);  // (L')(i, k) = L(k, i)
-        J_(i, j) = -sum / L(i, i);
-      }
+    for (int i = N - 1; i >= 0; --i) {
+      Vector sum = Vector::Zero();
+      for (int k = i + 1; k < N; ++k) sum += L(k, i) * X_.col(k);
+      X_.col(i) = -sum / L(i, i);
+      X_(i, i) = 1.0 / L(i, i);
+      X_.col(i).head(i).setZero();
     }
+    J_ = X_.transpose();
   }
   // Rotates columns (j, k) of J by (c, s): J_j <- c J_j + s J_k, J_k <- -s J_j + c J_k (whole
   // columns, which Eigen vectorises; the same arithmetic per entry as a loop over rows).
@@ -325,6 +328,7 @@ class DualActiveSetQp {
   Eigen::LLT<Matrix> llt_;
   Matrix L_ = Matrix::Identity();
   Matrix J_ = Matrix::Identity();
+  Matrix X_ = Matrix::Zero();  // J' while invert_transposed_factor builds it
   Matrix R_ = Matrix::Zero();
   Vector u_ = Vector::Zero(), r_ = Vector::Zero();
   std::array<int, N> active_{};
