@@ -409,6 +409,7 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
     EXPECT_EQ(so.solver, SynthesisSolver::kCodexSqp);
     EXPECT_TRUE(so.sqp_step_regularisation);
     EXPECT_EQ(so.problem.l_star_smoothing, 3e-3);
+    EXPECT_EQ(so.sqp_polish_evaluations, 75);
     EXPECT_EQ(so.problem.friction.mu, mu);
     EXPECT_EQ(grasp_synthesis_options(t, GraspSettings{}).solver, SynthesisSolver::kNloptSlsqp);
     const LeapHand hand;

@@ -334,8 +334,10 @@ TEST(Synthesizer, SolverNamesSelectNloptOrTheFastCodexSetting) {
   codex::use_synthesis_solver(o, codex::SynthesisSolver::kCodexSqp);
   EXPECT_EQ(o.solver, codex::SynthesisSolver::kCodexSqp);
   EXPECT_TRUE(o.sqp_step_regularisation);
-  EXPECT_EQ(o.sqp_regularisation_resets, 1);
+  EXPECT_EQ(o.sqp_regularisation_resets, 0);
   EXPECT_EQ(o.problem.l_star_smoothing, 3e-3);
+  EXPECT_EQ(o.sqp_polish_evaluations, 75);
+  EXPECT_EQ(o.sqp_polish_regularisation_resets, 1);
   codex::SynthesisOptions n;
   codex::use_synthesis_solver(n, codex::SynthesisSolver::kNloptSlsqp);
   EXPECT_EQ(n.solver, codex::SynthesisSolver::kNloptSlsqp);

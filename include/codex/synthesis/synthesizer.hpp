@@ -41,16 +41,17 @@
 namespace codex {
 
 // The local solver each restart runs. kNloptSlsqp (FRoGGeR's) is the default. The fastest setting
-// measured with candidate quality close to NLopt's is use_fast_codex_sqp (below): over five seeds
-// of the synthesis benchmark's eight LEAP objects it took 3.1-4.5 ms median per feasible candidate
-// where NLopt took 12.4-16.9 ms in the same runs (3.4-4.2x), with higher restart success on every
-// object, and mean l_bar lower beyond the 95 % interval on 0-2 objects per seed. Paired by start
-// (attempt i draws the same initial guess under either solver), its grasp is NLopt's within noise
-// on the box, spray bottle, flashlight and mesh box (the lower means come from the extra restarts
-// it makes feasible), higher on the cylinder, and lower on the mesh sphere by about 0.02-0.03
-// (session 27). Over the seven example tasks end to end (five seeds) its candidates' Analytical
-// success was NLopt's within noise, their grasp stability 0.05 +- 0.06 lower (benchmarks/README.md,
-// issue 22, session 26).
+// measured with candidate quality no worse than NLopt's is use_fast_codex_sqp (below): on five
+// held-out seeds of the synthesis benchmark's eight LEAP objects it took 2.8-3.8 ms median per
+// feasible candidate where NLopt took 11.7-15.8 ms in the same runs (median ratio 4.3x), with
+// higher restart success on 7-8 objects per seed and lower on none, and mean l_bar lower beyond
+// the 95 % interval on at most one object per seed (benchmarks/README.md, issue 22, session 29's
+// rule). Much of that mean comes from which restarts end feasible: paired by start (attempt i
+// draws the same initial guess under either solver), its l_bar is NLopt's within noise on most
+// objects, higher on the cylinder and capsule, and about 0.01 lower on the pipeline's grid sphere
+// (session 28). The seven example tasks end to end were measured with the setting before the
+// polish (one reset, no polishing solve): Analytical success NLopt's within noise, grasp stability
+// 0.05 +- 0.06 lower (session 26).
 enum class SynthesisSolver {
   kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
   kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
@@ -79,11 +80,11 @@ struct SynthesisOptions {
   // best feasible point that solve evaluated, and it starts from a feasible one, so its objective
   // is never above the first solve's. From the same point, the fresh solve finds higher l_bar in a
   // few dozen evaluations. With no reset in the first solve (sqp_regularisation_resets = 0) and
-  // a polish of 75, on the fast setting's smoothed l*: the same time per feasible candidate as
-  // use_fast_codex_sqp in the same runs, fewer restarts feasible (still more than NLopt's on every
-  // object) and higher mean l_bar, mostly because the restarts it no longer makes feasible had low
-  // l_bar. Over five held-out seeds its mean l_bar was never lower than NLopt's beyond the
-  // interval on more than one object (benchmarks/README.md, issue 22, session 28).
+  // a polish of 75, on the smoothed l*: the same time per feasible candidate as the one-reset
+  // setting without a polish in the same runs, fewer restarts feasible (still more than NLopt's
+  // on every object) and higher mean l_bar, mostly because the restarts it no longer makes
+  // feasible had low l_bar (benchmarks/README.md, issue 22, session 28). use_fast_codex_sqp is
+  // that setting since session 29.
   int sqp_polish_evaluations = 0;
   int sqp_polish_regularisation_resets = 1;
   int candidates_wanted = 5;
@@ -114,17 +115,24 @@ struct SynthesisOptions {
   double exact_check_slack = 2e-4;
 };
 
-// The fastest synthesis setting measured with candidate quality close to NLopt's (issue 22; see
-// SynthesisSolver): codex's SQP with step regularisation and one reset, on l* smoothed by
-// kappa = 3e-3 (the candidates' l* and l_bar are still the exact LP's). What a program's
-// `--synthesis-solver codex` selects. kFastCodexSqpLStarSmoothing is its kappa, which
-// grasp_synthesis_benchmark's smoothed sets also use.
+// The fastest synthesis setting measured with candidate quality no worse than NLopt's (issue 22;
+// see SynthesisSolver): codex's SQP with step regularisation and no reset (the solve ends at its
+// first small step), on l* smoothed by kappa = 3e-3 (the candidates' l* and l_bar are still the
+// exact LP's), and a feasible end polished by a fresh solve of at most 75 evaluations with one
+// reset. Until session 29 it was the same with one reset and no polish, which missed the quality
+// rule on 2 of 5 held-out seeds in session 28 and 3 of 5 in session 29. What a program's
+// `--synthesis-solver codex` selects.
+// kFastCodexSqpLStarSmoothing is its kappa, which grasp_synthesis_benchmark's smoothed sets also
+// use.
 inline constexpr double kFastCodexSqpLStarSmoothing = 3e-3;
+inline constexpr int kFastCodexSqpPolishEvaluations = 75;
 inline void use_fast_codex_sqp(SynthesisOptions& o) {
   o.solver = SynthesisSolver::kCodexSqp;
   o.sqp_step_regularisation = true;
-  o.sqp_regularisation_resets = 1;
+  o.sqp_regularisation_resets = 0;
   o.problem.l_star_smoothing = kFastCodexSqpLStarSmoothing;
+  o.sqp_polish_evaluations = kFastCodexSqpPolishEvaluations;
+  o.sqp_polish_regularisation_resets = 1;
 }
 
 // The synthesis settings programs offer by name (codex-demo and codex-synthesize
