@@ -274,7 +274,8 @@ int main(int argc, char** argv) {
   const std::vector<Row> sqp_smoothed_rows = leap_rows();
   // The regularised solve stopped at its first small step (no reset), and a feasible end polished
   // by a fresh solve of at most 75 evaluations with one reset (SynthesisOptions::
-  // sqp_polish_evaluations), on the smoothed l*: session 28's candidate for the fast setting.
+  // sqp_polish_evaluations), on the smoothed l*: use_fast_codex_sqp since session 29 (the
+  // one-reset set above was it before).
   g_regularise = true;
   g_regularisation_resets = 0;
   g_polish_evaluations = 75;
