@@ -248,10 +248,10 @@ class DualActiveSetQp {
   }
   // J = L^-T, upper triangular, by back substitution: J(i, j) = -sum_{k=i+1..j} L(k, i) J(k, j) /
   // L(i, i) from the bottom row up (N^3/6 multiply-adds; a general triangular solve against the
-  // identity costs several times that at these sizes). Row i of J is formed as a whole row of
-  // X = J' (column i), sum_k L(k, i) X.col(k) over k = i+1..N-1 in that order: each entry adds its
-  // terms in the order of the scalar recurrence (the extra terms, k > j, are products with J's
-  // zeros below its diagonal), and whole fixed-size columns vectorise.
+  // identity costs several times that at these sizes). Row i of J is built as column i of
+  // X = J', from sum_k L(k, i) X.col(k) over k = i+1..N-1 in that order: each entry adds its terms
+  // in the order of the scalar recurrence (the extra terms, k > j, are products with J's zeros
+  // below its diagonal), and whole fixed-size columns vectorise.
   void invert_transposed_factor(const Matrix& L) {
     for (int i = N - 1; i >= 0; --i) {
       Vector sum = Vector::Zero();
