@@ -82,6 +82,21 @@ if(nlohmann_json_FOUND)
                   ARGS --task @TASK@ --run @RUN@ --dry-run --candidate 1e10)
     codex_bad_run(candidate_beyond_the_run 1 "--candidate 7: the run has 2 candidates"
                   ARGS --task @TASK@ --run @RUN@ --dry-run --candidate 7)
+    # Poses outside the arm's workspace (codex/kinematics/arm_workspace.hpp) are refused before
+    # anything is connected, in --dry-run too: nothing is logged.
+    codex_bad_run(object_below_the_table 1
+                  "the object's start pose \\(--object\\) \\(object at \\(0, 0, -0.3\\)\\) puts the object's lowest point 0.3 m below the table top.*nothing was sent to the robot"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --object 0,0,-0.3,0)
+    codex_bad_run(object_out_of_reach 1 "the object's start pose \\(--object\\).* from the arm's shoulder; the arm reaches"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --object 100,0,0,0)
+    codex_bad_run(goal_below_the_table 1 "the goal pose \\(goal.json\\).* below the table top"
+                  FILE goal.json JSON_PATH T_world_object_goal/position VALUE "[0.05, 0.09, -0.15]")
+    codex_bad_run(goal_a_metre_below_the_table 1 "the goal pose \\(goal.json\\).* below the table top"
+                  FILE goal.json JSON_PATH T_world_object_goal/position VALUE "[0.05, 0.09, -1.0]")
+    codex_bad_run(goal_upside_down 1 "the goal pose \\(goal.json\\).* tips the object's up axis 180 degrees"
+                  FILE goal.json JSON_PATH T_world_object_goal/quaternion_wxyz VALUE "[0, 1, 0, 0]")
+    codex_bad_run(goal_out_of_reach 1 "the goal pose \\(goal.json\\).* from the arm's shoulder; the arm reaches"
+                  FILE goal.json JSON_PATH T_world_object_goal/position VALUE "[100, 0, 0.1]")
     codex_add_cli_test(NAME examples.franka_leap.run_policy_help PROGRAM codex-run-policy
                        ARGS --help EXPECT "usage: codex-run-policy")
   endif()

@@ -8,6 +8,10 @@
 // DIR is codex-demo's output folder for the task (goal.json, candidates.json, policy.json); without
 // --candidate the grasp codex-demo chose for the policy runs. The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
+// Before anything is connected, the object's start and goal poses must lie in the arm's workspace
+// (codex/kinematics/arm_workspace.hpp) and the whole run is executed once on the dry-run arm and
+// hand (the preflight), every target through the IK and the workspace checks; the robot moves only
+// when every target passed.
 // Without libfranka compiled in, the arm always runs dry; the hand is real unless --dry-run.
 #include "franka_leap_robot.hpp"
 #include "leap_hand_driver.hpp"
@@ -36,7 +40,11 @@ constexpr const char* kUsage =
     "Runs the policy codex-demo trained for a task (DIR = codex-demo's output folder for it) on a\n"
     "Franka Panda with a LEAP hand, or logs every command without moving anything (--dry-run).\n"
     "Every run file is validated first (sizes, finite values, joint limits, unit quaternions,\n"
-    "fingers) and must have been made for this version of the task file; nothing moves otherwise.\n"
+    "fingers) and must have been made for this version of the task file; the object's start and\n"
+    "goal poses must lie on or above the table within the arm's reach, and the whole run is first\n"
+    "executed dry (the preflight) with every target checked: IK, the arm and hand above the "
+    "table,\n"
+    "the palm's speed. Nothing moves otherwise.\n"
     "  --candidate K     the grasp to run (default: the one codex-demo chose for the policy)\n"
     "  --hand-device     the LEAP hand's serial port (default /dev/ttyUSB0); --baud (4000000)\n"
     "  --goal-current    the servos' current limit in mA (default 350, at most 550)\n"
@@ -51,8 +59,8 @@ constexpr const char* kUsage =
 }
 
 template <typename Robot>
-int run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& candidate,
-        const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
+std::size_t run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& candidate,
+                const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
   robot.set_object_pose(T_object);
   const LeapHand hand;
   // The primitive exactly as codex-demo trained it (the task's press depth and timing).
@@ -60,11 +68,45 @@ int run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& cand
   const PrimitiveTask pt = make_primitive_task(task, T_goal);
   // ... and the candidate squeezed as codex-demo executed it (the policy's residual is on top).
   const PrimitiveCandidate squeezed = with_squeeze(task, primitive, {candidate}).front();
-  const auto result =
-      execute_primitive(robot, primitive, squeezed, decode_action(action), pt);
-  std::cerr << "codex-run-policy: " << result.targets.size() << " targets followed; palm ended at "
-            << robot.palm_pose().translation().transpose() << "\n";
-  return 0;
+  const auto result = execute_primitive(robot, primitive, squeezed, decode_action(action), pt);
+  return result.targets.size();
+}
+
+// The object's start and goal poses in the arm's workspace (on or above the table, within reach,
+// not tipped over), or an Error naming which and why.
+void check_object_poses(const FunctionalTask& task, const franka_leap::RobotOptions& options,
+                        const Pose& T_object, const char* start_source, const Pose& T_goal) {
+  const PalmIk ik(options.ik);
+  const auto corners = part_corners(task.all_object_parts());
+  for (const auto& [what, T] :
+       {std::pair{std::string("the object's start pose (") + start_source + ")", T_object},
+        std::pair{std::string("the goal pose (goal.json)"), T_goal}}) {
+    const WorkspaceCheck c = check_object_pose(options.workspace, ik, what, T, corners);
+    if (!c.ok()) throw Error(c.why + "; nothing was sent to the robot");
+  }
+}
+
+struct PreflightResult {
+  std::size_t targets = 0;
+  double peak_palm_speed_m_s = 0;
+};
+
+// The preflight: the whole run on the dry-run arm and hand, silent, with every check the real run
+// makes; returns what it checked, or throws naming the first target that was refused.
+PreflightResult preflight(const FunctionalTask& task, const franka_leap::RobotOptions& options,
+                          const Vector7& q_start, const PrimitiveCandidate& candidate,
+                          const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
+  franka_leap::DryRunArm arm(q_start);
+  franka_leap::DryRunHand hand;
+  hand.start();
+  franka_leap::FrankaLeapRobot robot(arm, hand, options);
+  try {
+    const std::size_t targets = run(robot, task, candidate, action, T_goal, T_object);
+    return {targets, robot.peak_palm_speed_m_s()};
+  } catch (const HardwareError& e) {
+    throw Error(std::string("preflight (the run executed dry first): ") + e.what() +
+                "; nothing was sent to the robot");
+  }
 }
 
 // What is run, read from the run folder and validated before anything is connected.
@@ -79,13 +121,14 @@ struct ValidatedRun {
   Pose T_world_robot_base_trained = Pose::Identity();
 };
 
-ValidatedRun load_run(const FunctionalTask& task,
-                      const std::filesystem::path& dir, std::optional<long long> wanted) {
+ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& dir,
+                      std::optional<long long> wanted) {
   const io::RunProvenance expected{task.name, task.fingerprint};
   const LeapHand hand;
   const io::RunFileReader goal_file(dir / "goal.json"), cand_file(dir / "candidates.json"),
       policy_file(dir / "policy.json");
-  for (const auto* f : {&goal_file, &cand_file, &policy_file}) io::check_run_provenance(*f, expected);
+  for (const auto* f : {&goal_file, &cand_file, &policy_file})
+    io::check_run_provenance(*f, expected);
   ValidatedRun out;
   out.T_goal = io::read_goal_file(goal_file).T_world_object_goal;
   const auto candidates = io::read_candidates_file(cand_file, hand).candidates;
@@ -201,12 +244,27 @@ int main(int argc, char** argv) {
     Vector7 q_ready;
     q_ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
 
+    // Nothing is connected until the object's poses pass, and the hand is not started nor the arm
+    // sent a target until the preflight from the arm's measured joints has passed.
+    check_object_poses(task, options, T_object, object ? "--object" : "the task's nominal start",
+                       T_goal);
+
+    const auto report = [&](auto& robot, std::size_t targets) {
+      std::cerr << "codex-run-policy: " << targets << " targets followed; palm ended at "
+                << robot.palm_pose().translation().transpose() << "\n";
+      return 0;
+    };
     const auto with_hand = [&](auto& arm) -> int {
+      const PreflightResult checked =
+          preflight(task, options, arm.joint_positions(), candidate, action, T_goal, T_object);
+      std::cerr << "codex-run-policy: preflight: " << checked.targets
+                << " targets checked (IK, the arm and hand above the table, palm speed: at most "
+                << codex::detail::format_value(checked.peak_palm_speed_m_s, 3) << " m/s)\n";
       if (dry_run) {
         franka_leap::DryRunHand hand(log);
         hand.start();
         franka_leap::FrankaLeapRobot robot(arm, hand, options);
-        return run(robot, task, candidate, action, T_goal, T_object);
+        return report(robot, run(robot, task, candidate, action, T_goal, T_object));
       }
       dynamixel::SerialPort port(device, baud);
       dynamixel::DynamixelBus bus(port);
@@ -215,7 +273,7 @@ int main(int argc, char** argv) {
       dynamixel::LeapHandDriver hand(bus, ho);
       hand.start();
       franka_leap::FrankaLeapRobot robot(arm, hand, options);
-      return run(robot, task, candidate, action, T_goal, T_object);
+      return report(robot, run(robot, task, candidate, action, T_goal, T_object));
     };
 #ifdef CODEX_HAS_LIBFRANKA
     if (!dry_run) {

@@ -1,9 +1,14 @@
 // Franka Panda + LEAP hand as one codex Hardware backend, so execute_primitive() runs a trained
 // primitive on the robot exactly as in simulation.
 //
-//   command(T_world_palm, q)  palm pose -> Panda joint target (PalmIk, continuous), hand target q
-//   advance(dt)               lets dt pass: the arm follows on its own 1 kHz loop; the hand is sent
-//                             its (clipped, rate-limited) target and read back every hand period
+//   command(T_world_palm, q)  palm pose -> Panda joint target (PalmIk, continuous), hand target q;
+//                             the arm and the hand at that target must lie in the workspace
+//                             (codex/kinematics/arm_workspace.hpp: above the table), or the target
+//                             is refused and nothing is sent
+//   advance(dt)               the palm's move to the new target over dt must keep under the
+//                             workspace's palm speed; then the arm's target is sent and dt passes:
+//                             the arm follows on its own 1 kHz loop; the hand is sent its (clipped,
+//                             rate-limited) target and read back every hand period
 //   palm_pose()               forward kinematics of the measured arm joints
 //   joint_positions()         the hand's measured joints
 //   object_pose(), mechanism_displacement(), fingertip_force()
@@ -14,10 +19,12 @@
 #pragma once
 
 #include <codex/kinematics/arm_motion.hpp>
+#include <codex/kinematics/arm_workspace.hpp>
 
 #include "leap_hand_driver.hpp"
 
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <thread>
 
@@ -85,6 +92,7 @@ class DryRunHand {
 
 struct RobotOptions {
   PalmIkOptions ik;
+  ArmWorkspace workspace;           // what every target must keep to (the table, the palm's speed)
   double hand_period_s = 1.0 / 30;  // hand command + read rate (~30 Hz for all three quantities)
 };
 
@@ -93,8 +101,10 @@ class FrankaLeapRobot {
  public:
   FrankaLeapRobot(Arm& arm, Hand& hand, RobotOptions options = {})
       : arm_(&arm), hand_(&hand), options_(options), ik_(options.ik) {
+    validate(options_.workspace);
     q_arm_target_ = arm_->joint_positions();
     q_hand_target_ = Eigen::VectorXd::Zero(16);
+    palm_target_ = ik_.palm_pose(q_arm_target_);
   }
 
   // Sensing the lab provides; defaults as in the file comment.
@@ -116,16 +126,38 @@ class FrankaLeapRobot {
       detail::throw_bad_argument("q_target", detail::format_value(q), "must be 16 finite angles");
     // The one motion path (codex/kinematics/arm_motion.hpp, shared with the simulated arm): a
     // target the arm cannot meet is refused with the reason and nothing is sent.
-    const PalmIkSolution arm = ik_.solve(T_world_palm, q_arm_target_);
+    const PalmIkSolution arm = ik_.solve(T_world_palm, pending_arm_target_.value_or(q_arm_target_));
     if (!arm.ok()) throw HardwareError("franka", arm.message);
-    q_arm_target_ = arm.q;
-    arm_->set_target(q_arm_target_);
     // Within the hand's joint limits whatever the caller asks (the hand clips again as it sends).
-    q_hand_target_ = q.cwiseMax(hand_->lower_limits()).cwiseMin(hand_->upper_limits());
+    const Eigen::VectorXd q_hand =
+        q.cwiseMax(hand_->lower_limits()).cwiseMin(hand_->upper_limits());
+    const LeapHand leap;
+    const WorkspaceCheck inside =
+        check_arm_configuration(options_.workspace, ik_, arm.q, &leap, q_hand);
+    if (!inside.ok()) throw HardwareError("workspace", inside.why);
+    pending_palm_target_ = T_world_palm;
+    pending_arm_target_ = arm.q;
+    q_hand_target_ = q_hand;
   }
 
   void advance(double dt) {
     if (!(dt >= 0)) detail::throw_bad_argument("dt", detail::format_value(dt), "must be >= 0");
+    if (pending_arm_target_) {
+      const WorkspaceCheck speed =
+          check_palm_speed(options_.workspace, palm_target_, pending_palm_target_, dt);
+      if (!speed.ok()) {
+        pending_arm_target_.reset();
+        throw HardwareError("workspace", speed.why);
+      }
+      if (dt > 0)
+        peak_palm_speed_m_s_ =
+            std::max(peak_palm_speed_m_s_,
+                     (pending_palm_target_.translation() - palm_target_.translation()).norm() / dt);
+      q_arm_target_ = *pending_arm_target_;
+      palm_target_ = pending_palm_target_;
+      pending_arm_target_.reset();
+      arm_->set_target(q_arm_target_);
+    }
     const auto start = std::chrono::steady_clock::now();
     double done = 0;
     while (done < dt - 1e-9) {
@@ -159,13 +191,20 @@ class FrankaLeapRobot {
   Eigen::VectorXd joint_upper_limits() const { return hand_->upper_limits(); }
 
   const Vector7& arm_target() const { return q_arm_target_; }
+  // The fastest the palm's targets have moved so far (m/s), between targets sent.
+  double peak_palm_speed_m_s() const { return peak_palm_speed_m_s_; }
 
  private:
   Arm* arm_;
   Hand* hand_;
   RobotOptions options_;
   PalmIk ik_;
-  Vector7 q_arm_target_;
+  Vector7 q_arm_target_;  // the arm's last target sent
+  Pose palm_target_;      // the palm pose it holds
+  // A target command() accepted, sent by the next advance() once the palm's speed to it is known.
+  std::optional<Vector7> pending_arm_target_;
+  Pose pending_palm_target_ = Pose::Identity();
+  double peak_palm_speed_m_s_ = 0;
   Eigen::VectorXd q_hand_target_;
   Pose object_pose_ = Pose::Identity();
 };

@@ -8,9 +8,8 @@
 // and armature (0.1 kg·m²) are MuJoCo Menagerie's (google-deepmind/mujoco_menagerie,
 // franka_emika_panda/panda.xml, commit 1b428b08bb26ca6024e7b21e8ff21a59f847eb87, derived from
 // Franka's franka_description URDF); joint and torque limits are PandaLimits (the datasheet).
-// Collision geometry is codex's: Menagerie collides the links' meshes; here each link is one or
-// two capsules of 5-6 cm radius along the link's axes, the Panda's ~12 cm tube diameter (an
-// approximation: contacts with the arm are detected a few millimetres early or late).
+// Collision geometry is codex's (codex/kinematics/panda_collision.hpp): Menagerie collides the
+// links' meshes; here each link is one or two capsules along the link's axes.
 //
 // Names the adapter relies on: bodies "panda_link0".."panda_link8", joints "panda_joint1".."7",
 // actuators "panda_a1".."7". Arm geoms are class "arm": they touch scenery and the object, never
@@ -18,6 +17,7 @@
 #pragma once
 
 #include <codex/kinematics/arm_motion.hpp>
+#include <codex/kinematics/panda_collision.hpp>
 
 #include <array>
 #include <sstream>
@@ -40,45 +40,36 @@ struct PandaLinkFigures {
   double mass;
   std::array<double, 3> com;
   std::array<double, 6> inertia;  // MuJoCo's fullinertia: Ixx Iyy Izz Ixy Ixz Iyz
-  // Capsules (link frame): from, to, radius.
-  std::vector<std::array<double, 7>> capsules;
 };
 
-// Link 0 (the base) to link 7; Menagerie's inertial figures, codex's capsules.
+// Link 0 (the base) to link 7; Menagerie's inertial figures (the capsules are the library's,
+// panda_link_capsules()).
 inline const std::array<PandaLinkFigures, 8>& panda_links() {
   static const std::array<PandaLinkFigures, 8> links = {{
       {0.629769,
        {-0.041018, -0.00014, 0.049974},
-       {0.00315, 0.00388, 0.004285, 8.2904e-7, 0.00015, 8.2299e-6},
-       {}},
+       {0.00315, 0.00388, 0.004285, 8.2904e-7, 0.00015, 8.2299e-6}},
       {4.970684,
        {0.003875, 0.002081, -0.04762},
-       {0.70337, 0.70661, 0.0091170, -0.00013900, 0.0067720, 0.019169},
-       {{0, 0, -0.20, 0, 0, -0.03, 0.06}}},
+       {0.70337, 0.70661, 0.0091170, -0.00013900, 0.0067720, 0.019169}},
       {0.646926,
        {-0.003141, -0.02872, 0.003495},
-       {0.0079620, 2.8110e-2, 2.5995e-2, -3.925e-3, 1.0254e-2, 7.04e-4},
-       {{0, 0, -0.06, 0, 0, 0.06, 0.06}, {0, -0.02, 0, 0, -0.15, 0, 0.06}}},
+       {0.0079620, 2.8110e-2, 2.5995e-2, -3.925e-3, 1.0254e-2, 7.04e-4}},
       {3.228604,
        {2.7518e-2, 3.9252e-2, -6.6502e-2},
-       {3.7242e-2, 3.6155e-2, 1.083e-2, -4.761e-3, -1.1396e-2, -1.2805e-2},
-       {{0, 0, -0.17, 0, 0, -0.03, 0.06}, {0, 0, 0, 0.0825, 0, 0, 0.06}}},
+       {3.7242e-2, 3.6155e-2, 1.083e-2, -4.761e-3, -1.1396e-2, -1.2805e-2}},
       {3.587895,
        {-5.317e-2, 1.04419e-1, 2.7454e-2},
-       {2.5853e-2, 1.9552e-2, 2.8323e-2, 7.796e-3, -1.332e-3, 8.641e-3},
-       {{0, 0, -0.055, 0, 0, 0.055, 0.06}, {-0.02, 0.03, 0, -0.0825, 0.13, 0, 0.055}}},
+       {2.5853e-2, 1.9552e-2, 2.8323e-2, 7.796e-3, -1.332e-3, 8.641e-3}},
       {1.225946,
        {-1.1953e-2, 4.1065e-2, -3.8437e-2},
-       {3.5549e-2, 2.9474e-2, 8.627e-3, -2.117e-3, -4.037e-3, 2.29e-4},
-       {{0, 0, -0.25, 0, 0, -0.04, 0.05}, {0, 0.06, -0.10, 0, 0.06, -0.02, 0.035}}},
+       {3.5549e-2, 2.9474e-2, 8.627e-3, -2.117e-3, -4.037e-3, 2.29e-4}},
       {1.666555,
        {6.0149e-2, -1.4117e-2, -1.0517e-2},
-       {1.964e-3, 4.354e-3, 5.433e-3, 1.09e-4, -1.158e-3, 3.41e-4},
-       {{0, 0, -0.05, 0, 0, 0.03, 0.05}, {0.02, 0, 0, 0.088, 0, 0, 0.045}}},
+       {1.964e-3, 4.354e-3, 5.433e-3, 1.09e-4, -1.158e-3, 3.41e-4}},
       {0.735522,
        {1.0517e-2, -4.252e-3, 6.1597e-2},
-       {1.2516e-2, 1.0027e-2, 4.815e-3, -4.28e-4, -1.196e-3, -7.41e-4},
-       {{0, 0, 0.0, 0, 0, 0.075, 0.045}}},
+       {1.2516e-2, 1.0027e-2, 4.815e-3, -4.28e-4, -1.196e-3, -7.41e-4}},
   }};
   return links;
 }
@@ -125,9 +116,12 @@ inline std::string panda_arm_xml(const PalmIkOptions& mount, const std::string& 
       << "limited=\"true\" range=\"" << PandaLimits::kQMin[static_cast<std::size_t>(i - 1)] << " "
       << PandaLimits::kQMax[static_cast<std::size_t>(i - 1)]
       << "\" damping=\"1\" armature=\"0.1\"/>\n";
-    for (const auto& c : links[static_cast<std::size_t>(i)].capsules)
-      x << pad << "  <geom class=\"arm\" type=\"capsule\" size=\"" << c[6] << "\" fromto=\"" << c[0]
-        << " " << c[1] << " " << c[2] << " " << c[3] << " " << c[4] << " " << c[5] << "\"/>\n";
+    for (const LinkCapsule& c : panda_link_capsules()) {
+      if (c.link != i) continue;
+      x << pad << "  <geom class=\"arm\" type=\"capsule\" size=\"" << c.radius << "\" fromto=\""
+        << c.a_link.x() << " " << c.a_link.y() << " " << c.a_link.z() << " " << c.b_link.x() << " "
+        << c.b_link.y() << " " << c.b_link.z() << "\"/>\n";
+    }
   }
   pad = std::string(static_cast<std::size_t>(indent + 16), ' ');
   x << pad << "<body name=\"panda_link8\" pos=\"0 0 0.107\">\n"

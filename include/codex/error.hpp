@@ -22,17 +22,19 @@ class Error : public std::runtime_error {
 
 namespace detail {
 
-inline std::string format_value(double v) {
+// Values in messages: exactly (17 significant digits) unless a precision is asked, as for a
+// measurement a person reads (4: "0.3 m below", not "0.29999999999999999").
+inline std::string format_value(double v, int precision = 17) {
   std::ostringstream out;
-  out.precision(17);
+  out.precision(precision);
   out << v;
   return out.str();
 }
 
 template <typename Derived>
-std::string format_value(const Eigen::DenseBase<Derived>& v) {
+std::string format_value(const Eigen::DenseBase<Derived>& v, int precision = 17) {
   std::ostringstream out;
-  out.precision(17);
+  out.precision(precision);
   out << '(';
   bool first = true;
   for (Eigen::Index c = 0; c < v.cols(); ++c) {

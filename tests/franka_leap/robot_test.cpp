@@ -92,6 +92,72 @@ TEST(FrankaLeapRobot, AnUnreachablePalmTargetIsRefusedAndNothingIsSent) {
   EXPECT_EQ(log.str().find("arm target"), std::string::npos) << log.str();
 }
 
+// A palm target the arm can reach but that would take the hand into the table, or the arm's
+// flange below its clearance, is refused by the workspace check before anything is sent.
+TEST(FrankaLeapRobot, ATargetIntoTheTableIsRefusedAndNothingIsSent) {
+  std::ostringstream log;
+  DryRunArm arm(ready_pose(), &log);
+  DryRunHand hand;
+  hand.start();
+  FrankaLeapRobot robot(arm, hand);
+  // Palm down (as at the ready pose), lowered 1 cm per 50 ms target: the hand's fingers, 10.7 cm
+  // below the palm in the reference posture, reach the table top with the palm at 10.7 cm, and the
+  // first target that takes them deeper than the workspace's 1.5 cm allowance is refused.
+  const Eigen::VectorXd q_hand = LeapHand().reference_posture();
+  Pose T = robot.palm_pose();
+  Vector7 last_sent = robot.arm_target();
+  double refused_at_z = -1;
+  for (int k = 0; k < 60 && refused_at_z < 0; ++k) {
+    T.translation().z() -= 0.01;
+    try {
+      robot.command(T, q_hand);
+      robot.advance(0.05);
+      last_sent = robot.arm_target();
+    } catch (const HardwareError& e) {
+      EXPECT_EQ(e.device(), "workspace") << e.what();
+      EXPECT_NE(std::string(e.what()).find("into the table"), std::string::npos) << e.what();
+      refused_at_z = T.translation().z();
+    }
+  }
+  EXPECT_GT(refused_at_z, 0.107 - 0.015 - 0.011);
+  EXPECT_LT(refused_at_z, 0.107 - 0.015 + 0.001);
+  // Nothing of the refused target was sent: the arm holds the last accepted one.
+  log.str("");
+  robot.advance(0.05);
+  EXPECT_EQ(robot.arm_target(), last_sent);
+  EXPECT_EQ(log.str().find("arm target"), std::string::npos) << log.str();
+}
+
+// A target accepted by command() is sent by advance(dt) only if the palm gets there within the
+// workspace's speed bound.
+TEST(FrankaLeapRobot, ATargetTooFastForItsTimeIsRefusedAndNothingIsSent) {
+  std::ostringstream log;
+  DryRunArm arm(ready_pose(), &log);
+  DryRunHand hand;
+  hand.start();
+  RobotOptions options;
+  options.workspace.max_palm_speed_m_s = 1.0;
+  FrankaLeapRobot robot(arm, hand, options);
+  Pose next = robot.palm_pose();
+  next.translation() += Vector3(0, 0.03, 0);
+  robot.command(next, Eigen::VectorXd::Zero(16));
+  try {
+    robot.advance(0.02);  // 3 cm in 20 ms: 1.5 m/s
+    FAIL() << "sent a palm target faster than the bound";
+  } catch (const HardwareError& e) {
+    EXPECT_EQ(e.device(), "workspace");
+    EXPECT_NE(std::string(e.what()).find("faster than the bound of 1 m/s"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(robot.arm_target(), ready_pose());
+  EXPECT_EQ(log.str().find("arm target"), std::string::npos) << log.str();
+  // The same target with the time it needs is sent.
+  robot.command(next, Eigen::VectorXd::Zero(16));
+  robot.advance(0.05);
+  EXPECT_NE(robot.arm_target(), ready_pose());
+  EXPECT_NE(log.str().find("arm target"), std::string::npos);
+}
+
 TEST(FrankaLeapRobot, RunsThePrimitiveOnTheSimulatedBusAndStopsWhenTheBusIsLost) {
   PrimitiveSetup s;
   codex::testing::VirtualDynamixelBus bus_sim;
