@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "../support/kinematic_sim.hpp"
@@ -32,6 +33,11 @@ std::vector<std::filesystem::path> json_files_in(const std::filesystem::path& di
 std::vector<std::filesystem::path> task_files() { return json_files_in(CODEX_MUJOCO_TASKS_DIR); }
 std::vector<std::filesystem::path> held_out_task_files() {
   return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out");
+}
+// The second held-out suite (issue 57): checked as files only, like the first, and kept unseen by
+// the method until its pre-registered run.
+std::vector<std::filesystem::path> held_out_2_task_files() {
+  return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out_2");
 }
 
 struct Scene {
@@ -117,6 +123,52 @@ TEST(MujocoTasks, HeldOutTaskFilesLoadCompileAndDescribeOnlyTheTool) {
   EXPECT_GE(meshes, 2);
 }
 
+// The second suite describes the tool and the task only, as the first, and starts as the
+// development tasks do: uniformly over 20 x 20 cm and +-45 degrees, with the default physics
+// randomisation (no "randomisation" field, so +-20 % of mass, friction, spring and servo gains).
+TEST(MujocoTasks, SecondHeldOutSuiteDescribesOnlyTheToolAndStartsAsTheDevelopmentTasks) {
+  const auto files = held_out_2_task_files();
+  ASSERT_EQ(files.size(), 6u);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    Scene s(f);
+    EXPECT_EQ(s.model->get()->nu, 16);
+    EXPECT_EQ(f.stem().string(), s.task.name);
+    std::ifstream in(f);
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_FALSE(j.at("actuation").contains("fingers"));
+    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+    EXPECT_FALSE(j.contains("reward"));
+    EXPECT_FALSE(j.contains("randomisation"));
+    EXPECT_EQ(s.task.actuation.allowed_fingers, all_fingers<LeapHand>());
+    EXPECT_EQ(s.task.force_closure_options, (std::vector<bool>{false, true}));
+    EXPECT_DOUBLE_EQ(s.task.start_region_m.x(), 0.2);
+    EXPECT_DOUBLE_EQ(s.task.start_region_m.y(), 0.2);
+    EXPECT_NEAR(s.task.start_yaw_range_rad, std::numbers::pi / 4, 1e-12);
+    EXPECT_TRUE(s.task.randomisation.any());
+  }
+}
+
+// Every tool stands where its file puts it: untouched for 2 s (the hand at its home pose, the
+// nominal physics) it moves less than 5 mm and tips less than 2 degrees. (A narrower grip of
+// squirt_boat toppled by 65 degrees; it was widened before the suite was committed.)
+TEST(MujocoTasks, EveryToolRestsUntouchedOnTheTable) {
+  auto files = task_files();
+  for (const auto& f : held_out_task_files()) files.push_back(f);
+  for (const auto& f : held_out_2_task_files()) files.push_back(f);
+  for (const auto& f : files) {
+    SCOPED_TRACE(f.string());
+    Scene s(f);
+    MujocoSim sim(s.model, nominal_options(s.task));
+    sim.reset(s.task.T_world_object_start, 0);
+    for (int k = 0; k < 40; ++k) sim.advance(0.05);
+    const Pose T = sim.object_pose();
+    EXPECT_LT((T.translation() - s.task.T_world_object_start.translation()).norm(), 0.005);
+    const Vector3 up0 = s.task.T_world_object_start.linear().col(2), up = T.linear().col(2);
+    EXPECT_LT(std::atan2(up0.cross(up).norm(), up0.dot(up)), 2.0 * std::numbers::pi / 180);
+  }
+}
+
 // Pushing the mechanism's actuation point along d_act (and the object's body the other way, so the
 // object stays put) with 1.25 times the force the task says it needs holds it past its threshold,
 // with 0.8 times that force short of it, and without a push it stays at rest: the spring derived
@@ -124,6 +176,7 @@ TEST(MujocoTasks, HeldOutTaskFilesLoadCompileAndDescribeOnlyTheTool) {
 TEST(MujocoTasks, EachMechanismNeedsItsForceAtTheActuationPoint) {
   auto files = task_files();
   for (const auto& f : held_out_task_files()) files.push_back(f);
+  for (const auto& f : held_out_2_task_files()) files.push_back(f);
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
     Scene s(f);
@@ -460,8 +513,9 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
 TEST(MujocoArm, EveryTasksSceneHasTheSevenPandaAndSixteenLeapJointsActuated) {
   const LeapHand hand;
   auto files = task_files();
-  const auto held = held_out_task_files();
+  const auto held = held_out_task_files(), held_2 = held_out_2_task_files();
   files.insert(files.end(), held.begin(), held.end());
+  files.insert(files.end(), held_2.begin(), held_2.end());
   for (const auto& file : files) {
     const TaskSpec t = load_task(file);
     const auto model =
