@@ -60,6 +60,25 @@ else()
   message(STATUS "codex: assimp not found, codex/geometry/mesh_loading.hpp unusable (install libassimp-dev)")
 endif()
 
+# Optional: planned arm motion through OMPL (codex/kinematics/arm_planner.hpp; Debian libompl-dev).
+# OMPL's CMake file gives variables, not a target; codex::ompl carries them. Build tree only, not
+# exported (an installed codex's users link OMPL themselves, as for codex::video).
+find_package(ompl CONFIG QUIET)
+if(OMPL_FOUND)
+  add_library(codex_ompl INTERFACE)
+  add_library(codex::ompl ALIAS codex_ompl)
+  target_include_directories(codex_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+  # OMPL_LIBRARIES's first entry is libompl itself; Debian's file then lists Boost's development
+  # symlinks, which libompl-dev does not install. libompl names its own Boost libraries, and codex
+  # calls no Boost library directly, so libompl alone is linked.
+  list(GET OMPL_LIBRARIES 0 codex_ompl_library)
+  target_link_libraries(codex_ompl INTERFACE codex ${codex_ompl_library})
+  target_compile_definitions(codex_ompl INTERFACE CODEX_HAS_OMPL=1)
+  message(STATUS "codex: OMPL ${OMPL_VERSION} found, planned arm motion enabled (codex::ompl)")
+else()
+  message(STATUS "codex: OMPL not found, codex/kinematics/arm_planner.hpp unusable (install libompl-dev)")
+endif()
+
 # Optional: H.264 MP4 videos through FFmpeg's libraries (codex/io/mp4_video.hpp; Debian:
 # libavcodec-dev, libavformat-dev, libswscale-dev, libavutil-dev), found with pkg-config. The
 # target codex::video links them; it is not exported (an installed codex's users link FFmpeg

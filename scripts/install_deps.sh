@@ -12,6 +12,7 @@ packages=(
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev libpng-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   libopenmpi-dev openmpi-bin
+  libompl-dev
 )
 
 missing=()
