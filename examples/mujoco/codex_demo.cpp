@@ -267,10 +267,12 @@ struct TaskReport {
   std::optional<long> drop_credit_after_update;
   // The training budget: adaptive or fixed, the planned and limit episodes, and how it ended
   // (budget_outcome_name, "fixed" for a fixed budget), with the report's sentence.
-  // The policy returned: the best-validated one (update 0 is the policy before training), with
-  // its validation success, and the last update trained.
+  // The policy returned: the best-validated one in the graded order (graded_better: success,
+  // grasp stability, mean reward; update 0, the policy before training, is one of them), with its
+  // validation figures, and the last update trained.
   long best_validation_update = -1, last_update = 0;
   double best_validation_success = -1;
+  EvaluationSummary best_validation;
   std::optional<PolicySnapshot<float>> best_policy;
   bool adaptive_budget = true;
   long planned_episodes = 0, limit_episodes = 0;
@@ -843,9 +845,11 @@ std::optional<PolicySnapshot<float>> train_policy(
   const auto validation_starts = trial_start_poses(task, kValidationStarts, o.seed + 104729);
   double validation_s = 0;
   // The best-validated policy (its network: the policy observes the candidate and where the
-  // object starts): training returns it, not the last one, when a later validation was lower
-  // (ties go to the later). Update 0 is the policy before training. Kept in best_validation.json
-  // so that a resumed run keeps it.
+  // object starts) in the graded order: success, then grasp stability, then mean reward on the
+  // validation starts (graded_better), so that a run whose validations all fail keeps the policy
+  // that holds the tool best, not the last. Update 0, the policy before training, is validated
+  // first; a later update replaces the best only when strictly better, so ties keep the earlier
+  // (the simpler) policy. Kept in best_validation.json so that a resumed run keeps it.
   const auto best_file = dir / "best_validation.json";
   const Pose base = robot_base_pose(*model);
   const auto validate = [&] {
@@ -853,16 +857,20 @@ std::optional<PolicySnapshot<float>> train_policy(
     const PolicySnapshot<float> policy = ppo.policy_snapshot();
     const auto trials = policy_trials(observing_policy(policy, candidates, base), validation_starts,
                                       [&](std::size_t i) { return i % candidates.size(); });
-    const double success = summarise(evaluate(simulator_factory(model, task), task, primitive,
-                                              candidates, T_goal, trials, threads))
-                               .success;
-    if (success >= out.best_validation_success) {
+    const EvaluationSummary v = summarise(
+        evaluate(simulator_factory(model, task), task, primitive, candidates, T_goal, trials,
+                 threads));
+    const double success = v.success;
+    if (out.best_validation_update < 0 || graded_better(v, out.best_validation)) {
+      out.best_validation = v;
       out.best_validation_success = success;
       out.best_validation_update = ppo.updates_done();
       out.best_policy = policy;
       write_json(best_file, policy_json(policy, candidates, task, base,
                                         {{"update", out.best_validation_update},
                                          {"validation_success", success},
+                                         {"validation_grasp_stability", v.grasp_stability},
+                                         {"validation_mean_reward", v.mean_reward},
                                          {"task", task_record}}));
     }
     validation_s += seconds_since(t);
@@ -898,6 +906,19 @@ std::optional<PolicySnapshot<float>> train_policy(
           f.number(f.member(f.root(), "", "validation_success"), "validation_success");
       if (!(out.best_validation_success >= 0 && out.best_validation_success <= 1))
         f.fail("validation_success", "must be a fraction in [0, 1]");
+      out.best_validation.success = out.best_validation_success;
+      // A file from before the graded order holds success only: its stability and reward count
+      // as the lowest, so an equally successful later validation replaces it (the old rule).
+      out.best_validation.grasp_stability = -std::numeric_limits<double>::infinity();
+      out.best_validation.mean_reward = -std::numeric_limits<double>::infinity();
+      if (f.has(f.root(), "validation_grasp_stability")) {
+        out.best_validation.grasp_stability = f.number(
+            f.member(f.root(), "", "validation_grasp_stability"), "validation_grasp_stability");
+        if (!(out.best_validation.grasp_stability >= 0 && out.best_validation.grasp_stability <= 1))
+          f.fail("validation_grasp_stability", "must be a fraction in [0, 1]");
+        out.best_validation.mean_reward = f.number(
+            f.member(f.root(), "", "validation_mean_reward"), "validation_mean_reward");
+      }
     } else if (ppo.updates_done() == 0) {
       validate();
     }
@@ -983,7 +1004,8 @@ std::optional<PolicySnapshot<float>> train_policy(
   if (out.best_policy) {
     std::cerr << "  training: the policy tested is the one after update "
               << out.best_validation_update << " (validation success "
-              << percent(out.best_validation_success) << ", the best; the last update is "
+              << percent(out.best_validation_success)
+              << ", the best in success, then stability, then reward; the last update is "
               << out.last_update << ")\n";
     return out.best_policy;
   }
@@ -1271,10 +1293,15 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
               ? std::string()
               : " The policy tested is the best-validated one: " +
                     (out.best_validation_update == 0
-                         ? std::string("the policy before training (no update validated higher)")
+                         ? std::string("the policy before training (no update validated better "
+                                       "in success, then grasp stability, then mean reward)")
                          : "after update " + std::to_string(out.best_validation_update) + " of " +
                                std::to_string(out.last_update)) +
-                    ", validation success " + percent(out.best_validation_success) + ".") +
+                    ", validation success " + percent(out.best_validation_success) +
+                    (out.best_validation.grasp_stability >= 0
+                         ? ", grasp stability " + percent(out.best_validation.grasp_stability)
+                         : std::string()) +
+                    ".") +
          (out.drop_credit > 0
               ? " Every episode of " + std::to_string(kZeroUpdatesBeforeCredit) +
                     " updates in a row dropped the object (return 0), so from " +

@@ -145,13 +145,35 @@ TEST(Evaluation, ARobotFaultIsAFailureThatEarnsNothing) {
   EXPECT_EQ(codex::trial_failure(faulted), codex::TrialFailure::kCollision);
 }
 
-TEST(Evaluation, TheOracleTakesSuccessThenRewardAndTheFirstOnATie) {
+TEST(Evaluation, TheOracleTakesSuccessThenStabilityThenRewardAndTheFirstOnATie) {
   std::vector<codex::EvaluationSummary> s(4);
-  s[0].success = 0.5, s[0].mean_reward = 1.0;
-  s[1].success = 0.5, s[1].mean_reward = 2.0;
-  s[2].success = 0.5, s[2].mean_reward = 2.0;
-  s[3].success = 0.25, s[3].mean_reward = 9.0;
+  s[0].success = 0.5, s[0].grasp_stability = 0.5, s[0].mean_reward = 1.0;
+  s[1].success = 0.5, s[1].grasp_stability = 0.5, s[1].mean_reward = 2.0;
+  s[2].success = 0.5, s[2].grasp_stability = 0.5, s[2].mean_reward = 2.0;
+  s[3].success = 0.25, s[3].grasp_stability = 1.0, s[3].mean_reward = 9.0;
   EXPECT_EQ(codex::best_candidate(s), 1u);
+  // Stability before reward: a candidate that holds more wins over one that earns more.
+  s[2].grasp_stability = 0.6;
+  s[2].mean_reward = 0.1;
+  EXPECT_EQ(codex::best_candidate(s), 2u);
+}
+
+// When no candidate succeeds (a new tool), the graded order still chooses by what differs: the
+// most stable candidate, then the highest reward among equally stable ones; all equal, the first.
+TEST(Evaluation, WithSuccessZeroEverywhereTheChoiceIsTheMostStableCandidate) {
+  std::vector<codex::EvaluationSummary> s(5);
+  const double stability[5] = {0.04, 0.5, 0.82, 1.0, 1.0};
+  const double reward[5] = {3.0, 2.0, 1.0, 0.5, 0.7};
+  for (int c = 0; c < 5; ++c) s[c].grasp_stability = stability[c], s[c].mean_reward = reward[c];
+  EXPECT_EQ(codex::best_candidate(s), 4u);
+  s[4].mean_reward = 0.5;  // an exact tie with candidate 3: the lower index
+  EXPECT_EQ(codex::best_candidate(s), 3u);
+  std::vector<codex::EvaluationSummary> same(3);
+  EXPECT_EQ(codex::best_candidate(same), 0u);
+  EXPECT_FALSE(codex::graded_better(same[1], same[0]));
+  // A success outranks any stability or reward.
+  s[0].success = 0.02;
+  EXPECT_EQ(codex::best_candidate(s), 0u);
 }
 
 struct EvalSetup {

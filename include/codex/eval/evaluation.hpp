@@ -253,14 +253,22 @@ inline std::vector<EvaluationSummary> summarise_per_candidate(
   return out;
 }
 
-// The best summary (the oracle's pick): highest success rate, then highest mean reward; the first
-// on a tie.
+// The graded order every choice of the pipeline ranks by (the oracle, the policy's grasp choice,
+// the best-validated policy): success rate first, then grasp stability, then mean reward, so that
+// when no trial succeeds the choice still follows what differs (whether the tool is held, then how
+// far the episode got), not a tie-break. True when a is strictly better than b; an exact tie is
+// not, so a choice keeps the simpler option it met first (the lower index, the policy before
+// training).
+inline bool graded_better(const EvaluationSummary& a, const EvaluationSummary& b) {
+  return std::tie(a.success, a.grasp_stability, a.mean_reward) >
+         std::tie(b.success, b.grasp_stability, b.mean_reward);
+}
+
+// The best summary (the oracle's pick) in the graded order; the first on a tie.
 inline std::size_t best_candidate(const std::vector<EvaluationSummary>& per_candidate) {
   std::size_t best = 0;
-  for (std::size_t c = 1; c < per_candidate.size(); ++c) {
-    const EvaluationSummary &s = per_candidate[c], &b = per_candidate[best];
-    if (std::tie(s.success, s.mean_reward) > std::tie(b.success, b.mean_reward)) best = c;
-  }
+  for (std::size_t c = 1; c < per_candidate.size(); ++c)
+    if (graded_better(per_candidate[c], per_candidate[best])) best = c;
   return best;
 }
 
@@ -318,8 +326,8 @@ std::vector<BasicTrial<Hand>> policy_trials(const TrialPolicy& policy,
 }
 
 // The trained policy's grasp choice: deploying it means picking one candidate, the one whose
-// deterministic actions do best (success rate, then mean reward) over validation start poses drawn
-// from their own seed, apart from the test trials.
+// deterministic actions do best (in the graded order: success rate, grasp stability, mean reward)
+// over validation start poses drawn from their own seed, apart from the test trials.
 struct CandidateChoice {
   std::size_t chosen = 0;
   std::vector<EvaluationSummary> validation;  // one per candidate
