@@ -258,6 +258,11 @@ struct TaskReport {
   EvaluationSummary policy_every_candidate;  // the policy with each candidate in turn
   std::size_t chosen_candidate = 0;
   std::size_t oracle_candidate = 0;         // the best Analytical candidate
+  std::vector<EvaluationSummary> analytic_per_candidate;  // each candidate's zero action
+  // The policy validated below its zero action (graded_better), so the zero action of the chosen
+  // candidate is what was tested as the policy; with the validations of both.
+  bool zero_action_tested = false;
+  EvaluationSummary policy_validation, zero_action_validation;
   std::vector<RewardBreakdown> oracle_trials, policy_trials;  // per test start, for the videos
   double training_s = 0, episodes_per_s = 0;
   long training_episodes = 0, training_updates = 0;
@@ -686,6 +691,7 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
   const auto per_candidate = summarise_per_candidate(episodes, candidates.size());
   out.oracle_candidate = best_candidate(per_candidate);
   out.analytic_oracle = per_candidate[out.oracle_candidate];
+  out.analytic_per_candidate = per_candidate;
   for (std::size_t i = 0; i < starts.size(); ++i)
     out.oracle_trials.push_back(episodes[out.oracle_candidate * starts.size() + i].reward);
   json per = json::array();
@@ -1029,18 +1035,36 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   // grasp: the candidate whose actions do best on validation starts of their own (never the test
   // starts below).
   const Pose base = robot_base_pose(*model);
-  const TrialPolicy act = observing_policy(policy, candidates, base);
+  const TrialPolicy trained = observing_policy(policy, candidates, base);
+  const std::vector<Eigen::VectorXd> zeros(candidates.size(),
+                                           Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize));
   CandidateChoice choice;
+  TrialPolicy act = trained;
   {
     ProgressBar bar("grasp choice       ", 1);
     const auto t0 = Clock::now();
-    choice = choose_candidate(simulator_factory(model, task), task, primitive, candidates, act,
+    choice = choose_candidate(simulator_factory(model, task), task, primitive, candidates, trained,
                               T_goal, kValidationStarts, o.seed + 104729, threads);
+    // Never worse than the starting point: the candidates' zero actions (the Analytical execution
+    // the residual starts from) on the same validation starts. When the policy's best validates
+    // below the zero action's best in the graded order, the zero action is tested instead.
+    const CandidateChoice zero = choose_candidate(simulator_factory(model, task), task, primitive,
+                                                  candidates, fixed_actions(zeros), T_goal,
+                                                  kValidationStarts, o.seed + 104729, threads);
+    out.policy_validation = choice.validation[choice.chosen];
+    out.zero_action_validation = zero.validation[zero.chosen];
+    out.zero_action_tested = graded_better(out.zero_action_validation, out.policy_validation);
+    if (out.zero_action_tested) {
+      choice = zero;
+      act = fixed_actions(zeros);
+    }
     out.chosen_candidate = choice.chosen;
-    bar.finish("candidate " + std::to_string(choice.chosen) + " (validation success " +
-               percent(choice.validation[choice.chosen].success) + " over " +
-               std::to_string(kValidationStarts) + " starts), " + format(seconds_since(t0)) +
-               " s");
+    bar.finish("candidate " + std::to_string(choice.chosen) +
+               (out.zero_action_tested ? " with its zero action (it validated above the policy)"
+                                       : std::string()) +
+               " (validation success " + percent(choice.validation[choice.chosen].success) +
+               " over " + std::to_string(kValidationStarts) + " starts), " +
+               format(seconds_since(t0)) + " s");
   }
   // Saved for running on the robot (codex-run-policy), with the chosen candidate.
   {
@@ -1049,6 +1073,13 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
                              {"chosen_candidate", choice.chosen},
                              {"layout", "codex PrimitiveActionLayout (" +
                                             std::to_string(PrimitiveActionLayout::kSize) + ")"}});
+    if (out.zero_action_tested) {
+      // What was tested is what the robot runs: the zero action, with no network.
+      file["actions"] = actions_json(zeros);
+      file["network"] = nullptr;
+      file["observation"] = "none: the zero action of each candidate (the policy validated below it)";
+    }
+    file["zero_action_tested"] = out.zero_action_tested;
     for (std::size_t c = 0; c < candidates.size(); ++c)
       file["actions"][c]["validation"] = summary_json(choice.validation[c]);
     write_json(dir / "policy.json", file);
@@ -1057,8 +1088,9 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   // Analytical average does) to show what the choice is worth.
   const std::vector<Trial> trials =
       policy_trials(act, starts, [&](std::size_t) { return choice.chosen; });
+  // (every candidate in turn: the trained policy, whichever was tested)
   const std::vector<Trial> trials_every =
-      policy_trials(act, starts, [&](std::size_t i) { return i % candidates.size(); });
+      policy_trials(trained, starts, [&](std::size_t i) { return i % candidates.size(); });
   {
     ProgressBar bar("policy evaluation  ", static_cast<long>(trials.size() + trials_every.size()));
     const auto t0 = Clock::now();
@@ -1077,6 +1109,12 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   report["policy"] = summary_json(out.policy);
   report["policy"]["chosen_candidate"] = choice.chosen;
   report["policy"]["validation_starts"] = kValidationStarts;
+  report["policy"]["zero_action_tested"] = out.zero_action_tested;
+  report["policy"]["validation"] = summary_json(out.policy_validation);
+  report["policy"]["zero_action_validation"] = summary_json(out.zero_action_validation);
+  // Beside it, what its chosen candidate's zero action did on the same test starts.
+  report["policy"]["chosen_candidate_zero_action"] =
+      summary_json(out.analytic_per_candidate.at(choice.chosen));
   report["policy_every_candidate"] = summary_json(out.policy_every_candidate);
   report["q3"] = q3_json(out.policy, out.analytic_average, out.analytic_oracle);
   report["training"] = {{"episodes", out.training_episodes},
@@ -1233,9 +1271,15 @@ std::vector<std::pair<std::string, const EvaluationSummary*>> q1_rows(const Task
   return {{"Analytical (average over " + std::to_string(n_candidates) + " candidates)",
            &out.analytic_average},
           {"Analytical (best candidate, oracle)", &out.analytic_oracle},
-          {"CoDex policy (PPO), its chosen grasp (candidate " +
-               std::to_string(out.chosen_candidate) + ")",
+          {out.zero_action_tested
+               ? "CoDex policy (PPO): validated below its zero action, so the zero action of "
+                 "candidate " + std::to_string(out.chosen_candidate) + " was tested"
+               : "CoDex policy (PPO), its chosen grasp (candidate " +
+                     std::to_string(out.chosen_candidate) + ")",
            &out.policy},
+          {"Analytical, the policy's chosen candidate (" + std::to_string(out.chosen_candidate) +
+               "): its zero action",
+           &out.analytic_per_candidate.at(out.chosen_candidate)},
           {"CoDex policy (PPO), every candidate in turn", &out.policy_every_candidate}};
 }
 
@@ -1287,11 +1331,25 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          ". The policy's grasp is the candidate whose action did best on " +
          std::to_string(kValidationStarts) +
          " validation starts, drawn apart from the test starts." +
+         (out.zero_action_tested
+              ? " On those starts the policy (validation success " +
+                    percent(out.policy_validation.success) + ", grasp stability " +
+                    percent(out.policy_validation.grasp_stability) + ", mean reward " +
+                    codex::detail::format_value(out.policy_validation.mean_reward, 5) +
+                    ") did worse than the candidates' zero action (" +
+                    percent(out.zero_action_validation.success) + ", " +
+                    percent(out.zero_action_validation.grasp_stability) + ", " +
+                    codex::detail::format_value(out.zero_action_validation.mean_reward, 5) +
+                    "), so the zero action of candidate " + std::to_string(out.chosen_candidate) +
+                    " is what was tested, and what policy.json holds for the robot."
+              : std::string()) +
          (out.budget_sentence.empty() ? std::string()
                                       : " Training budget: " + out.budget_sentence + ".") +
          (out.best_validation_update < 0
               ? std::string()
-              : " The policy tested is the best-validated one: " +
+              : std::string(out.zero_action_tested ? " The policy compared with it was"
+                                                   : " The policy tested is") +
+                    " the best-validated one: " +
                     (out.best_validation_update == 0
                          ? std::string("the policy before training (no update validated better "
                                        "in success, then grasp stability, then mean reward)")
