@@ -10,6 +10,6 @@ cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 cmake --build build --parallel "$(nproc)" --target codex-demo
-report=$(build/examples/mujoco/codex-demo --task spray_plant --budget 6000 --trials 50 --out build/demo "$@")
+report=$(build/examples/mujoco/codex-demo --task spray_plant --budget 6000 --trials 50 --out build/demo --overwrite "$@")
 echo "== report: $report"
 cat "$report"

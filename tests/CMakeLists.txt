@@ -97,6 +97,7 @@ if(TARGET codex::mpi)
                ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 endif()
 codex_add_test(io html_report)
+codex_add_test(io run_folder_lock)
 codex_add_test(core callbacks)
 
 codex_add_test(kinematics kinematic_tree)

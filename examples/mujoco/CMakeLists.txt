@@ -46,7 +46,7 @@ if(CODEX_BUILD_TESTS)
   # evaluation, report.
   add_test(NAME examples.mujoco.demo_smoke
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
-            "-DARGS=--task;spray_plant;--budget;64;--fixed-budget;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DARGS=--task;spray_plant;--budget;64;--fixed-budget;--trials;3;--envs;8;--candidates;2;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke;--overwrite"
             "-DEXPECT=report.md" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   # A task whose bottle is a mesh file: loaded, repaired and signed, decomposed into convex pieces
@@ -54,7 +54,7 @@ if(CODEX_BUILD_TESTS)
   if(TARGET codex::assimp)
     add_test(NAME examples.mujoco.demo_mesh_task
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
-              "-DARGS=--task;spray_plant_mesh;--budget;64;--trials;3;--envs;8;--candidates;2;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_mesh"
+              "-DARGS=--task;spray_plant_mesh;--budget;64;--trials;3;--envs;8;--candidates;2;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_mesh;--overwrite"
               "-DEXPECT=report.md" -DEXPECT_RC=0
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.mujoco.demo_mesh_task PROPERTIES LABELS "examples")
@@ -63,7 +63,7 @@ if(CODEX_BUILD_TESTS)
   # and whether it achieves the task's function.
   add_test(NAME examples.mujoco.demo_pivot
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
-            "-DARGS=--task;spray_plant;--proposer;pivot;--budget;16;--trials;2;--envs;4;--candidates;1;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_pivot"
+            "-DARGS=--task;spray_plant;--proposer;pivot;--budget;16;--trials;2;--envs;4;--candidates;1;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_pivot;--overwrite"
             "-DEXPECT=report.md" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
   # The smoke run's HTML report: every referenced file exists (renders, curves, videos), and the
@@ -88,6 +88,30 @@ if(CODEX_BUILD_TESTS)
             "-DARGS=--task;spray_plant;--budget;128;--fixed-budget;--trials;3;--envs;8;--candidates;2;--no-render;--resume;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
             "-DEXPECT=report.md" "-DEXPECT_ERR=grasp candidates: 2 reused.*resumed from .* at 64 episodes.*the policy tested is the one after update" -DEXPECT_RC=0
             -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  # A fresh run into a folder that holds a trained policy is refused before anything in it is
+  # written (--resume continues it, --overwrite replaces it); a run into a folder another run holds
+  # is refused too (the lock is held here by util-linux's flock around the second run).
+  add_test(NAME examples.mujoco.demo_refuses_to_replace_a_trained_policy
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;spray_plant;--budget;16;--trials;2;--envs;4;--candidates;1;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+            "-DEXPECT_ERR=demo_smoke/spray_plant/policy.json' holds a trained policy: continue that run with --resume, replace it with --overwrite.*nothing was changed"
+            -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  set_tests_properties(examples.mujoco.demo_refuses_to_replace_a_trained_policy PROPERTIES
+                       LABELS "examples" FIXTURES_REQUIRED codex_demo_output
+                       RESOURCE_LOCK codex_demo_smoke_folder)
+  find_program(CODEX_FLOCK flock)
+  if(CODEX_FLOCK)
+    add_test(NAME examples.mujoco.demo_refuses_a_folder_another_run_holds
+      COMMAND ${CMAKE_COMMAND} -DPROGRAM=${CODEX_FLOCK} -DINPUT=
+              "-DARGS=${CMAKE_CURRENT_BINARY_DIR}/demo_smoke/spray_plant/.codex-run.lock;$<TARGET_FILE:codex-demo>;--task;spray_plant;--resume;--budget;16;--trials;2;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke"
+              "-DEXPECT_ERR=another run is writing '.*demo_smoke/spray_plant'.*wait for it to finish or write to another folder"
+              -DEXPECT_RC=1 -DEXPECT_NO_STDOUT=ON
+              -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+    set_tests_properties(examples.mujoco.demo_refuses_a_folder_another_run_holds PROPERTIES
+                         LABELS "examples" FIXTURES_REQUIRED codex_demo_output
+                         RESOURCE_LOCK codex_demo_smoke_folder)
+  endif()
   if(TARGET codex-synthesize)
     add_test(NAME examples.mujoco.demo_given_candidates
       COMMAND ${CMAKE_COMMAND} -DSYNTHESIZE=$<TARGET_FILE:codex-synthesize>
@@ -136,5 +160,6 @@ if(CODEX_BUILD_TESTS)
                        examples.mujoco.demo_resume PROPERTIES LABELS "examples")
   set_tests_properties(examples.mujoco.demo_smoke PROPERTIES FIXTURES_SETUP codex_demo_output)
   set_tests_properties(examples.mujoco.demo_resume PROPERTIES
-                       FIXTURES_REQUIRED "codex_demo_output;codex_demo_html_checked")
+                       FIXTURES_REQUIRED "codex_demo_output;codex_demo_html_checked"
+                       RESOURCE_LOCK codex_demo_smoke_folder)
 endif()

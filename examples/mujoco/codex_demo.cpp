@@ -47,6 +47,7 @@
 #include <codex/io/arguments.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/run_files.hpp>
+#include <codex/io/run_folder_lock.hpp>
 #include <codex/io/utf8.hpp>
 #include <codex/rl/adaptive_budget.hpp>
 #include <codex/rl/ppo.hpp>
@@ -106,6 +107,8 @@ constexpr const char* kUsage =
     "                    about 4x faster per candidate; benchmarks/README.md)\n"
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
     "                    made for this version of the task file (otherwise they are recomputed)\n"
+    "  --overwrite       start afresh in DIR/<task>/ even when it holds a trained policy (without\n"
+    "                    it, or --resume, such a folder is refused and left as it is)\n"
     "  --no-render       no rendering at all: no PNG renders, training plot or videos\n"
     "  --video N         film up to N successful and N failed test trials (MP4) of the policy and\n"
     "                    of the best Analytical candidate (default 1; 0: none)\n"
@@ -132,6 +135,7 @@ constexpr const char* kUsage =
 struct Options {
   std::string task;
   bool all = false, resume = false, render = true;
+  bool overwrite = false;  // --overwrite: a fresh run may replace a trained one
   long budget = 6000;  // training episodes (primitive executions), all environments together
   long budget_limit = 0;      // the adaptive budget's limit; 0: twice the budget
   bool fixed_budget = false;  // train exactly `budget` (no adaptive budget)
@@ -302,6 +306,8 @@ struct TaskRun {
   bool resume = false;  // false when a run file was made for another version of the task
   json report;
   TrainingLog training_log;  // training.csv
+  // Held for the whole run: a second run into the same folder is refused while this one writes.
+  std::optional<io::RunFolderLock> lock;
 };
 
 int training_threads(const Options& o) {
@@ -1541,11 +1547,20 @@ void write_html_report(const TaskRun& r, const TaskReport& out, std::size_t n_ca
 }
 
 TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file) {
-  TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}};
+  TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}, {}};
   const TaskSpec& task = r.task;
   r.dir = o.out / task.name;
   const auto& dir = r.dir;
   std::filesystem::create_directories(dir);
+  r.lock.emplace(dir);
+  // A trained policy is not replaced by accident: a fresh run over one needs --overwrite (and
+  // --resume continues it). Refused before anything in the folder is written.
+  if (!o.resume && !o.overwrite)
+    for (const char* name : {"policy.json", "checkpoint.bin"})
+      if (std::filesystem::exists(dir / name))
+        throw Error("'" + (dir / name).string() + "' holds a trained policy: continue that run "
+                    "with --resume, replace it with --overwrite, or write to another --out; "
+                    "nothing was changed");
   r.threads = o.threads > 0 ? o.threads : default_thread_count();
   const int threads = r.threads;
   std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
@@ -1632,7 +1647,7 @@ int run_training_worker(const Options& o) {
     if (plan.empty()) return 0;
     const json p = json::parse(plan);
     const std::filesystem::path task_file = p.at("task_file").get<std::string>();
-    TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}};
+    TaskRun r{o, load_task(task_file), {}, 1, {}, {}, {}, o.resume, {}, {}, {}};
     r.dir = o.out / r.task.name;
     r.model = MujocoModel::from_string(scene_mjcf(r.hand, r.task, o.robot),
                                        r.task.mechanism.joint_name);
@@ -1778,6 +1793,8 @@ int main(int argc, char** argv) {
     }
     else if (a == "--resume")
       o.resume = true;
+    else if (a == "--overwrite")
+      o.overwrite = true;
     else if (a == "--no-render")
       o.render = false;
     else if (a == "--video")
