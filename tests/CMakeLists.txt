@@ -99,6 +99,7 @@ endif()
 codex_add_test(io html_report)
 codex_add_test(io run_folder_lock)
 codex_add_test(core callbacks)
+codex_add_test(core atomic_file)
 
 codex_add_test(kinematics kinematic_tree)
 codex_add_test(kinematics leap_hand)

@@ -97,6 +97,18 @@ if(nlohmann_json_FOUND)
                   FILE goal.json JSON_PATH T_world_object_goal/quaternion_wxyz VALUE "[0, 1, 0, 0]")
     codex_bad_run(goal_out_of_reach 1 "the goal pose \\(goal.json\\).* from the arm's shoulder; the arm reaches"
                   FILE goal.json JSON_PATH T_world_object_goal/position VALUE "[100, 0, 0.1]")
+    # --log never replaces an input of the run, nor a device or a directory.
+    codex_bad_run(log_over_the_policy 1 "--log '.*policy.json' is an input of the run"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --log @RUN@/policy.json)
+    # (on a copy of the task file, rewritten with the same content: a regression must not
+    # overwrite the source tree's task)
+    codex_bad_run(log_over_the_task 1 "--log '.*task.json' is an input of the run"
+                  TASK_PATH name TASK_VALUE "\"spray_plant\""
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --log @TASK@)
+    codex_bad_run(log_to_a_device 1 "--log '/dev/full': it is a character device, not a regular file"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --log /dev/full)
+    codex_bad_run(log_to_a_directory 1 "--log '.*': it is a directory, not a regular file"
+                  ARGS --task @TASK@ --run @RUN@ --dry-run --log @RUN@)
     codex_add_cli_test(NAME examples.franka_leap.run_policy_help PROGRAM codex-run-policy
                        ARGS --help EXPECT "usage: codex-run-policy")
   endif()

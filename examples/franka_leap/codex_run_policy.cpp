@@ -19,12 +19,14 @@
 #include "franka_arm.hpp"
 #endif
 
+#include <codex/atomic_file.hpp>
 #include <codex/env/executor.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/task/task_file.hpp>
 #include <codex/task/task_grasps.hpp>
 
+#include <cstring>
 #include <iostream>
 #include <memory>
 
@@ -216,10 +218,35 @@ int main(int argc, char** argv) {
     std::ofstream log_stream;
     std::ostream* log = &std::cout;
     if (!log_file.empty()) {
+      // The log never replaces an input of the run, nor anything but a regular file.
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      const auto status = fs::status(log_file, ec);
+      if (fs::exists(status) && !fs::is_regular_file(status))
+        throw Error("--log '" + log_file + "': it is " + codex::detail::file_kind(status) +
+                    ", not a regular file");
+      if (fs::exists(status))
+        for (const fs::path& input :
+             {fs::path(task_file), fs::path(run_dir) / "goal.json",
+              fs::path(run_dir) / "candidates.json", fs::path(run_dir) / "policy.json"})
+          if (fs::exists(input) && fs::equivalent(input, log_file, ec))
+            throw Error("--log '" + log_file + "' is an input of the run (" + input.string() +
+                        "); log somewhere else");
       log_stream.open(log_file);
-      if (!log_stream) throw Error("cannot write '" + log_file + "'");
+      if (!log_stream) throw Error("cannot write '" + log_file + "': " + std::strerror(errno));
       log = &log_stream;
     }
+    // Every line of the log reached it, or the run says it did not.
+    const auto check_log = [&](int rc) {
+      if (log_stream.is_open()) {
+        log_stream.close();
+        if (!log_stream) {
+          std::cerr << "codex-run-policy: writing the log '" << log_file << "' failed\n";
+          return 1;
+        }
+      }
+      return rc;
+    };
     franka_leap::RobotOptions options;
     if (base) options.ik.T_world_base.translation() = *base;
     // A policy that observes the start acts on where the object is, seen from the arm's base
@@ -279,7 +306,7 @@ int main(int argc, char** argv) {
     if (!dry_run) {
       if (robot_ip.empty()) usage("--robot-ip is required unless --dry-run");
       franka_leap::FrankaArm arm(robot_ip);
-      return with_hand(arm);
+      return check_log(with_hand(arm));
     }
 #else
     if (!dry_run)
@@ -287,7 +314,7 @@ int main(int argc, char** argv) {
           << "codex-run-policy: built without libfranka: the arm runs dry (logged, not moved)\n";
 #endif
     franka_leap::DryRunArm arm(q_ready, log);
-    return with_hand(arm);
+    return check_log(with_hand(arm));
   } catch (const std::exception& e) {
     std::cerr << "codex-run-policy: " << e.what() << "\n";
     return 1;
