@@ -215,6 +215,7 @@ json summary_json(const EvaluationSummary& s) {
           {"correct_movement", s.correct_movement},
           {"correct_actuation", s.correct_actuation},
           {"grasp_stability", s.grasp_stability},
+          {"held", s.held},
           {"reached_goal_pose", s.reached_goal_pose},
           {"movement_only", s.movement_only},
           {"actuation_only", s.actuation_only},
@@ -277,7 +278,8 @@ struct TaskReport {
   // The training budget: adaptive or fixed, the planned and limit episodes, and how it ended
   // (budget_outcome_name, "fixed" for a fixed budget), with the report's sentence.
   // The policy returned: the best-validated one in the graded order (graded_better: success,
-  // grasp stability, mean reward; update 0, the policy before training, is one of them), with its
+  // held (lifted, grasp stable), mean reward; update 0, the policy before training, is one of
+  // them), with its
   // validation figures, and the last update trained.
   long best_validation_update = -1, last_update = 0;
   double best_validation_success = -1;
@@ -857,7 +859,7 @@ std::optional<PolicySnapshot<float>> train_policy(
   const auto validation_starts = trial_start_poses(task, kValidationStarts, o.seed + 104729);
   double validation_s = 0;
   // The best-validated policy (its network: the policy observes the candidate and where the
-  // object starts) in the graded order: success, then grasp stability, then mean reward on the
+  // object starts) in the graded order: success, then held (lifted, grasp stable), then mean reward on the
   // validation starts (graded_better), so that a run whose validations all fail keeps the policy
   // that holds the tool best, not the last. Update 0, the policy before training, is validated
   // first; a later update replaces the best only when strictly better, so ties keep the earlier
@@ -881,7 +883,7 @@ std::optional<PolicySnapshot<float>> train_policy(
       write_json(best_file, policy_json(policy, candidates, task, base,
                                         {{"update", out.best_validation_update},
                                          {"validation_success", success},
-                                         {"validation_grasp_stability", v.grasp_stability},
+                                         {"validation_held", v.held},
                                          {"validation_mean_reward", v.mean_reward},
                                          {"task", task_record}}));
     }
@@ -921,13 +923,13 @@ std::optional<PolicySnapshot<float>> train_policy(
       out.best_validation.success = out.best_validation_success;
       // A file from before the graded order holds success only: its stability and reward count
       // as the lowest, so an equally successful later validation replaces it (the old rule).
-      out.best_validation.grasp_stability = -std::numeric_limits<double>::infinity();
+      out.best_validation.held = -std::numeric_limits<double>::infinity();
       out.best_validation.mean_reward = -std::numeric_limits<double>::infinity();
-      if (f.has(f.root(), "validation_grasp_stability")) {
-        out.best_validation.grasp_stability = f.number(
-            f.member(f.root(), "", "validation_grasp_stability"), "validation_grasp_stability");
-        if (!(out.best_validation.grasp_stability >= 0 && out.best_validation.grasp_stability <= 1))
-          f.fail("validation_grasp_stability", "must be a fraction in [0, 1]");
+      if (f.has(f.root(), "validation_held")) {
+        out.best_validation.held =
+            f.number(f.member(f.root(), "", "validation_held"), "validation_held");
+        if (!(out.best_validation.held >= 0 && out.best_validation.held <= 1))
+          f.fail("validation_held", "must be a fraction in [0, 1]");
         out.best_validation.mean_reward = f.number(
             f.member(f.root(), "", "validation_mean_reward"), "validation_mean_reward");
       }
@@ -1017,7 +1019,7 @@ std::optional<PolicySnapshot<float>> train_policy(
     std::cerr << "  training: the policy tested is the one after update "
               << out.best_validation_update << " (validation success "
               << percent(out.best_validation_success)
-              << ", the best in success, then stability, then reward; the last update is "
+              << ", the best in success, then held, then reward; the last update is "
               << out.last_update << ")\n";
     return out.best_policy;
   }
@@ -1339,12 +1341,12 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
          " validation starts, drawn apart from the test starts." +
          (out.zero_action_tested
               ? " On those starts the policy (validation success " +
-                    percent(out.policy_validation.success) + ", grasp stability " +
-                    percent(out.policy_validation.grasp_stability) + ", mean reward " +
+                    percent(out.policy_validation.success) + ", held " +
+                    percent(out.policy_validation.held) + ", mean reward " +
                     codex::detail::format_value(out.policy_validation.mean_reward, 5) +
                     ") did worse than the candidates' zero action (" +
                     percent(out.zero_action_validation.success) + ", " +
-                    percent(out.zero_action_validation.grasp_stability) + ", " +
+                    percent(out.zero_action_validation.held) + ", " +
                     codex::detail::format_value(out.zero_action_validation.mean_reward, 5) +
                     "), so the zero action of candidate " + std::to_string(out.chosen_candidate) +
                     " is what was tested, and what policy.json holds for the robot."
@@ -1358,12 +1360,12 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
                     " the best-validated one: " +
                     (out.best_validation_update == 0
                          ? std::string("the policy before training (no update validated better "
-                                       "in success, then grasp stability, then mean reward)")
+                                       "in success, then held, then mean reward)")
                          : "after update " + std::to_string(out.best_validation_update) + " of " +
                                std::to_string(out.last_update)) +
                     ", validation success " + percent(out.best_validation_success) +
-                    (out.best_validation.grasp_stability >= 0
-                         ? ", grasp stability " + percent(out.best_validation.grasp_stability)
+                    (out.best_validation.held >= 0
+                         ? ", held (lifted, grasp stable) " + percent(out.best_validation.held)
                          : std::string()) +
                     ".") +
          (out.drop_credit > 0

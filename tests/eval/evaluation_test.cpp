@@ -145,33 +145,54 @@ TEST(Evaluation, ARobotFaultIsAFailureThatEarnsNothing) {
   EXPECT_EQ(codex::trial_failure(faulted), codex::TrialFailure::kCollision);
 }
 
-TEST(Evaluation, TheOracleTakesSuccessThenStabilityThenRewardAndTheFirstOnATie) {
+// A trial the arm stopped before lifting (an IK failure) slipped nothing, so it is stable; it is
+// not held, since the carry never tested the grasp. Held counts lifted and stable trials only.
+TEST(Evaluation, HeldIsLiftedWithTheGraspStableNotStabilityAlone) {
+  std::vector<codex::EpisodeResult> e(4);
+  e[0].reward.grasped = e[0].reward.stable = true;  // stopped by IK before the lift
+  e[0].reward.robot_fault = codex::RobotFault::kIk;
+  e[1].reward.grasped = e[1].reward.stable = e[1].reward.lifted = true;   // carried and kept
+  e[2].reward.grasped = e[2].reward.lifted = e[2].reward.dropped = true;  // lifted, then dropped
+  e[3].reward.grasped = e[3].reward.stable = true;                        // never lifted
+  const auto s = codex::summarise(e);
+  EXPECT_DOUBLE_EQ(s.grasp_stability, 0.75);
+  EXPECT_DOUBLE_EQ(s.lifted, 0.5);
+  EXPECT_DOUBLE_EQ(s.held, 0.25);
+  // So a candidate the arm cannot lift does not outrank one that is carried and kept.
+  std::vector<codex::EvaluationSummary> per(2);
+  per[0].grasp_stability = 1.0, per[0].held = 0.0;  // every trial stopped by IK
+  per[1].grasp_stability = 0.6, per[1].held = 0.6, per[1].mean_reward = 0.4;
+  EXPECT_EQ(codex::best_candidate(per), 1u);
+}
+
+TEST(Evaluation, TheOracleTakesSuccessThenHeldThenRewardAndTheFirstOnATie) {
   std::vector<codex::EvaluationSummary> s(4);
-  s[0].success = 0.5, s[0].grasp_stability = 0.5, s[0].mean_reward = 1.0;
-  s[1].success = 0.5, s[1].grasp_stability = 0.5, s[1].mean_reward = 2.0;
-  s[2].success = 0.5, s[2].grasp_stability = 0.5, s[2].mean_reward = 2.0;
-  s[3].success = 0.25, s[3].grasp_stability = 1.0, s[3].mean_reward = 9.0;
+  s[0].success = 0.5, s[0].held = 0.5, s[0].mean_reward = 1.0;
+  s[1].success = 0.5, s[1].held = 0.5, s[1].mean_reward = 2.0;
+  s[2].success = 0.5, s[2].held = 0.5, s[2].mean_reward = 2.0;
+  s[3].success = 0.25, s[3].held = 1.0, s[3].mean_reward = 9.0;
   EXPECT_EQ(codex::best_candidate(s), 1u);
-  // Stability before reward: a candidate that holds more wins over one that earns more.
-  s[2].grasp_stability = 0.6;
+  // Held before reward: a candidate that holds more wins over one that earns more.
+  s[2].held = 0.6;
   s[2].mean_reward = 0.1;
   EXPECT_EQ(codex::best_candidate(s), 2u);
 }
 
 // When no candidate succeeds (a new tool), the graded order still chooses by what differs: the
-// most stable candidate, then the highest reward among equally stable ones; all equal, the first.
-TEST(Evaluation, WithSuccessZeroEverywhereTheChoiceIsTheMostStableCandidate) {
+// candidate held most often, then the highest reward among those held equally; all equal, the
+// first.
+TEST(Evaluation, WithSuccessZeroEverywhereTheChoiceIsTheCandidateHeldMost) {
   std::vector<codex::EvaluationSummary> s(5);
-  const double stability[5] = {0.04, 0.5, 0.82, 1.0, 1.0};
+  const double held[5] = {0.04, 0.5, 0.82, 1.0, 1.0};
   const double reward[5] = {3.0, 2.0, 1.0, 0.5, 0.7};
-  for (int c = 0; c < 5; ++c) s[c].grasp_stability = stability[c], s[c].mean_reward = reward[c];
+  for (int c = 0; c < 5; ++c) s[c].held = held[c], s[c].mean_reward = reward[c];
   EXPECT_EQ(codex::best_candidate(s), 4u);
   s[4].mean_reward = 0.5;  // an exact tie with candidate 3: the lower index
   EXPECT_EQ(codex::best_candidate(s), 3u);
   std::vector<codex::EvaluationSummary> same(3);
   EXPECT_EQ(codex::best_candidate(same), 0u);
   EXPECT_FALSE(codex::graded_better(same[1], same[0]));
-  // A success outranks any stability or reward.
+  // A success outranks any holding or reward.
   s[0].success = 0.02;
   EXPECT_EQ(codex::best_candidate(s), 0u);
 }
@@ -199,8 +220,8 @@ struct EvalSetup {
   }
   auto factory() const {
     return [this] {
-      return codex::testing::KinematicSim(hand, hand.reference_posture(),
-                                          codex::LeapFinger::kIndex, -Vector3::UnitX());
+      return codex::testing::KinematicSim(hand, hand.reference_posture(), codex::LeapFinger::kIndex,
+                                          -Vector3::UnitX());
     };
   }
   Pose goal() const {
@@ -213,11 +234,11 @@ TEST(Evaluation, ResultsDoNotDependOnTheThreadCountAndFollowTheTrials) {
   std::vector<codex::Trial> trials;
   for (const Pose& p : codex::trial_start_poses(s.task, 5, 9))
     for (std::size_t c = 0; c < 2; ++c) trials.push_back({p, c});
-  const auto one = codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(),
-                                   trials, 1);
+  const auto one =
+      codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(), trials, 1);
   int calls = 0;
-  const auto two = codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(),
-                                   trials, 2, [&](int n) { calls = std::max(calls, n); });
+  const auto two = codex::evaluate(s.factory(), s.task, s.primitive, s.candidates, s.goal(), trials,
+                                   2, [&](int n) { calls = std::max(calls, n); });
   ASSERT_EQ(one.size(), trials.size());
   EXPECT_EQ(calls, static_cast<int>(trials.size()));
   for (std::size_t i = 0; i < trials.size(); ++i) {
@@ -243,8 +264,8 @@ TEST(Evaluation, TheGraspChoiceIsTheBestCandidateOnValidationStarts) {
   ASSERT_EQ(choice.validation.size(), 2u);
   EXPECT_EQ(choice.validation[0].trials, 3);
   EXPECT_GT(choice.validation[1].mean_reward, choice.validation[0].mean_reward);
-  EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates,
-                                       {actions[0]}, s.goal(), 3, 17, 2),
+  EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates, {actions[0]},
+                                       s.goal(), 3, 17, 2),
                codex::Error);
   EXPECT_THROW(codex::choose_candidate(s.factory(), s.task, s.primitive, s.candidates, actions,
                                        s.goal(), 0, 17, 2),
@@ -282,11 +303,10 @@ TEST(Evaluation, AnObservingPolicyActsOnTheCandidateAndWhereTheObjectStarts) {
                                     codex::fixed_actions(zeros), s.goal(), 3, 17, 2)
                 .chosen,
             1u);
-  const codex::PolicySnapshot<float> blind({29, 6, 38}, codex::Activation::kTanh,
-                                           Eigen::VectorXf::Zero(codex::Mlp<float>({29, 6, 38},
-                                                                                  codex::Activation::kTanh)
-                                                                     .num_params()),
-                                           false, {}, {}, 10.0);
+  const codex::PolicySnapshot<float> blind(
+      {29, 6, 38}, codex::Activation::kTanh,
+      Eigen::VectorXf::Zero(codex::Mlp<float>({29, 6, 38}, codex::Activation::kTanh).num_params()),
+      false, {}, {}, 10.0);
   EXPECT_THROW(codex::observing_policy(blind, s.candidates, base), codex::Error);
 }
 
@@ -300,12 +320,13 @@ TEST(GraspScreening, KeepsTheBestCandidatesBestFirst) {
   settings.starts = 3;
   settings.keep = 2;
   settings.num_threads = 2;
-  const auto out = codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings);
+  const auto out =
+      codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings);
   ASSERT_EQ(out.score.size(), 3u);
   ASSERT_EQ(out.per_candidate.size(), 3u);
   EXPECT_EQ(out.per_candidate[1].trials, 3);
   EXPECT_GT(out.score[1], out.score[0]);
-  EXPECT_EQ(out.score[0], out.score[2]);  // the same candidate from the same starts
+  EXPECT_EQ(out.score[0], out.score[2]);                  // the same candidate from the same starts
   EXPECT_EQ(out.kept, (std::vector<std::size_t>{1, 0}));  // a tie keeps synthesis order
   settings.keep = 5;
   EXPECT_EQ(codex::screen_grasps(s.factory(), s.task, s.primitive, three, s.goal(), settings).kept,
@@ -324,7 +345,8 @@ TEST(GraspScreening, KeepsTheBestCandidatesBestFirst) {
 
 TEST(Evaluation, StartPosesFollowTheTasksDistributionAndTheirSeed) {
   EvalSetup s;
-  const auto a = codex::trial_start_poses(s.task, 200, 4), b = codex::trial_start_poses(s.task, 200, 4);
+  const auto a = codex::trial_start_poses(s.task, 200, 4),
+             b = codex::trial_start_poses(s.task, 200, 4);
   double sum_sq = 0;
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].matrix(), b[i].matrix());

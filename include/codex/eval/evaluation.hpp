@@ -129,6 +129,9 @@ struct EvaluationSummary {
   double movement_only = 0, actuation_only = 0;
   double mean_reward = 0;
   double grasped = 0, lifted = 0, dropped = 0;  // the stages behind the figures above
+  // Held: lifted with the grasp stable, i.e. the grasp was tested by the carry and kept. A trial
+  // the arm stopped before lifting (an IK failure) is "stable" (nothing slipped) but not held.
+  double held = 0;
   // The mechanism passed its threshold before the press began (pushed by another finger or a
   // collision): the function then fires wherever the tool happens to be.
   double early_actuation = 0;
@@ -158,6 +161,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
     s.grasped += r.grasped;
     s.lifted += r.lifted;
     s.dropped += r.dropped;
+    s.held += r.lifted && r.stable;
     s.early_actuation += r.early_actuation;
     slip_m.push_back(r.slip_m);
     slip_rad.push_back(r.slip_rad);
@@ -170,7 +174,7 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   s.grasp_stability_ci = wilson_interval(s.grasp_stability, n);
   for (double* v : {&s.success, &s.correct_movement, &s.correct_actuation, &s.grasp_stability,
                     &s.reached_goal_pose, &s.movement_only, &s.actuation_only, &s.mean_reward,
-                    &s.grasped, &s.lifted, &s.dropped, &s.early_actuation})
+                    &s.grasped, &s.lifted, &s.dropped, &s.held, &s.early_actuation})
     *v /= n;
   s.slip_median_m = quantile(slip_m, 0.5);
   s.slip_p90_m = quantile(slip_m, 0.9);
@@ -254,14 +258,15 @@ inline std::vector<EvaluationSummary> summarise_per_candidate(
 }
 
 // The graded order every choice of the pipeline ranks by (the oracle, the policy's grasp choice,
-// the best-validated policy): success rate first, then grasp stability, then mean reward, so that
-// when no trial succeeds the choice still follows what differs (whether the tool is held, then how
-// far the episode got), not a tie-break. True when a is strictly better than b; an exact tie is
-// not, so a choice keeps the simpler option it met first (the lower index, the policy before
-// training).
+// the best-validated policy): success rate first, then how often the tool was held (lifted with
+// the grasp stable: EvaluationSummary::held), then mean reward, so that when no trial succeeds the
+// choice still follows what differs (whether the tool is held through the carry, then how far the
+// episode got), not a tie-break. Held, not grasp stability: on the arm a trial stopped by IK
+// before lifting slips nothing and so counts as stable, and a grasp the arm cannot lift would
+// rank first. True when a is strictly better than b; an exact tie is not, so a choice keeps the
+// simpler option it met first (the lower index, the policy before training).
 inline bool graded_better(const EvaluationSummary& a, const EvaluationSummary& b) {
-  return std::tie(a.success, a.grasp_stability, a.mean_reward) >
-         std::tie(b.success, b.grasp_stability, b.mean_reward);
+  return std::tie(a.success, a.held, a.mean_reward) > std::tie(b.success, b.held, b.mean_reward);
 }
 
 // The best summary (the oracle's pick) in the graded order; the first on a tie.
@@ -326,7 +331,7 @@ std::vector<BasicTrial<Hand>> policy_trials(const TrialPolicy& policy,
 }
 
 // The trained policy's grasp choice: deploying it means picking one candidate, the one whose
-// deterministic actions do best (in the graded order: success rate, grasp stability, mean reward)
+// deterministic actions do best (in the graded order: success rate, held, mean reward)
 // over validation start poses drawn from their own seed, apart from the test trials.
 struct CandidateChoice {
   std::size_t chosen = 0;
