@@ -12,6 +12,9 @@ grasp stability and success:
     Wilson 95 % interval over the pairs;
   - how often the screening's first choice is the run's most stable candidate, and the mean
     stability gap between the most stable candidate and the first choice.
+The figures compared: grasp stability, lifted, held (lifted with the grasp stable; runs since it
+was recorded), mean reward and success. On the arm, grasp stability counts a trial the IK stopped
+before the lift as stable, so it rewards grasps the arm cannot lift; held and lifted do not.
 Python 3 standard library only.
 
     python3 benchmarks/screening_correlation.py [--robot panda] [DIR ...]
@@ -89,7 +92,10 @@ def main():
         print("no run folders with screening scores and per-candidate evaluations", file=sys.stderr)
         return 1
     print(f"{len(found)} runs (robot {a.robot}), {sum(len(s) for _, _, s, _ in found)} candidates")
-    for key in ("grasp_stability", "success"):
+    keys = ["grasp_stability", "lifted", "mean_reward", "success"]
+    if all("held" in p for _, _, _, per in found for p in per):
+        keys.insert(1, "held")
+    for key in keys:
         rhos, agree, pairs = [], 0, 0
         for _, _, score, per in found:
             y = [p[key] for p in per]
