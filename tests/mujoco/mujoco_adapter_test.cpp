@@ -79,22 +79,30 @@ std::filesystem::path spray_file() {
   return std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "spray_plant.json";
 }
 
+// A task file's scene compiles with the hand's 16 actuators, its name is its file's, and it leaves
+// the method's choices (which finger presses, whether the grasp holds without it) to the pipeline
+// (issue 21). Returns the file's JSON for further checks.
+nlohmann::json expect_loads_and_leaves_the_grasp_to_the_pipeline(const std::filesystem::path& f,
+                                                                  const Scene& s) {
+  EXPECT_EQ(s.model->get()->nu, 16);
+  EXPECT_EQ(f.stem().string(), s.task.name);
+  std::ifstream in(f);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_FALSE(j.at("actuation").contains("fingers"));
+  EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+  EXPECT_EQ(s.task.actuation.allowed_fingers, all_fingers<LeapHand>());
+  EXPECT_EQ(s.task.force_closure_options, (std::vector<bool>{false, true}));
+  return j;
+}
+
 TEST(MujocoTasks, SixTaskFilesLoadAndCompile) {
   const auto files = task_files();
   ASSERT_GE(files.size(), 6u);
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
-    Scene s(f);
-    EXPECT_EQ(s.model->get()->nu, 16);
-    EXPECT_EQ(f.stem().string(), s.task.name);
-    // Which fingers press and how the grasp holds are the pipeline's choice (issue 21), not the
-    // development tasks' either.
-    std::ifstream in(f);
-    const auto j = nlohmann::json::parse(in);
-    EXPECT_FALSE(j.at("actuation").contains("fingers"));
-    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
-    EXPECT_EQ(s.task.actuation.allowed_fingers, all_fingers<LeapHand>());
-    EXPECT_EQ(s.task.force_closure_options, (std::vector<bool>{false, true}));
+    const Scene s(f);
+    // Not the development tasks' choice either.
+    expect_loads_and_leaves_the_grasp_to_the_pipeline(f, s);
   }
 }
 
@@ -107,13 +115,8 @@ TEST(MujocoTasks, HeldOutTaskFilesLoadCompileAndDescribeOnlyTheTool) {
   int meshes = 0;
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
-    Scene s(f);
-    EXPECT_EQ(s.model->get()->nu, 16);
-    EXPECT_EQ(f.stem().string(), s.task.name);
-    std::ifstream in(f);
-    const auto j = nlohmann::json::parse(in);
-    EXPECT_FALSE(j.at("actuation").contains("fingers"));
-    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+    const Scene s(f);
+    const auto j = expect_loads_and_leaves_the_grasp_to_the_pipeline(f, s);
     EXPECT_FALSE(j.contains("reward"));
     bool has_mesh = false;
     for (const auto& part : j.at("object").at("parts"))
@@ -131,17 +134,10 @@ TEST(MujocoTasks, SecondHeldOutSuiteDescribesOnlyTheToolAndStartsAsTheDevelopmen
   ASSERT_EQ(files.size(), 6u);
   for (const auto& f : files) {
     SCOPED_TRACE(f.string());
-    Scene s(f);
-    EXPECT_EQ(s.model->get()->nu, 16);
-    EXPECT_EQ(f.stem().string(), s.task.name);
-    std::ifstream in(f);
-    const auto j = nlohmann::json::parse(in);
-    EXPECT_FALSE(j.at("actuation").contains("fingers"));
-    EXPECT_FALSE(j.at("actuation").contains("exclude_from_force_closure"));
+    const Scene s(f);
+    const auto j = expect_loads_and_leaves_the_grasp_to_the_pipeline(f, s);
     EXPECT_FALSE(j.contains("reward"));
     EXPECT_FALSE(j.contains("randomisation"));
-    EXPECT_EQ(s.task.actuation.allowed_fingers, all_fingers<LeapHand>());
-    EXPECT_EQ(s.task.force_closure_options, (std::vector<bool>{false, true}));
     EXPECT_DOUBLE_EQ(s.task.start_region_m.x(), 0.2);
     EXPECT_DOUBLE_EQ(s.task.start_region_m.y(), 0.2);
     EXPECT_NEAR(s.task.start_yaw_range_rad, std::numbers::pi / 4, 1e-12);
