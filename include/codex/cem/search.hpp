@@ -5,8 +5,9 @@
 //                      optionally H_work = top ceil(rho |H|) of H (the elites the proposer sees)
 //   return argmax_H s, and the full history.
 //
-// The proposer and the scorer are plug-ins (concepts below): classical CEM (gaussian_proposer.hpp,
-// se3_proposer.hpp), PIVOT (pivot_proposer.hpp), a VLM, or a learned model; an analytic scorer
+// The proposer and the scorer are plug-ins (concepts below): classical CEM on R^n or SE(3)
+// (cem_proposer.hpp over the spaces of spaces.hpp), PIVOT (pivot_proposer.hpp), a VLM, or a learned
+// model; an analytic scorer
 // (geometric_scorer.hpp) or a VLM looking at renders. Failed or NaN scores are recorded as failures
 // with their reason and are never chosen. Scoring can run concurrently for scorers that allow it;
 // the outcome does not depend on the order in which scores arrive, only on the seed.
