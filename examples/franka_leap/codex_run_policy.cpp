@@ -24,7 +24,7 @@
 #include <codex/io/arguments.hpp>
 #include <codex/io/run_files.hpp>
 #include <codex/task/task_file.hpp>
-#include <codex/task/task_grasps.hpp>
+#include <codex/task/task_squeeze.hpp>
 
 #include <cstring>
 #include <iostream>

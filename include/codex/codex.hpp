@@ -78,3 +78,4 @@
 #include <codex/task/goal_search.hpp>
 #include <codex/task/object_shape.hpp>
 #include <codex/task/task_grasps.hpp>
+#include <codex/task/task_squeeze.hpp>
