@@ -39,6 +39,13 @@ std::vector<std::filesystem::path> held_out_task_files() {
 std::vector<std::filesystem::path> held_out_2_task_files() {
   return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out_2");
 }
+// Every suite's files: the development tasks, then the first and the second held-out suites.
+std::vector<std::filesystem::path> every_task_file() {
+  auto files = task_files();
+  for (const auto& suite : {held_out_task_files(), held_out_2_task_files()})
+    files.insert(files.end(), suite.begin(), suite.end());
+  return files;
+}
 
 struct Scene {
   TaskSpec task;
@@ -149,10 +156,7 @@ TEST(MujocoTasks, SecondHeldOutSuiteDescribesOnlyTheToolAndStartsAsTheDevelopmen
 // nominal physics) it moves less than 5 mm and tips less than 2 degrees. (A narrower grip of
 // squirt_boat toppled by 65 degrees; it was widened before the suite was committed.)
 TEST(MujocoTasks, EveryToolRestsUntouchedOnTheTable) {
-  auto files = task_files();
-  for (const auto& f : held_out_task_files()) files.push_back(f);
-  for (const auto& f : held_out_2_task_files()) files.push_back(f);
-  for (const auto& f : files) {
+  for (const auto& f : every_task_file()) {
     SCOPED_TRACE(f.string());
     Scene s(f);
     MujocoSim sim(s.model, nominal_options(s.task));
@@ -170,10 +174,7 @@ TEST(MujocoTasks, EveryToolRestsUntouchedOnTheTable) {
 // with 0.8 times that force short of it, and without a push it stays at rest: the spring derived
 // from actuation.force_n (or given as a stiffness) is the one the scene has.
 TEST(MujocoTasks, EachMechanismNeedsItsForceAtTheActuationPoint) {
-  auto files = task_files();
-  for (const auto& f : held_out_task_files()) files.push_back(f);
-  for (const auto& f : held_out_2_task_files()) files.push_back(f);
-  for (const auto& f : files) {
+  for (const auto& f : every_task_file()) {
     SCOPED_TRACE(f.string());
     Scene s(f);
     const double needed = mechanism_force_at_threshold(s.task);
@@ -508,11 +509,7 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
 // kinematics puts it, for random arm configurations.
 TEST(MujocoArm, EveryTasksSceneHasTheSevenPandaAndSixteenLeapJointsActuated) {
   const LeapHand hand;
-  auto files = task_files();
-  const auto held = held_out_task_files(), held_2 = held_out_2_task_files();
-  files.insert(files.end(), held.begin(), held.end());
-  files.insert(files.end(), held_2.begin(), held_2.end());
-  for (const auto& file : files) {
+  for (const auto& file : every_task_file()) {
     const TaskSpec t = load_task(file);
     const auto model =
         MujocoModel::from_string(scene_mjcf(hand, t, SceneRobot::kPanda), t.mechanism.joint_name);
