@@ -16,7 +16,7 @@ codex::GeometricTask spray_task() {
     for (double y : {-0.03, 0.03})
       for (double z : {0.0, 0.12}) task.hull_points_object.push_back(codex::Vector3(x, y, z));
   codex::SceneBox plant;
-  plant.T_world_box.translation() = codex::Vector3(0.6, 0.0, 0.1);
+  plant.T_frame_box.translation() = codex::Vector3(0.6, 0.0, 0.1);
   plant.half_extents_m = codex::Vector3(0.05, 0.05, 0.1);
   task.scene_boxes.push_back(plant);
   return task;

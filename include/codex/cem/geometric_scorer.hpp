@@ -12,17 +12,12 @@
 
 #include <codex/cem/anchor.hpp>
 #include <codex/cem/search.hpp>
+#include <codex/geometry/scene_box.hpp>
 
 #include <span>
 #include <vector>
 
 namespace codex {
-
-// An obstacle: a box with pose T_world_box and half extents (m).
-struct SceneBox {
-  Pose T_world_box = Pose::Identity();
-  Vector3 half_extents_m = Vector3::Constant(0.05);
-};
 
 struct GeometricTask {
   FunctionalFrame frame;
@@ -30,7 +25,7 @@ struct GeometricTask {
   Pose T_world_object_start = Pose::Identity();
   double table_height_m = 0.0;
   std::vector<Vector3> hull_points_object;  // at least one
-  std::vector<SceneBox> scene_boxes;        // the target object, other clutter
+  std::vector<SceneBox> scene_boxes;        // world frame: the target object, other clutter
 };
 
 struct GeometricScorerParams {
@@ -49,7 +44,7 @@ struct GeometricScoreTerms {
 
 // Signed distance from a point to a box (negative inside), world frame.
 inline double signed_distance_to_box(const SceneBox& box, const Vector3& p_world) {
-  const Vector3 q = (inverse(box.T_world_box) * p_world).cwiseAbs() - box.half_extents_m;
+  const Vector3 q = (inverse(box.T_frame_box) * p_world).cwiseAbs() - box.half_extents_m;
   const double outside = q.cwiseMax(0.0).norm();
   const double inside = std::min(q.maxCoeff(), 0.0);
   return outside + inside;
@@ -70,8 +65,8 @@ class GeometricTaskScorer {
       detail::require_finite("GeometricTask::hull_points_object[" + std::to_string(i) + "]",
                              task_.hull_points_object[i]);
     for (std::size_t i = 0; i < task_.scene_boxes.size(); ++i)
-      require_rigid("GeometricTask::scene_boxes[" + std::to_string(i) + "].T_world_box",
-                    task_.scene_boxes[i].T_world_box);
+      require_rigid("GeometricTask::scene_boxes[" + std::to_string(i) + "].T_frame_box",
+                    task_.scene_boxes[i].T_frame_box);
     if (!(params_.standoff_min_m >= 0.0 && params_.standoff_max_m >= params_.standoff_min_m))
       throw Error("GeometricScorerParams: need 0 <= standoff_min_m <= standoff_max_m");
   }

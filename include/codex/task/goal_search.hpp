@@ -50,12 +50,7 @@ GeometricTaskScorer make_geometric_scorer(const BasicFunctionalTask<Hand>& task)
   g.T_world_object_start = task.T_world_object_start;
   g.table_height_m = 0.0;
   g.hull_points_object = part_corners(task.all_object_parts());
-  for (const auto& p : task.target_parts) {
-    SceneBox box;
-    box.T_world_box = p.T_frame_part;
-    box.half_extents_m = part_half_extents(p);
-    g.scene_boxes.push_back(box);
-  }
+  g.scene_boxes = part_boxes(task.target_parts);
   return GeometricTaskScorer(std::move(g), task.goal_search);
 }
 

@@ -15,6 +15,7 @@
 
 #include <codex/error.hpp>
 #include <codex/geometry/mesh_object.hpp>
+#include <codex/geometry/scene_box.hpp>
 #include <codex/geometry/signed_distance.hpp>
 
 #include <Eigen/Geometry>
@@ -110,6 +111,20 @@ inline Vector3 part_half_extents(const ShapePart& p) {
   if (p.kind == ShapeKind::kMesh)
     throw Error("part_half_extents: a mesh part's box is not centred on it; use part_local_box");
   return part_local_box(p).max();
+}
+
+// Each part's bounding box as a scene box, in the frame the parts are given in (the goal search's
+// obstacles, the arm planner's scenery and carried tool).
+inline std::vector<SceneBox> part_boxes(const std::vector<ShapePart>& parts) {
+  std::vector<SceneBox> out;
+  for (const auto& p : parts) {
+    const Eigen::AlignedBox3d box = part_local_box(p);
+    SceneBox b;
+    b.T_frame_box = p.T_frame_part * Eigen::Translation3d(box.center());
+    b.half_extents_m = 0.5 * box.sizes();
+    out.push_back(b);
+  }
+  return out;
 }
 
 // The corners of each part's bounding box, in the frame the parts are given in.
