@@ -3,21 +3,13 @@
 // goals refused with their reason before anything moves; the trajectory's timing in closed form
 // and within the joint limits.
 #include <codex/kinematics/arm_planner.hpp>
-
-#include <ompl/util/RandomNumbers.h>
+#include <codex/task/scenery_shapes.hpp>
 
 #include <gtest/gtest.h>
 
 namespace {
 
 using namespace codex;
-
-// OMPL's sampling seeded once, before any plan (its seed can be set only before the first random
-// number), so the suite plans the same paths every run.
-const bool kOmplSeeded = [] {
-  ompl::RNG::setSeed(7);
-  return true;
-}();
 
 Vector7 ready_pose() {
   Vector7 q;
@@ -46,6 +38,19 @@ Vector7 swung(double joint1) {
   return q;
 }
 
+// A capsule's frame in the world (centred, its axis along z) and its segment's length.
+std::pair<Pose, double> capsule_frame(const LinkCapsule& c, const KinematicState& st) {
+  const Vector3 a = st.T_world_link[static_cast<std::size_t>(c.link)] * c.a_link;
+  const Vector3 b = st.T_world_link[static_cast<std::size_t>(c.link)] * c.b_link;
+  Pose T = Pose::Identity();
+  T.translation() = 0.5 * (a + b);
+  const double length = (b - a).norm();
+  if (length > 1e-12)
+    T.linear() =
+        Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), (b - a) / length).toRotationMatrix();
+  return {T, length};
+}
+
 // The test's own check of a configuration: the FCL signed distance of every arm capsule and hand
 // capsule (at their true radii) to every obstacle is at least the clearance, and the lowest points
 // are above the table as the workspace asks.
@@ -62,17 +67,10 @@ void expect_clear(const ArmPlanner& planner, const Vector7& q) {
   KinematicState hs = hand.tree().make_state();
   hand.tree().forward_kinematics(scene.q_hand, ik.palm_pose(q), hs);
   const auto distance = [&](const LinkCapsule& c, const KinematicState& st, const SceneBox& box) {
-    const Vector3 a = st.T_world_link[static_cast<std::size_t>(c.link)] * c.a_link;
-    const Vector3 b = st.T_world_link[static_cast<std::size_t>(c.link)] * c.b_link;
-    Pose T = Pose::Identity();
-    T.translation() = 0.5 * (a + b);
-    const double length = (b - a).norm();
-    if (length > 1e-12)
-      T.linear() =
-          Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), (b - a) / length).toRotationMatrix();
+    const auto [T, length] = capsule_frame(c, st);
     const fcl::Capsuled capsule(c.radius, length);
     const fcl::Sphered sphere(c.radius);
-    const fcl::Boxd obstacle(2.0 * box.half_extents);
+    const fcl::Boxd obstacle(2.0 * box.half_extents_m);
     return length > 1e-12 ? signed_distance(capsule, T, obstacle, box.T_frame_box).signed_distance
                           : signed_distance(sphere, T, obstacle, box.T_frame_box).signed_distance;
   };
@@ -109,6 +107,17 @@ TEST(ArmPlanner, PlansAroundAnObstacleBetweenStartAndGoalAndEveryStateIsClear) {
     const int n = static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.005)) + 1;
     for (int j = 0; j <= n; ++j) expect_clear(planner, a + (double(j) / n) * (b - a));
   }
+}
+
+TEST(ArmPlanner, APlanDependsOnItsInputsAloneNotOnThePlansBeforeIt) {
+  const ArmPlanner planner(PalmIk{}, scene_with_a_block());
+  const ArmPlan first = planner.plan(swung(-1.2), swung(1.2));
+  const ArmPlan other = planner.plan(swung(-1.1), swung(1.25));  // draws from OMPL in between
+  const ArmPlan again = ArmPlanner(PalmIk{}, scene_with_a_block()).plan(swung(-1.2), swung(1.2));
+  ASSERT_TRUE(first.ok() && other.ok() && again.ok());
+  ASSERT_EQ(first.waypoints.size(), again.waypoints.size());
+  for (std::size_t k = 0; k < first.waypoints.size(); ++k)
+    EXPECT_EQ(first.waypoints[k], again.waypoints[k]) << k;
 }
 
 TEST(ArmPlanner, TheTrajectoryRestsAtWaypointsAndKeepsWithinTheJointLimits) {
@@ -204,12 +213,12 @@ TEST(ArmPlanner, BadSettingsAreRefusedByName) {
   scene.clearance_m = -1;
   EXPECT_THROW(ArmPlanner(PalmIk{}, scene), Error);
   scene = scene_with_a_block();
-  scene.obstacles[0].half_extents.x() = 0;
+  scene.obstacles[0].half_extents_m.x() = 0;
   try {
     ArmPlanner p(PalmIk{}, scene);
     FAIL();
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("obstacles[0].half_extents"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("obstacles[0].half_extents_m"), std::string::npos);
   }
   scene = scene_with_a_block();
   scene.q_hand = Eigen::VectorXd::Zero(3);
@@ -217,6 +226,165 @@ TEST(ArmPlanner, BadSettingsAreRefusedByName) {
   ArmPlannerOptions o;
   o.time_limit_s = 0;
   EXPECT_THROW(ArmPlanner(PalmIk{}, scene_with_a_block(), o), Error);
+}
+
+// A free motion whose end pose the arm's own IK branch takes, but from which the poses that follow
+// (a turn of the palm about its approach axis past joint 7's limit) cannot be followed: the
+// planner picks another configuration at the end pose, from which continuous IK takes them all.
+TEST(ArmPlanner, AFreeMotionEndsWhereContinuousIkTakesTheTargetsAfterIt) {
+  ArmPlanningScene scene;
+  scene.q_hand = LeapHand().reference_posture();
+  ArmPlannerOptions options;
+  options.ik_seeds = 32;
+  const ArmPlanner planner(PalmIk{}, scene, options);
+  const PalmIk& ik = planner.ik();
+  const Vector7 start = ready_pose();
+  Vector7 end_q = ready_pose();
+  end_q(6) = PandaLimits::kQMax[6] - 0.05;  // joint 7 near its upper limit at the motion's end
+  FreeMotionRequest r;
+  for (int k = 1; k <= 20; ++k) r.times_s.push_back(0.05 * k);
+  r.T_world_palm_end = ik.palm_pose(end_q);
+  // Then the palm turns on about its approach axis (the flange's), 2.5 rad in 25 steps: beyond
+  // what joint 7 and the arm's redundancy give from end_q, so another configuration at the end
+  // pose must start the turn (joint 7 far from its limit).
+  for (int k = 1; k <= 25; ++k) {
+    const Eigen::AngleAxisd turn(-0.1 * k, r.T_world_palm_end.linear() * Vector3::UnitZ());
+    Pose p = r.T_world_palm_end;
+    p.linear() = turn.toRotationMatrix() * p.linear();
+    r.then_palm.push_back(p);
+  }
+  // From end_q itself the follow-through fails (the test's premise).
+  bool own_branch_follows = true;
+  Vector7 q = end_q;
+  for (const Pose& p : r.then_palm) {
+    const PalmIkSolution next = ik.solve(p, q);
+    if (!next.ok()) {
+      own_branch_follows = false;
+      break;
+    }
+    q = next.q;
+  }
+  ASSERT_FALSE(own_branch_follows);
+
+  const FreeMotionPlan plan = planner.plan_free_motion(start, r);
+  ASSERT_TRUE(plan.ok()) << plan.why;
+  ASSERT_EQ(plan.joint_targets.size(), r.times_s.size());
+  EXPECT_EQ(plan.joint_targets.back(), plan.q_end);
+  const Pose reached = ik.palm_pose(plan.q_end);
+  EXPECT_LT((reached.translation() - r.T_world_palm_end.translation()).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(reached.linear().transpose() * r.T_world_palm_end.linear()).angle(),
+            1e-2);
+  q = plan.q_end;
+  for (const Pose& p : r.then_palm) {
+    const PalmIkSolution next = ik.solve(p, q);
+    ASSERT_TRUE(next.ok()) << next.message;
+    q = next.q;
+  }
+  for (const Vector7& t : plan.joint_targets) EXPECT_TRUE(planner.is_valid(t));
+}
+
+TEST(ArmPlanner, AFreeMotionWithALiftRaisesThePalmStraightUpFirst) {
+  ArmPlanningScene scene;
+  const ArmPlanner planner(PalmIk{}, scene);
+  const PalmIk& ik = planner.ik();
+  const Vector7 start = ready_pose();
+  const Pose palm0 = ik.palm_pose(start);
+  FreeMotionRequest r;
+  for (int k = 1; k <= 40; ++k) r.times_s.push_back(0.05 * k);
+  r.T_world_palm_end = ik.palm_pose(swung(0.6));
+  r.lift_m = 0.05;
+  const FreeMotionPlan plan = planner.plan_free_motion(start, r);
+  ASSERT_TRUE(plan.ok()) << plan.why;
+  // The lift's targets (the first quarter of the time): straight up, the orientation kept, ending
+  // 5 cm above the start.
+  const std::size_t n_lift = 10;
+  for (std::size_t k = 0; k < n_lift; ++k) {
+    const Pose p = ik.palm_pose(plan.joint_targets[k]);
+    EXPECT_LT((p.translation().head<2>() - palm0.translation().head<2>()).norm(), 1e-3) << k;
+    EXPECT_LT(Eigen::AngleAxisd(p.linear().transpose() * palm0.linear()).angle(), 1e-2) << k;
+  }
+  EXPECT_NEAR(ik.palm_pose(plan.joint_targets[n_lift - 1]).translation().z(),
+              palm0.translation().z() + 0.05, 1e-3);
+  EXPECT_LT((ik.palm_pose(plan.q_end).translation() - r.T_world_palm_end.translation()).norm(),
+            1e-3);
+}
+
+TEST(ArmPlanner, AFreeMotionToAPoseNoConfigurationTakesIsRefusedWithItsReason) {
+  const ArmPlanner planner(PalmIk{}, ArmPlanningScene{});
+  FreeMotionRequest r;
+  r.times_s = {0.5, 1.0};
+  r.T_world_palm_end = at(0.0, 0.0, -0.1);  // under the table top, within reach
+  const FreeMotionPlan plan = planner.plan_free_motion(ready_pose(), r);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.failure, ArmPlanFailure::kNoIkSolution);
+  EXPECT_NE(plan.why.find("no configuration at the palm pose"), std::string::npos) << plan.why;
+  EXPECT_TRUE(plan.joint_targets.empty());
+  r.T_world_palm_end = at(3.0, 0.0, 0.3);
+  EXPECT_EQ(planner.plan_free_motion(ready_pose(), r).failure, ArmPlanFailure::kUnreachable);
+  r.times_s = {1.0, 0.5};
+  EXPECT_THROW(planner.plan_free_motion(ready_pose(), r), Error);
+}
+
+// The task's scenery parts are obstacles as their own shapes (scenery_shapes): the planner's
+// verdict on a configuration agrees with the FCL distance of every arm and hand capsule to the
+// exact sphere and cylinder, and differs from the verdict on their bounding boxes where the
+// boxes' corners stick out.
+TEST(ArmPlanner, TheScenerysPartsAreObstaclesAsTheirOwnShapes) {
+  const PalmIk ik;
+  const Vector3 palm = ik.palm_pose(ready_pose()).translation();
+  std::vector<ShapePart> parts(2);
+  parts[0].kind = ShapeKind::kSphere;
+  parts[0].size = Vector3(0.08, 0, 0);
+  parts[0].T_frame_part = at(palm.x() + 0.05, palm.y() + 0.12, palm.z());
+  parts[1].kind = ShapeKind::kCylinder;
+  parts[1].size = Vector3(0.05, 0.1, 0);
+  parts[1].T_frame_part = at(palm.x() + 0.05, palm.y() - 0.15, palm.z() - 0.05);
+  ArmPlanningScene exact;
+  exact.q_hand = LeapHand().reference_posture();
+  exact.obstacle_shapes = scenery_shapes(parts);
+  ArmPlanningScene boxes = exact;
+  boxes.obstacle_shapes.clear();
+  boxes.obstacles = part_boxes(parts);
+  const ArmPlanner with_shapes(ik, exact), with_boxes(ik, boxes);
+  const fcl::Sphered sphere(0.08);
+  const fcl::Cylinderd cylinder(0.05, 0.2);
+  const LeapHand hand;
+  std::mt19937_64 gen(3);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  int valid = 0, invalid = 0, box_stricter = 0;
+  for (int n = 0; n < 300; ++n) {
+    Vector7 q = ready_pose();
+    for (int i = 0; i < 7; ++i) q(i) += u(gen);
+    bool inside_limits = true;
+    for (int i = 0; i < 7; ++i)
+      inside_limits = inside_limits && q(i) > PandaLimits::kQMin[i] && q(i) < PandaLimits::kQMax[i];
+    if (!inside_limits ||
+        !check_arm_configuration(exact.workspace, ik, q, &hand, exact.q_hand).ok())
+      continue;
+    KinematicState s = ik.arm().tree().make_state();
+    ik.arm().tree().forward_kinematics(q, ik.options().T_world_base, s);
+    KinematicState hs = hand.tree().make_state();
+    hand.tree().forward_kinematics(exact.q_hand, ik.palm_pose(q), hs);
+    double nearest = std::numeric_limits<double>::infinity();
+    const auto measure = [&](const LinkCapsule& c, const KinematicState& st) {
+      const auto [T, length] = capsule_frame(c, st);
+      const fcl::Capsuled capsule(c.radius, std::max(length, 1e-9));
+      nearest = std::min(
+          {nearest, signed_distance(capsule, T, sphere, parts[0].T_frame_part).signed_distance,
+           signed_distance(capsule, T, cylinder, parts[1].T_frame_part).signed_distance});
+    };
+    for (const auto& c : panda_link_capsules()) measure(c, s);
+    for (const auto& c : hand.collision_capsules()) measure(c, hs);
+    if (std::abs(nearest - exact.clearance_m) < 1e-4) continue;  // on the boundary
+    const bool clear = nearest >= exact.clearance_m;
+    EXPECT_EQ(with_shapes.is_valid(q), clear) << "distance " << nearest;
+    valid += clear;
+    invalid += !clear;
+    box_stricter += clear && !with_boxes.is_valid(q);
+  }
+  EXPECT_GT(valid, 10);
+  EXPECT_GT(invalid, 10);
+  EXPECT_GT(box_stricter, 0);  // the boxes refuse configurations the shapes allow
 }
 
 }  // namespace

@@ -36,6 +36,12 @@ inline CollisionGeometryPtr make_collision_geometry(const Box& b) {
 inline CollisionGeometryPtr make_collision_geometry(const Cylinder& c) {
   return std::make_shared<fcl::Cylinderd>(c.radius(), 2.0 * c.half_height());
 }
+// A posed collision shape: an obstacle of the arm planner (world frame).
+struct SceneShape {
+  CollisionGeometryPtr geometry;
+  Pose T_world_shape = Pose::Identity();
+};
+
 inline CollisionGeometryPtr make_capsule_geometry(double radius, double length) {
   return std::make_shared<fcl::Capsuled>(radius, length);
 }

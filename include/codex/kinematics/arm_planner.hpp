@@ -16,12 +16,14 @@
 //                      waypoint
 //
 // The arm's links are not checked against each other or the hand (the Panda's own self-collision
-// reflex covers that on the robot). Needs OMPL (codex::ompl; Debian libompl-dev). OMPL's sampling
-// is seeded once per process (ompl::RNG::setSeed before the first plan): the same sequence of plans
-// from the same seed gives the same paths.
+// reflex covers that on the robot). Needs OMPL (codex::ompl; Debian libompl-dev). Each plan's
+// sampling (the planner's, its state sampler's and the simplifier's generators) is seeded from
+// ArmPlannerOptions::ik_seed and the start and goal configurations, so that a plan depends on its
+// inputs alone, not on how many plans ran before it or on which thread.
 #pragma once
 
 #include <codex/geometry/collision.hpp>
+#include <codex/geometry/scene_box.hpp>
 #include <codex/kinematics/arm_workspace.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 
@@ -33,6 +35,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <random>
@@ -41,16 +45,54 @@
 
 namespace codex {
 
-// A box in the world (an obstacle) or in the palm frame (part of a carried tool).
-struct SceneBox {
-  Pose T_frame_box = Pose::Identity();
-  Vector3 half_extents = Vector3::Zero();
+namespace detail {
+
+// OMPL's planner, state sampler and path simplifier with their generators seeded (OMPL seeds each
+// from a process-wide sequence otherwise, so plans on several threads would depend on the order).
+class SeededRealVectorSampler : public ompl::base::RealVectorStateSampler {
+ public:
+  SeededRealVectorSampler(const ompl::base::StateSpace* space, std::uint_fast32_t seed)
+      : ompl::base::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
 };
+class SeededRrtConnect : public ompl::geometric::RRTConnect {
+ public:
+  SeededRrtConnect(const ompl::base::SpaceInformationPtr& si, std::uint_fast32_t seed)
+      : ompl::geometric::RRTConnect(si) {
+    rng_.setLocalSeed(seed);
+  }
+};
+class SeededPathSimplifier : public ompl::geometric::PathSimplifier {
+ public:
+  SeededPathSimplifier(const ompl::base::SpaceInformationPtr& si, std::uint_fast32_t seed)
+      : ompl::geometric::PathSimplifier(si) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+// A seed from the configurations' bits (FNV-1a).
+inline std::uint_fast32_t plan_seed(std::uint64_t base, const Vector7& a, const Vector7& b) {
+  std::uint64_t h = 1469598103934665603ull ^ base;
+  for (const Vector7* q : {&a, &b})
+    for (int i = 0; i < 7; ++i) {
+      std::uint64_t bits;
+      const double v = (*q)(i);
+      std::memcpy(&bits, &v, sizeof bits);
+      h = (h ^ bits) * 1099511628211ull;
+    }
+  return static_cast<std::uint_fast32_t>((h ^ (h >> 32)) & 0xffffffffu);
+}
+
+}  // namespace detail
 
 struct ArmPlanningScene {
   ArmWorkspace workspace;           // the table top and the arm's and hand's allowances over it
   std::vector<SceneBox> obstacles;  // world frame
-  double clearance_m = 0.01;        // what the arm, hand and tool keep from every obstacle
+  // More obstacles as exact shapes (world frame), numbered after the boxes: e.g. the task's
+  // scenery parts (scenery_shapes, task/scenery_shapes.hpp).
+  std::vector<SceneShape> obstacle_shapes;
+  double clearance_m = 0.01;  // what the arm, hand and tool keep from every obstacle
   // The hand's joints during the motion (the planner's hand); empty: the hand is not checked.
   Eigen::VectorXd q_hand;
   // A tool held in the hand, as boxes in the palm frame, checked against the obstacles and kept
@@ -62,8 +104,8 @@ struct ArmPlannerOptions {
   double time_limit_s = 2.0;           // planning gives up after this (no path: the reason says so)
   double check_resolution_rad = 0.01;  // the largest joint step between checked states of an edge
   bool simplify = true;                // shortcut and smooth the path (OMPL's simplifyMax)
-  int ik_seeds = 16;                   // plan_to_palm: random IK seeds after the start itself
-  std::uint64_t ik_seed = 1;           // their generator's seed
+  int ik_seeds = 48;  // plan_to_palm, plan_free_motion: random IK seeds after the start itself
+  std::uint64_t ik_seed = 1;                       // their generator's seed
   MotionLimits limits = MotionLimits::panda(0.5);  // for the trajectory's timing
 };
 
@@ -87,6 +129,8 @@ enum class ArmPlanFailure {
   kUnreachable,   // the palm pose is farther from the shoulder than the arm reaches
   kNoIkSolution,  // no IK solution in the workspace and free of collision among the seeds
   kNoPath,        // the planner found no path within its time limit
+  kTooFast,       // plan_free_motion: every planned motion moves the palm faster than the workspace
+                  // allows in the time the motion has (a change of IK branch, typically)
 };
 inline const char* arm_plan_failure_name(ArmPlanFailure f) {
   switch (f) {
@@ -102,6 +146,8 @@ inline const char* arm_plan_failure_name(ArmPlanFailure f) {
       return "ik";
     case ArmPlanFailure::kNoPath:
       return "no path";
+    case ArmPlanFailure::kTooFast:
+      return "too fast";
   }
   return "?";
 }
@@ -169,6 +215,64 @@ struct ArmPlan {
   }
 };
 
+// A free motion within a primitive (stage 1's approach to the pre-grasp pose; stage 4's carry to
+// the goal): the times of the palm targets it spans, where it ends, the palm targets that follow it
+// (taken by continuous IK from the motion's end configuration, which is chosen so that it can take
+// them), and an optional straight lift first (the carry: the tool off the table before the transit
+// is planned, so that the carried tool starts clear of it).
+struct FreeMotionRequest {
+  std::vector<double> times_s;  // each target's time from the motion's start; increasing, > 0
+  Pose T_world_palm_end = Pose::Identity();
+  std::vector<Pose> then_palm;  // the palm targets after the motion, in order
+  // The motion's own palm targets (the primitive's straight interpolation), one per time, or
+  // none: continuous IK along them is one way to the end configuration.
+  std::vector<Pose> palm_path;
+  double lift_m = 0.0;          // the palm first rises straight up by this (0: no lift), <= 0.2 m
+  double lift_fraction = 0.25;  // of the motion's time the lift takes, in (0, 1)
+};
+
+// The joint targets of a free motion, one per target of FreeMotionRequest::times_s: the lift's by
+// continuous IK, then the planned transit's, its timed path stretched over the rest of the motion's
+// time (when its timing at the planner's limits needs longer, the targets come faster and the
+// arm's own limits, JointMotionShaper's, hold the motion back).
+struct FreeMotionPlan {
+  ArmPlanFailure failure = ArmPlanFailure::kNone;
+  std::string why;
+  std::vector<Vector7> joint_targets;
+  Vector7 q_end = Vector7::Zero();  // the chosen end configuration
+  double transit_duration_s = 0.0;  // the planned transit's duration at the planner's limits
+  double transit_time_s = 0.0;      // the time the motion gives it
+  bool planned = false;             // false: the straight joint segment was free, no search
+  bool ok() const { return failure == ArmPlanFailure::kNone; }
+};
+
+inline void validate(const FreeMotionRequest& r) {
+  if (r.times_s.empty())
+    detail::throw_bad_argument("FreeMotionRequest::times_s", "empty",
+                               "must hold the motion's targets");
+  double previous = 0.0;
+  for (std::size_t k = 0; k < r.times_s.size(); ++k) {
+    if (!(std::isfinite(r.times_s[k]) && r.times_s[k] > previous))
+      detail::throw_bad_argument("FreeMotionRequest::times_s[" + std::to_string(k) + "]",
+                                 detail::format_value(r.times_s[k]),
+                                 "must be finite and increase from 0");
+    previous = r.times_s[k];
+  }
+  require_rigid("FreeMotionRequest::T_world_palm_end", r.T_world_palm_end);
+  for (std::size_t k = 0; k < r.then_palm.size(); ++k)
+    require_rigid("FreeMotionRequest::then_palm[" + std::to_string(k) + "]", r.then_palm[k]);
+  if (!r.palm_path.empty() && r.palm_path.size() != r.times_s.size())
+    detail::throw_bad_argument(
+        "FreeMotionRequest::palm_path", std::to_string(r.palm_path.size()) + " poses",
+        "must be empty or one per time (" + std::to_string(r.times_s.size()) + ")");
+  if (!(r.lift_m >= 0.0 && r.lift_m <= 0.2))
+    detail::throw_bad_argument("FreeMotionRequest::lift_m", detail::format_value(r.lift_m),
+                               "must be in [0, 0.2] m");
+  if (!(r.lift_fraction > 0.0 && r.lift_fraction < 1.0))
+    detail::throw_bad_argument("FreeMotionRequest::lift_fraction",
+                               detail::format_value(r.lift_fraction), "must be in (0, 1)");
+}
+
 // Hand: the hand on the flange (its capsules are checked with ArmPlanningScene::q_hand).
 template <HandModel Hand>
 class BasicArmPlanner {
@@ -195,9 +299,18 @@ class BasicArmPlanner {
     if (scene_.q_hand.size() != 0)
       for (const auto& c : hand_.collision_capsules()) hand_capsules_.push_back(make_capsule(c));
     for (const auto& b : scene_.obstacles)
-      obstacles_.push_back({std::make_shared<fcl::Boxd>(2.0 * b.half_extents), b.T_frame_box});
+      obstacles_.push_back({std::make_shared<fcl::Boxd>(2.0 * b.half_extents_m), b.T_frame_box});
+    for (std::size_t k = 0; k < scene_.obstacle_shapes.size(); ++k) {
+      const SceneShape& o = scene_.obstacle_shapes[k];
+      if (!o.geometry)
+        detail::throw_bad_argument("ArmPlanningScene::obstacle_shapes[" + std::to_string(k) + "]",
+                                   "no geometry", "must hold a collision shape");
+      require_rigid("ArmPlanningScene::obstacle_shapes[" + std::to_string(k) + "].T_world_shape",
+                    o.T_world_shape);
+      obstacles_.push_back({o.geometry, o.T_world_shape});
+    }
     for (const auto& b : scene_.carried_palm)
-      carried_.push_back({std::make_shared<fcl::Boxd>(2.0 * b.half_extents +
+      carried_.push_back({std::make_shared<fcl::Boxd>(2.0 * b.half_extents_m +
                                                       Vector3::Constant(2 * scene_.clearance_m)),
                           b.T_frame_box});
   }
@@ -242,7 +355,7 @@ class BasicArmPlanner {
       const Pose T = T_world_palm * carried_[k].second;
       if (const auto o = hit(*carried_[k].first, T))
         return fail("the carried tool within the clearance of obstacle " + std::to_string(*o));
-      const Vector3 h = scene_.carried_palm[k].half_extents;
+      const Vector3 h = scene_.carried_palm[k].half_extents_m;
       double lowest = std::numeric_limits<double>::infinity();
       for (int c = 0; c < 8; ++c)
         lowest = std::min(lowest, (T * Vector3((c & 1 ? 1 : -1) * h.x(), (c & 2 ? 1 : -1) * h.y(),
@@ -290,11 +403,16 @@ class BasicArmPlanner {
         bounds.setHigh(static_cast<unsigned>(i), PandaLimits::kQMax[i]);
       }
       space->setBounds(bounds);
+      const std::uint_fast32_t seed = detail::plan_seed(options_.ik_seed, q_start, q_goal);
+      space->setStateSamplerAllocator([seed](const ob::StateSpace* sp) -> ob::StateSamplerPtr {
+        return std::make_shared<detail::SeededRealVectorSampler>(sp, seed + 1);
+      });
       og::SimpleSetup setup(space);
       setup.setStateValidityChecker([this](const ob::State* st) { return is_valid(to_q(st)); });
       setup.getSpaceInformation()->setStateValidityCheckingResolution(
           options_.check_resolution_rad / space->getMaximumExtent());
-      setup.setPlanner(std::make_shared<og::RRTConnect>(setup.getSpaceInformation()));
+      setup.setPlanner(
+          std::make_shared<detail::SeededRrtConnect>(setup.getSpaceInformation(), seed + 2));
       ob::ScopedState<> start(space), goal(space);
       for (unsigned i = 0; i < 7; ++i) {
         start[i] = q_start(i);
@@ -310,7 +428,7 @@ class BasicArmPlanner {
                            detail::format_value(options_.time_limit_s, 4) + " s");
       og::PathGeometric& p = setup.getSolutionPath();
       if (options_.simplify) {
-        og::PathSimplifier simplifier(setup.getSpaceInformation());
+        detail::SeededPathSimplifier simplifier(setup.getSpaceInformation(), seed + 3);
         simplifier.simplifyMax(p);
       }
       for (std::size_t k = 0; k < p.getStateCount(); ++k) path.push_back(to_q(p.getState(k)));
@@ -337,6 +455,161 @@ class BasicArmPlanner {
     const std::optional<Vector7> goal = palm_goal(q_start, T_world_palm, &out);
     if (!goal) return out;
     return plan(q_start, *goal);
+  }
+
+  // The free motion from q_start (see FreeMotionRequest): the lift by continuous IK; the end
+  // configuration at T_world_palm_end, the one from which continuous IK takes every pose of
+  // then_palm: first the IK solution from the lift's end (the arm's own branch), else where
+  // continuous IK from q_start along palm_path ends, else, among the solutions from ik_seeds
+  // random seeds, the nearest the lift's end that has a path (up to three tried); then the transit
+  // planned to it. Refused with the reason when no configuration or path
+  // does.
+  FreeMotionPlan plan_free_motion(const Vector7& q_start, const FreeMotionRequest& r) const {
+    validate(r);
+    FreeMotionPlan out;
+    const auto refuse = [&](ArmPlanFailure f, std::string why) {
+      out.failure = f;
+      out.why = std::move(why);
+      out.joint_targets.clear();
+      return out;
+    };
+    const double total_s = r.times_s.back();
+    Vector7 q = q_start;
+    std::size_t n_lift = 0;
+    if (r.lift_m > 0.0) {
+      const double lift_s = r.lift_fraction * total_s;
+      while (n_lift + 1 < r.times_s.size() && r.times_s[n_lift] <= lift_s) ++n_lift;
+      n_lift = std::max<std::size_t>(n_lift, 1);
+      const Pose palm0 = ik_.palm_pose(q_start);
+      for (std::size_t k = 0; k < n_lift; ++k) {
+        const double s = std::clamp(r.times_s[k] / r.times_s[n_lift - 1], 0.0, 1.0);
+        Pose p = palm0;
+        p.translation().z() += r.lift_m * s * s * s * (10 - 15 * s + 6 * s * s);
+        const PalmIkSolution lifted = ik_.solve(p, q);
+        if (!lifted.ok())
+          return refuse(ArmPlanFailure::kNoIkSolution, "the lift: " + lifted.message);
+        q = lifted.q;
+        out.joint_targets.push_back(q);
+      }
+    }
+    const Vector7 q_transit = q;
+    const double t0 = n_lift > 0 ? r.times_s[n_lift - 1] : 0.0;
+    out.transit_time_s = total_s - t0;
+    // Whether continuous IK from q_end takes every pose that follows the motion.
+    std::string follow_why;
+    const auto follows = [&](const Vector7& q_end) {
+      Vector7 qq = q_end;
+      for (std::size_t k = 0; k < r.then_palm.size(); ++k) {
+        const PalmIkSolution next = ik_.solve(r.then_palm[k], qq);
+        if (!next.ok()) {
+          follow_why = "target " + std::to_string(k + 1) + " after the motion: " + next.message;
+          return false;
+        }
+        qq = next.q;
+      }
+      return true;
+    };
+    std::vector<Vector7> ends;
+    IkOptions o;
+    o.restarts = 0;
+    std::mt19937_64 gen(options_.ik_seed);
+    const Pose target = inverse(ik_.options().T_world_base) * r.T_world_palm_end;
+    {
+      const PalmIkSolution own = ik_.solve(r.T_world_palm_end, q_transit);
+      if (own.failure == ArmTargetFailure::kUnreachable)
+        return refuse(ArmPlanFailure::kUnreachable, own.message);
+      const IkResult direct = ik_.arm().inverse_kinematics(target, q_transit, gen, o);
+      if (direct.success && is_valid(direct.q) && follows(direct.q)) ends.push_back(direct.q);
+    }
+    std::string last_why = follow_why.empty() ? "no IK solution met the pose" : follow_why;
+    int met = 0, valid = 0;
+    if (ends.empty() && !r.palm_path.empty()) {  // the motion's own path, tracked
+      Vector7 tracked = q_start;
+      bool tracks = true;
+      for (const Pose& p : r.palm_path) {
+        const PalmIkSolution next = ik_.solve(p, tracked);
+        if (!next.ok()) {
+          tracks = false;
+          break;
+        }
+        tracked = next.q;
+      }
+      if (tracks && is_valid(tracked) && follows(tracked)) ends.push_back(tracked);
+    }
+    if (ends.empty()) {
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      for (int k = 0; k < options_.ik_seeds; ++k) {
+        Vector7 seed;
+        for (int i = 0; i < 7; ++i)
+          seed(i) =
+              PandaLimits::kQMin[i] + u(gen) * (PandaLimits::kQMax[i] - PandaLimits::kQMin[i]);
+        const IkResult sol = ik_.arm().inverse_kinematics(target, seed, gen, o);
+        if (!sol.success) continue;
+        ++met;
+        std::string why;
+        if (!is_valid(sol.q, &why)) {
+          last_why = why;
+          continue;
+        }
+        ++valid;
+        if (!follows(sol.q)) {
+          last_why = follow_why;
+          continue;
+        }
+        ends.push_back(sol.q);
+      }
+      const auto distance = [&](const Vector7& a) { return (a - q_transit).cwiseAbs().maxCoeff(); };
+      std::sort(ends.begin(), ends.end(),
+                [&](const Vector7& a, const Vector7& b) { return distance(a) < distance(b); });
+    }
+    if (ends.empty())
+      return refuse(ArmPlanFailure::kNoIkSolution,
+                    "no configuration at the palm pose " +
+                        detail::format_value(Vector3(r.T_world_palm_end.translation()), 4) +
+                        " takes the targets after it, from " +
+                        std::to_string(options_.ik_seeds + 1) + " IK seeds (" +
+                        std::to_string(met) + " met the pose, " + std::to_string(valid) +
+                        " of them in the workspace and clear of the obstacles; the last refused: " +
+                        last_why + ")");
+    // The transit to each end configuration in turn (up to five): planned, its path stretched over
+    // the motion's time, and its palm kept within the workspace's speed bound between targets (a
+    // path to another IK branch can swing the palm faster than the primitive's own motion).
+    const std::vector<Vector7> lift_targets = out.joint_targets;
+    ArmPlanFailure failure = ArmPlanFailure::kNone;
+    std::string why;
+    for (std::size_t e = 0; e < std::min<std::size_t>(ends.size(), 5); ++e) {
+      const ArmPlan plan = this->plan(q_transit, ends[e]);
+      if (!plan.ok()) {
+        if (failure == ArmPlanFailure::kNone) failure = plan.failure, why = plan.why;
+        continue;
+      }
+      std::vector<Vector7> targets = lift_targets;
+      for (std::size_t k = n_lift; k < r.times_s.size(); ++k) {
+        const double u = out.transit_time_s > 0 ? (r.times_s[k] - t0) / out.transit_time_s : 1.0;
+        targets.push_back(plan.position(u * plan.duration_s()));
+      }
+      targets.back() = plan.waypoints.back();
+      Pose previous = ik_.palm_pose(q_start);
+      WorkspaceCheck speed;
+      for (std::size_t k = 0; k < targets.size() && speed.ok(); ++k) {
+        const Pose palm = ik_.palm_pose(targets[k]);
+        speed = check_palm_speed(scene_.workspace, previous, palm,
+                                 r.times_s[k] - (k > 0 ? r.times_s[k - 1] : 0.0));
+        previous = palm;
+      }
+      if (!speed.ok()) {
+        failure = ArmPlanFailure::kTooFast;
+        why = "the planned motion to end configuration " + std::to_string(e + 1) + " of " +
+              std::to_string(ends.size()) + ": " + speed.why;
+        continue;
+      }
+      out.joint_targets = std::move(targets);
+      out.q_end = plan.waypoints.back();
+      out.planned = plan.waypoints.size() > 2;
+      out.transit_duration_s = plan.duration_s();
+      return out;
+    }
+    return refuse(failure, why);
   }
 
   // The IK solution plan_to_palm plans to, or nullopt with the reason in `failed`.
@@ -396,8 +669,8 @@ class BasicArmPlanner {
 
   static void check_box(const std::string& name, const SceneBox& b) {
     require_rigid(name + ".T_frame_box", b.T_frame_box);
-    if (!(b.half_extents.array() > 0).all() || !b.half_extents.allFinite())
-      detail::throw_bad_argument(name + ".half_extents", detail::format_value(b.half_extents),
+    if (!(b.half_extents_m.array() > 0).all() || !b.half_extents_m.allFinite())
+      detail::throw_bad_argument(name + ".half_extents_m", detail::format_value(b.half_extents_m),
                                  "must be three positive finite lengths");
   }
   LinkGeometry make_capsule(const LinkCapsule& c) const {
