@@ -2,7 +2,8 @@
 // codex/rl/...) to depend on less. Not here, because each needs a library codex::codex does not
 // bring: codex/io/run_files.hpp, codex/io/synthesis_json.hpp and codex/task/task_file.hpp
 // (codex::io, nlohmann_json), codex/grasp/ferrari_canny.hpp (codex::qhull),
-// codex/geometry/mesh_loading.hpp (codex::assimp), codex/io/mp4_video.hpp (codex::video) and
+// codex/geometry/mesh_loading.hpp (codex::assimp), codex/io/mp4_video.hpp (codex::video),
+// codex/kinematics/arm_planner.hpp and codex/env/planned_arm_motion.hpp (codex::ompl) and
 // codex/distributed/mpi_communicator.hpp (codex::mpi).
 #pragma once
 
@@ -30,6 +31,7 @@
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_repair.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
+#include <codex/geometry/scene_box.hpp>
 #include <codex/geometry/se3.hpp>
 #include <codex/geometry/segment_distance.hpp>
 #include <codex/geometry/signed_distance.hpp>
@@ -45,12 +47,14 @@
 #include <codex/io/utf8.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/kinematics/arm_motion.hpp>
+#include <codex/kinematics/arm_workspace.hpp>
 #include <codex/kinematics/fingertip_force.hpp>
 #include <codex/kinematics/hand_collision.hpp>
 #include <codex/kinematics/hand_model.hpp>
 #include <codex/kinematics/kinematic_tree.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/kinematics/panda.hpp>
+#include <codex/kinematics/panda_collision.hpp>
 #include <codex/optim/dual_active_set_qp.hpp>
 #include <codex/optim/sqp.hpp>
 #include <codex/parallel.hpp>
@@ -77,5 +81,6 @@
 #include <codex/task/functional_task.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/object_shape.hpp>
+#include <codex/task/scenery_shapes.hpp>
 #include <codex/task/task_grasps.hpp>
 #include <codex/task/task_squeeze.hpp>

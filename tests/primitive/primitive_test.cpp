@@ -67,9 +67,9 @@ TEST(Primitive, StageScheduleVisitsTheRightPosesAtTheRightTimes) {
   EXPECT_TRUE(last_of(PrimitiveStage::kPreContact)->q_target.isApprox(0.5 * s.candidate.q, 1e-12));
   Eigen::VectorXd residual = params.delta_j_grasp;
   residual.head<4>().setZero();
-  EXPECT_TRUE(last_of(PrimitiveStage::kClose)
-                  ->q_target.isApprox(s.hand.tree().clamp_to_limits(s.candidate.q + residual),
-                                      1e-12));
+  EXPECT_TRUE(
+      last_of(PrimitiveStage::kClose)
+          ->q_target.isApprox(s.hand.tree().clamp_to_limits(s.candidate.q + residual), 1e-12));
   EXPECT_TRUE(last_of(PrimitiveStage::kClose)->T_world_palm.isApprox(grasp, 1e-12));
   // The first target starts from where the palm is (smoothly).
   EXPECT_LT(codex::pose_distance(targets.front().T_world_palm, palm0).translation, 0.01);
@@ -107,7 +107,8 @@ TEST(Primitive, StageFourCarriesToTheGoalThenPressesAlongDactWhileHolding) {
   for (std::size_t k = 0; k < 40; ++k) EXPECT_EQ(carry[k].q_target, s.candidate.q) << k;
   // By the end the acting fingertip (palm frame) has moved along d_act (palm frame) by the press
   // depth; other fingers stay.
-  const Vector3 tip0 = index_tip(s.hand, s.candidate.q), tip1 = index_tip(s.hand, carry.back().q_target);
+  const Vector3 tip0 = index_tip(s.hand, s.candidate.q),
+                tip1 = index_tip(s.hand, carry.back().q_target);
   const Vector3 d_palm = T_object_palm.linear().transpose() * s.task.d_act_object;
   EXPECT_NEAR((tip1 - tip0).dot(d_palm), 0.012, 2e-4);
   EXPECT_LT(((tip1 - tip0) - (tip1 - tip0).dot(d_palm) * d_palm).norm(), 5e-4);
@@ -126,7 +127,8 @@ TEST(Primitive, TheActingFingersResidualAppliesToThePressOnly) {
   held.q_squeeze = s.candidate.q;
   held.q_squeeze.head<4>() -= Eigen::Vector4d(0.0, 0.15, 0.1, 0.1);  // the index finger opened
   const Eigen::VectorXd closed = prim.grasp_target(held, params);
-  EXPECT_TRUE(closed.head<4>().isApprox(s.hand.tree().clamp_to_limits(held.q_squeeze).head<4>(), 1e-12));
+  EXPECT_TRUE(
+      closed.head<4>().isApprox(s.hand.tree().clamp_to_limits(held.q_squeeze).head<4>(), 1e-12));
   EXPECT_TRUE(closed.tail<12>().isApprox(
       s.hand.tree().clamp_to_limits(held.q_squeeze + params.delta_j_grasp).tail<12>(), 1e-12));
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
@@ -167,7 +169,8 @@ TEST(Primitive, APressForceOffsetsTheActingFingersTargetsByTheTorqueOverTheServo
   // Before the press nothing differs; at its end the difference is the full offset.
   EXPECT_EQ(ca[10].q_target, cb[10].q_target);
   const Eigen::VectorXd& q_end = ca.back().q_target;
-  const Eigen::VectorXd offset = b.press_force_offset(q_end, codex::LeapFinger::kIndex, d_palm, 3.0);
+  const Eigen::VectorXd offset =
+      b.press_force_offset(q_end, codex::LeapFinger::kIndex, d_palm, 3.0);
   EXPECT_TRUE((cb.back().q_target - q_end).isApprox(offset, 1e-12));
   EXPECT_TRUE(offset.tail<12>().isZero(0.0));
   EXPECT_GT(offset.head<4>().norm(), 0.0);
@@ -210,8 +213,9 @@ TEST(Primitive, APressStartedWithinTheMoveHoldsTheFingerUntilItsStartThenPresses
   // By the end the tip has travelled the whole press depth along d_act, as without the delay.
   const Vector3 d_palm =
       (codex::inverse(s.T_world_object) * palm).linear().transpose() * s.task.d_act_object;
-  EXPECT_NEAR((index_tip(s.hand, carry.back().q_target) - index_tip(s.hand, s.candidate.q)).dot(d_palm),
-              0.012, 2e-4);
+  EXPECT_NEAR(
+      (index_tip(s.hand, carry.back().q_target) - index_tip(s.hand, s.candidate.q)).dot(d_palm),
+      0.012, 2e-4);
   // The press fraction is the profile restarted at the press start (1 s of the 2.5 s stage).
   EXPECT_DOUBLE_EQ(prim.press_fraction(0.4), 0.0);
   EXPECT_DOUBLE_EQ(prim.press_fraction(0.7), 0.5);
@@ -247,8 +251,8 @@ TEST(Primitive, ThePressPathAimsAtTheActuationPointSeenFromTheMeasuredPalm) {
   EXPECT_TRUE(path.at(0.0).isApprox(tip_now, 1e-12));
   EXPECT_TRUE(path.at(first / (first + second)).isApprox(path.start, 1e-12));
   EXPECT_TRUE(path.at(1.0).isApprox(path.end, 1e-12));
-  EXPECT_TRUE(path.at(0.5 * first / (first + second))
-                  .isApprox(0.5 * (tip_now + path.start), 1e-12));
+  EXPECT_TRUE(
+      path.at(0.5 * first / (first + second)).isApprox(0.5 * (tip_now + path.start), 1e-12));
   // A tip already further back than press_approach_m starts from its own distance behind.
   const Vector3 far_back = a - 0.02 * d + 0.003 * d.unitOrthogonal();
   const auto from_back = prim.press_path(s.candidate, codex::PrimitiveParameters{},
@@ -311,8 +315,8 @@ TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
   codex::testing::KinematicSim sim(s.hand, s.candidate.q, s.candidate.actuation_finger,
                                    s.task.d_act_object);
   sim.reset(s.T_world_object, 1);
-  const auto result = codex::execute_primitive(sim, prim, s.candidate,
-                                               codex::PrimitiveParameters{}, s.task);
+  const auto result =
+      codex::execute_primitive(sim, prim, s.candidate, codex::PrimitiveParameters{}, s.task);
   EXPECT_EQ(sim.commands, static_cast<int>(result.targets.size()));
   EXPECT_TRUE(result.reward.at_goal);
   EXPECT_TRUE(result.reward.actuated);
@@ -323,6 +327,107 @@ TEST(Primitive, ExecutorOnTheKinematicDoubleReachesTheGoalAndActuates) {
   EXPECT_NEAR(sim.time(), result.targets.back().time_s, 1e-9);
 }
 
+// The kinematic double with an arm that plans (PlansArmMotion): it records each free motion it is
+// given and the number of commands issued before it.
+struct PlanningKinematicSim : codex::testing::KinematicSim {
+  using BasicKinematicSim::BasicKinematicSim;
+  std::vector<codex::ArmFreeMotion> motions;
+  std::vector<int> commands_before;
+  void plan_free_motion(const codex::ArmFreeMotion& m) {
+    motions.push_back(m);
+    commands_before.push_back(commands);
+  }
+};
+static_assert(codex::backend_requirements::PlansArmMotion<PlanningKinematicSim>);
+static_assert(!codex::backend_requirements::PlansArmMotion<codex::testing::KinematicSim>);
+
+TEST(Primitive, APlanningBackendGetsStageOneAndTheCarrysMoveAsFreeMotionsBeforeTheirTargets) {
+  Scene s;
+  s.task.object_boxes.push_back(
+      {codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0, 0, 0.05)),
+       Vector3(0.03, 0.03, 0.05)});
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  PlanningKinematicSim sim(s.hand, s.candidate.q, s.candidate.actuation_finger,
+                           s.task.d_act_object);
+  sim.reset(s.T_world_object, 1);
+  const auto result =
+      codex::execute_primitive(sim, prim, s.candidate, codex::PrimitiveParameters{}, s.task);
+  ASSERT_EQ(sim.motions.size(), 2u);
+  const auto& t = result.targets;
+  std::vector<std::size_t> stage_count(5, 0);
+  for (const auto& target : t) ++stage_count[static_cast<std::size_t>(target.stage)];
+  // Stage 1: before any command; its targets' times, its end pose, then stages 2-3's poses; the
+  // hand's joints at the pre-grasp posture; no lift, nothing carried.
+  const codex::ArmFreeMotion& approach = sim.motions[0];
+  EXPECT_EQ(sim.commands_before[0], 0);
+  ASSERT_EQ(approach.times_s.size(), stage_count[1]);
+  for (std::size_t k = 0; k < stage_count[1]; ++k)
+    EXPECT_DOUBLE_EQ(approach.times_s[k], t[k].time_s);
+  EXPECT_TRUE(approach.T_world_palm_end.isApprox(t[stage_count[1] - 1].T_world_palm));
+  ASSERT_EQ(approach.then_palm.size(), stage_count[2] + stage_count[3]);
+  EXPECT_TRUE(approach.then_palm.back().isApprox(
+      t[stage_count[1] + stage_count[2] + stage_count[3] - 1].T_world_palm));
+  EXPECT_TRUE(approach.q_hand.isApprox(t[stage_count[1] - 1].q_target));
+  EXPECT_EQ(approach.lift_m, 0.0);
+  EXPECT_TRUE(approach.carried_palm.empty());
+  // The carry: after stages 1-3, the move's targets (times from the carry's start) and then the
+  // hold's; the lift; the tool's box where the grasp holds it in the palm.
+  const codex::ArmFreeMotion& carry = sim.motions[1];
+  const std::size_t before_carry = stage_count[1] + stage_count[2] + stage_count[3];
+  EXPECT_EQ(sim.commands_before[1], static_cast<int>(before_carry));
+  const double carry_start = t[before_carry - 1].time_s;
+  const std::size_t n_move =
+      static_cast<std::size_t>(std::ceil(prim.timing().move_s / prim.timing().period_s));
+  ASSERT_EQ(carry.times_s.size(), n_move);
+  EXPECT_NEAR(carry.times_s.back(), prim.timing().move_s, 1e-9);
+  EXPECT_NEAR(t[before_carry].time_s - carry_start, carry.times_s.front(), 1e-9);
+  EXPECT_EQ(carry.then_palm.size(), stage_count[4] - n_move);
+  EXPECT_TRUE(carry.T_world_palm_end.isApprox(t[before_carry + n_move - 1].T_world_palm));
+  EXPECT_EQ(carry.lift_m, codex::kCarryLiftM);
+  ASSERT_EQ(carry.carried_palm.size(), 1u);
+  const Pose T_palm_object = result.measurements.T_palm_object_after_grasp;
+  EXPECT_TRUE(carry.carried_palm[0].T_frame_box.isApprox(T_palm_object *
+                                                         s.task.object_boxes[0].T_frame_box));
+  EXPECT_EQ(carry.carried_palm[0].half_extents_m, s.task.object_boxes[0].half_extents_m);
+  EXPECT_TRUE(result.reward.success);
+}
+
+// A double whose tool slides 5 cm away in the middle of the close (its object pose read from the
+// 35th command on, of stages 1-3's 40): a grasp the close lost.
+template <class Sim>
+struct LosingTheToolInTheClose : Sim {
+  using Sim::Sim;
+  Pose object_pose() const {
+    Pose T = Sim::object_pose();
+    if (this->commands >= 35) T.translation().x() += 0.05;
+    return T;
+  }
+};
+
+TEST(Primitive, APlanningBackendDoesNotCarryAToolTheCloseLost) {
+  Scene s;
+  const codex::GraspMoveActuatePrimitive prim(s.hand);
+  LosingTheToolInTheClose<PlanningKinematicSim> sim(
+      s.hand, s.candidate.q, s.candidate.actuation_finger, s.task.d_act_object);
+  sim.reset(s.T_world_object, 1);
+  const auto result =
+      codex::execute_primitive(sim, prim, s.candidate, codex::PrimitiveParameters{}, s.task);
+  ASSERT_GT(result.measurements.grasp_shift_during_close_m, codex::RewardParams{}.drop_shift_m);
+  EXPECT_EQ(sim.motions.size(), 1u);  // stage 1's only
+  for (const auto& t : result.targets) EXPECT_NE(t.stage, PrimitiveStage::kMoveAndActuate);
+  EXPECT_TRUE(result.reward.dropped);
+  EXPECT_FALSE(result.reward.success);
+  EXPECT_EQ(result.measurements.held_fraction, 0.0);
+  // The same lost grasp on a backend that does not plan is carried, as before planning.
+  LosingTheToolInTheClose<codex::testing::KinematicSim> plain(
+      s.hand, s.candidate.q, s.candidate.actuation_finger, s.task.d_act_object);
+  plain.reset(s.T_world_object, 1);
+  const auto carried =
+      codex::execute_primitive(plain, prim, s.candidate, codex::PrimitiveParameters{}, s.task);
+  EXPECT_EQ(carried.targets.back().stage, PrimitiveStage::kMoveAndActuate);
+  EXPECT_TRUE(carried.reward.dropped);
+}
+
 TEST(Primitive, LinearProfileMovesAtConstantSpeed) {
   Scene s;
   codex::PrimitiveTiming timing;
@@ -331,9 +436,9 @@ TEST(Primitive, LinearProfileMovesAtConstantSpeed) {
   const Pose palm = s.T_world_object * s.candidate.T_object_palm;
   codex::PrimitiveCandidate no_press = s.candidate;
   no_press.actuation_finger.reset();
-  const auto carry = prim.carry(no_press, codex::PrimitiveParameters{}, s.T_world_object, palm,
-                                s.task.T_world_object_goal, s.task.p_act_object,
-                                s.task.d_act_object, 0.0);
+  const auto carry =
+      prim.carry(no_press, codex::PrimitiveParameters{}, s.T_world_object, palm,
+                 s.task.T_world_object_goal, s.task.p_act_object, s.task.d_act_object, 0.0);
   ASSERT_GE(carry.size(), 3u);
   // The carried object's position advances by equal steps (the palm also turns with the object).
   const Pose T_palm_object = codex::inverse(palm) * s.T_world_object;

@@ -12,14 +12,30 @@
 // the checks in their bodies, so that is the message a user sees).
 #pragma once
 
+#include <codex/geometry/scene_box.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/primitive/reward.hpp>
 
 #include <concepts>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace codex {
+
+// A free motion of the primitive, for a backend that plans its arm's motion (PlansArmMotion): stage
+// 1's approach to the pre-grasp pose, or stage 4's move to the goal. The next times_s.size()
+// commands are the motion's targets; their palm poses between its start and T_world_palm_end are
+// the primitive's straight interpolation, which such a backend replaces by its planned motion.
+struct ArmFreeMotion {
+  std::vector<double> times_s;  // the motion's targets' times from its start
+  Pose T_world_palm_end = Pose::Identity();
+  std::vector<Pose> then_palm;  // the palm targets that follow the motion, followed as commanded
+  std::vector<Pose> palm_path;  // the motion's own palm targets, one per time
+  double lift_m = 0.0;          // the palm first rises straight up by this (the carry)
+  std::vector<SceneBox> carried_palm;  // the tool in the hand (palm frame); empty: none
+  Eigen::VectorXd q_hand;              // the hand's joints during the motion
+};
 
 struct ReadyStatus {
   bool ok = false;
@@ -65,6 +81,11 @@ template <typename B>
 concept ReportsRobotFault = requires(const B& b) {
   { b.robot_fault() } -> std::convertible_to<RobotFaultReport>;
 };
+// Optional, for a backend whose hand rides on an arm it plans for: plan_free_motion(m) is called
+// before the motion's first target is commanded. A motion it cannot plan is a robot fault
+// (ReportsRobotFault), reported before the arm moves.
+template <typename B>
+concept PlansArmMotion = requires(B& b, const ArmFreeMotion& m) { b.plan_free_motion(m); };
 // Real robots: a ready check, a stop that always works, and the joint limits targets are clipped
 // to. Their errors throw HardwareError naming the device.
 template <typename H>

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <codex/env/backend.hpp>
+#include <codex/geometry/scene_box.hpp>
 #include <codex/primitive/primitive.hpp>
 #include <codex/primitive/reward.hpp>
 
+#include <algorithm>
 #include <concepts>
 #include <optional>
 
@@ -18,7 +20,15 @@ struct PrimitiveTask {
   Pose T_world_object_goal = Pose::Identity();
   Vector3 p_act_object = Vector3::Zero();
   Vector3 d_act_object = Vector3::UnitX();
+  // The tool's parts as boxes (object frame): what a backend that plans its arm's motion
+  // (PlansArmMotion) keeps clear of the table and the scenery while carrying it. Empty: the carried
+  // tool is not checked.
+  std::vector<SceneBox> object_boxes;
 };
+
+// How far a backend that plans its arm's motion lifts the palm straight up at the start of the
+// carry, before the transit to the goal is planned (the tool off the table first).
+inline constexpr double kCarryLiftM = 0.05;
 
 // A fingertip pressing on the object with more than this (N) touches it: the grasp centre, where
 // grasp stability's slip is measured, is the centroid of the touching fingertips.
@@ -101,6 +111,35 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     double clock = 0;
     const auto stages = primitive.plan(candidate, params, m.T_world_object_start,
                                        backend.palm_pose(), backend.joint_positions());
+    // A backend that plans its arm's motion plans stage 1 to a configuration from which it takes
+    // stages 2-3 (the approach and the close), and the carry's move to one at the goal.
+    const auto plan_free_motion = [&](const std::vector<PrimitiveTarget>& targets,
+                                      std::size_t free_count, double start_s, double lift_m,
+                                      std::vector<SceneBox> carried_palm) {
+      if constexpr (backend_requirements::PlansArmMotion<B>) {
+        if (free_count == 0) return;
+        ArmFreeMotion motion;
+        for (std::size_t k = 0; k < free_count; ++k) {
+          motion.times_s.push_back(targets[k].time_s - start_s);
+          motion.palm_path.push_back(targets[k].T_world_palm);
+        }
+        motion.T_world_palm_end = targets[free_count - 1].T_world_palm;
+        for (std::size_t k = free_count; k < targets.size(); ++k)
+          motion.then_palm.push_back(targets[k].T_world_palm);
+        motion.lift_m = lift_m;
+        motion.carried_palm = std::move(carried_palm);
+        motion.q_hand = targets[free_count - 1].q_target;
+        backend.plan_free_motion(motion);
+      } else {
+        (void)targets, (void)free_count, (void)start_s, (void)lift_m, (void)carried_palm;
+      }
+    };
+    const auto pre_contact = [](const PrimitiveTarget& t) {
+      return t.stage == PrimitiveStage::kPreContact;
+    };
+    plan_free_motion(
+        stages, static_cast<std::size_t>(std::count_if(stages.begin(), stages.end(), pre_contact)),
+        0.0, 0.0, {});
     Pose object_at_close_start = m.T_world_object_start;
     bool closing = false;
     // The first time the mechanism passes its threshold, in any stage: where the object was.
@@ -135,20 +174,37 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     const double carry_end_s = carry.empty() ? clock : carry.back().time_s;
     std::optional<double> dropped_at_s;
     if (m.grasp_shift_during_close_m > reward_params.drop_shift_m) dropped_at_s = carry_start_s;
-    follow(carry, clock, [&](const PrimitiveTarget& t) {
-      watch_threshold(t);
-      const Pose o = backend.object_pose();
-      if (!dropped_at_s &&
-          in_hand_shift(m.T_palm_object_after_grasp, inverse(backend.palm_pose()) * o,
-                        reward_params.rotation_length_m) > reward_params.drop_shift_m)
-        dropped_at_s = t.time_s;
-      m.max_height_gain_m = std::max(
-          m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
-      // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw
-      // is free).
-      const Vector3 up0 = m.T_world_object_start.linear().col(2), up = o.linear().col(2);
-      m.max_tilt_rad = std::max(m.max_tilt_rad, std::atan2(up0.cross(up).norm(), up0.dot(up)));
-    });
+    // A backend that plans its arm's motion does not carry a tool the close already lost (moved in
+    // the hand past the drop threshold, which makes the episode a drop whatever follows): its arm
+    // stops there, as a pipeline that checks its grasp before the carry would, instead of planning
+    // a carry to a goal pose the lost grasp puts anywhere.
+    const bool carried_by_planning_backend = backend_requirements::PlansArmMotion<B>;
+    if (!(carried_by_planning_backend && dropped_at_s)) {
+      std::vector<SceneBox> carried;
+      for (SceneBox b : task.object_boxes) {
+        b.T_frame_box = m.T_palm_object_after_grasp * b.T_frame_box;
+        carried.push_back(b);
+      }
+      const double move_end_s = carry_start_s + primitive.timing().move_s + 1e-9;
+      const auto in_move = [&](const PrimitiveTarget& t) { return t.time_s <= move_end_s; };
+      plan_free_motion(
+          carry, static_cast<std::size_t>(std::count_if(carry.begin(), carry.end(), in_move)),
+          carry_start_s, kCarryLiftM, std::move(carried));
+      follow(carry, clock, [&](const PrimitiveTarget& t) {
+        watch_threshold(t);
+        const Pose o = backend.object_pose();
+        if (!dropped_at_s &&
+            in_hand_shift(m.T_palm_object_after_grasp, inverse(backend.palm_pose()) * o,
+                          reward_params.rotation_length_m) > reward_params.drop_shift_m)
+          dropped_at_s = t.time_s;
+        m.max_height_gain_m = std::max(
+            m.max_height_gain_m, o.translation().z() - m.T_world_object_start.translation().z());
+        // Tilt: how far the object's own up axis has turned from where it pointed at the start (yaw
+        // is free).
+        const Vector3 up0 = m.T_world_object_start.linear().col(2), up = o.linear().col(2);
+        m.max_tilt_rad = std::max(m.max_tilt_rad, std::atan2(up0.cross(up).norm(), up0.dot(up)));
+      });
+    }
     m.held_fraction = !dropped_at_s ? 1.0
                       : carry_end_s > carry_start_s
                           ? (*dropped_at_s - carry_start_s) / (carry_end_s - carry_start_s)

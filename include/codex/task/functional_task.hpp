@@ -145,6 +145,7 @@ PrimitiveTask make_primitive_task(const BasicFunctionalTask<Hand>& task, const P
   t.T_world_object_goal = T_goal;
   t.p_act_object = task.actuation.p_act_object;
   t.d_act_object = task.actuation.d_act_object;
+  t.object_boxes = part_boxes(task.all_object_parts());
   return t;
 }
 
