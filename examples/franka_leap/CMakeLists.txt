@@ -3,6 +3,10 @@
 add_library(codex_franka_leap INTERFACE)
 target_include_directories(codex_franka_leap INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(codex_franka_leap INTERFACE codex::codex)
+# The arm's free motions planned as in simulation when OMPL is found (codex::ompl).
+if(TARGET codex::ompl)
+  target_link_libraries(codex_franka_leap INTERFACE codex::ompl)
+endif()
 find_package(Franka 0.9 QUIET)
 if(Franka_FOUND AND Franka_VERSION VERSION_LESS 0.10)
   target_link_libraries(codex_franka_leap INTERFACE Franka::Franka)
@@ -19,13 +23,14 @@ if(nlohmann_json_FOUND)
   install(TARGETS codex-run-policy RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
   if(CODEX_BUILD_TESTS AND TARGET codex-demo)
     # The policy codex-demo's smoke run saved, on the robot in dry run: every command logged.
-    # Candidate 0 of the smoke run: with codex's LEAP mount on the flange (2026-12-19,
-    # leap_palm_on_panda_flange) candidate 1's palm path asks the arm's continuous IK for a 0.59 rad
-    # joint jump between two 20 Hz targets, which codex-run-policy refuses as a branch switch. The
-    # smoke run uses the floating hand, which does not check reach (--robot panda would).
+    # Candidate 0 of the smoke run, with the bottle 5 cm forward and to the right of its nominal
+    # start: at the nominal start the planned approach to that candidate's pre-grasp pose finds
+    # no arm configuration clear of the plant by the planner's 1 cm (the palm approaches from the
+    # plant's side), and candidate 1 needs a change of IK branch the arm cannot make in stage 1's
+    # second within the palm's speed bound; codex-run-policy refuses both in its preflight.
     add_test(NAME examples.franka_leap.run_policy_dry_run
       COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-run-policy> -DINPUT=
-              "-DARGS=--task;${PROJECT_SOURCE_DIR}/examples/mujoco/tasks/spray_plant.json;--run;${CMAKE_BINARY_DIR}/examples/mujoco/demo_smoke/spray_plant;--candidate;0;--dry-run"
+              "-DARGS=--task;${PROJECT_SOURCE_DIR}/examples/mujoco/tasks/spray_plant.json;--run;${CMAKE_BINARY_DIR}/examples/mujoco/demo_smoke/spray_plant;--candidate;0;--dry-run;--object;0.05,-0.05,0,0"
               "-DEXPECT=arm target" "-DEXPECT_ERR=targets followed" -DEXPECT_RC=0
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.franka_leap.run_policy_dry_run PROPERTIES

@@ -25,6 +25,9 @@
 #include <codex/io/run_files.hpp>
 #include <codex/task/task_file.hpp>
 #include <codex/task/task_squeeze.hpp>
+#ifdef CODEX_HAS_OMPL
+#include <codex/task/scenery_shapes.hpp>
+#endif
 
 #include <cstring>
 #include <iostream>
@@ -249,6 +252,9 @@ int main(int argc, char** argv) {
     };
     franka_leap::RobotOptions options;
     if (base) options.ik.T_world_base.translation() = *base;
+#ifdef CODEX_HAS_OMPL
+    options.obstacles = scenery_shapes(task.target_parts);  // the scenery the planned motions avoid
+#endif
     // A policy that observes the start acts on where the object is, seen from the arm's base
     // (policy_observation); an older run's policy has one action per candidate.
     Eigen::VectorXd action = run_files.action;

@@ -5,6 +5,11 @@
 //                             the arm and the hand at that target must lie in the workspace
 //                             (codex/kinematics/arm_workspace.hpp: above the table), or the target
 //                             is refused and nothing is sent
+//   plan_free_motion(m)       (with OMPL) the primitive's free motions planned as in simulation
+//                             (BasicArmPlanner::plan_free_motion among the table and the task's
+//                             scenery, from the measured joints); the motion's commands then take
+//                             the plan's joint targets, each still checked as above; a motion that
+//                             cannot be planned throws before anything is sent
 //   advance(dt)               the palm's move to the new target over dt must keep under the
 //                             workspace's palm speed; then the arm's target is sent and dt passes:
 //                             the arm follows on its own 1 kHz loop; the hand is sent its (clipped,
@@ -18,8 +23,12 @@
 // Arm and Hand are parameters: FrankaArm (libfranka) or DryRunArm; LeapHandDriver or DryRunHand.
 #pragma once
 
+#include <codex/env/backend.hpp>
 #include <codex/kinematics/arm_motion.hpp>
 #include <codex/kinematics/arm_workspace.hpp>
+#ifdef CODEX_HAS_OMPL
+#include <codex/env/planned_arm_motion.hpp>
+#endif
 
 #include "leap_hand_driver.hpp"
 
@@ -94,6 +103,13 @@ struct RobotOptions {
   PalmIkOptions ik;
   ArmWorkspace workspace;           // what every target must keep to (the table, the palm's speed)
   double hand_period_s = 1.0 / 30;  // hand command + read rate (~30 Hz for all three quantities)
+#ifdef CODEX_HAS_OMPL
+  // The primitive's free motions planned (plan_free_motion) among the table and these obstacles
+  // (world frame: the task's scenery); off, every palm target goes through continuous IK.
+  bool plan_free_motions = true;
+  std::vector<SceneShape> obstacles;
+  ArmPlannerOptions planner;
+#endif
 };
 
 template <typename Arm, typename Hand>
@@ -126,7 +142,14 @@ class FrankaLeapRobot {
       detail::throw_bad_argument("q_target", detail::format_value(q), "must be 16 finite angles");
     // The one motion path (codex/kinematics/arm_motion.hpp, shared with the simulated arm): a
     // target the arm cannot meet is refused with the reason and nothing is sent.
-    const PalmIkSolution arm = ik_.solve(T_world_palm, pending_arm_target_.value_or(q_arm_target_));
+    PalmIkSolution arm;
+    Pose palm = T_world_palm;
+    if (planned_next_ < planned_.size()) {  // a planned free motion's target
+      arm.q = planned_[planned_next_++];
+      palm = ik_.palm_pose(arm.q);
+    } else {
+      arm = ik_.solve(T_world_palm, pending_arm_target_.value_or(q_arm_target_));
+    }
     if (!arm.ok()) throw HardwareError("franka", arm.message);
     // Within the hand's joint limits whatever the caller asks (the hand clips again as it sends).
     const Eigen::VectorXd q_hand =
@@ -135,10 +158,26 @@ class FrankaLeapRobot {
     const WorkspaceCheck inside =
         check_arm_configuration(options_.workspace, ik_, arm.q, &leap, q_hand);
     if (!inside.ok()) throw HardwareError("workspace", inside.why);
-    pending_palm_target_ = T_world_palm;
+    pending_palm_target_ = palm;
     pending_arm_target_ = arm.q;
     q_hand_target_ = q_hand;
   }
+
+#ifdef CODEX_HAS_OMPL
+  // PlansArmMotion: plans the next motion.times_s.size() commands from the measured joints.
+  void plan_free_motion(const ArmFreeMotion& motion) {
+    planned_.clear();
+    planned_next_ = 0;
+    if (!options_.plan_free_motions) return;
+    const FreeMotionPlan plan = plan_arm_free_motion(
+        ik_, motion, arm_->joint_positions(), options_.workspace, options_.obstacles,
+        options_.planner);
+    if (!plan.ok())
+      throw HardwareError("planner", std::string(arm_plan_failure_name(plan.failure)) + ": " +
+                                         plan.why);
+    planned_ = plan.joint_targets;
+  }
+#endif
 
   void advance(double dt) {
     if (!(dt >= 0)) detail::throw_bad_argument("dt", detail::format_value(dt), "must be >= 0");
@@ -207,6 +246,8 @@ class FrankaLeapRobot {
   double peak_palm_speed_m_s_ = 0;
   Eigen::VectorXd q_hand_target_;
   Pose object_pose_ = Pose::Identity();
+  std::vector<Vector7> planned_;  // the joint targets of the planned free motion under way
+  std::size_t planned_next_ = 0;
 };
 
 }  // namespace codex::franka_leap

@@ -6,16 +6,17 @@ find_package(nlohmann_json 3 QUIET)
 find_package(PNG QUIET)
 find_library(CODEX_EGL_LIBRARY EGL)
 find_path(CODEX_EGL_INCLUDE_DIR EGL/egl.h)
+# The simulated Panda plans its free motions with OMPL (codex::ompl, libompl-dev).
 if(NOT mujoco_FOUND OR NOT nlohmann_json_FOUND OR NOT PNG_FOUND OR NOT CODEX_EGL_LIBRARY
-   OR NOT CODEX_EGL_INCLUDE_DIR)
-  message(STATUS "codex: MuJoCo example skipped (needs libmujoco-dev, nlohmann-json3-dev, libpng-dev, libegl-dev)")
+   OR NOT CODEX_EGL_INCLUDE_DIR OR NOT TARGET codex::ompl)
+  message(STATUS "codex: MuJoCo example skipped (needs libmujoco-dev, nlohmann-json3-dev, libpng-dev, libegl-dev, libompl-dev)")
   return()
 endif()
 
 add_library(codex_mujoco INTERFACE)
 target_include_directories(codex_mujoco INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${CODEX_EGL_INCLUDE_DIR})
-target_link_libraries(codex_mujoco INTERFACE codex::codex codex::io mujoco::mujoco nlohmann_json::nlohmann_json
-                      PNG::PNG ${CODEX_EGL_LIBRARY})
+target_link_libraries(codex_mujoco INTERFACE codex::codex codex::io codex::ompl mujoco::mujoco
+                      nlohmann_json::nlohmann_json PNG::PNG ${CODEX_EGL_LIBRARY})
 target_compile_definitions(codex_mujoco INTERFACE
                            CODEX_MUJOCO_TASKS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tasks")
 add_library(codex::mujoco ALIAS codex_mujoco)

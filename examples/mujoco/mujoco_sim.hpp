@@ -18,12 +18,22 @@
 //                  real loop runs at 1 kHz, this one at the physics rate). A target the arm cannot
 //                  meet, or an arm link touching the table or the scenery, is a RobotFault: the arm
 //                  stops, robot_fault() reports it, and the executor ends the episode there.
+//                  The primitive's free motions (stage 1 to the pre-grasp pose; the carry's move to
+//                  the goal) are planned (plan_free_motion, PlansArmMotion): the end configuration
+//                  chosen so that continuous IK takes the targets after it, the path by OMPL among
+//                  the table and the task's scenery (the carried tool as its part boxes, lifted
+//                  kCarryLiftM first), and its joint targets replace IK of the primitive's straight
+//                  palm interpolation for those commands. A motion that cannot be planned is a
+//                  fault before the arm moves: no configuration, or none reached in the motion's
+//                  time within the palm's speed bound (ik), out of reach (unreachable), no
+//                  collision-free path (collision).
 #pragma once
 
 #include "mjcf_scene.hpp"
 
 #include <codex/env/backend.hpp>
 #include <codex/env/domain_randomisation.hpp>
+#include <codex/env/planned_arm_motion.hpp>
 
 #include <mujoco/mujoco.h>
 
@@ -213,6 +223,12 @@ struct MujocoSimOptions {
   // The Panda (scenes that have one): how its joints move and are held.
   MotionLimits arm_limits = MotionLimits::panda(0.5);
   JointImpedance arm_gains = JointImpedance::panda();
+  // Whether the arm's free motions are planned (plan_free_motion); off: every palm target goes
+  // through continuous IK, as before planning.
+  bool plan_arm_motion = true;
+  ArmPlannerOptions arm_planner;
+  ArmWorkspace arm_workspace;
+  std::vector<SceneShape> arm_obstacles;  // world frame: the task's scenery (make_sim_options)
 };
 
 class MujocoSim {
@@ -293,6 +309,8 @@ class MujocoSim {
     unstable_steps_ = 0;
     time_ = 0;
     fault_ = {};
+    planned_.clear();
+    planned_next_ = 0;
     mj_forward(m(), d);
   }
 
@@ -327,7 +345,9 @@ class MujocoSim {
     q_from_ = q_to_;
     palm_to_ = T_world_palm;
     q_to_ = q_target.cwiseMax(lower()).cwiseMin(upper());
-    if (model_->has_arm && !fault_.any()) {
+    if (model_->has_arm && !fault_.any() && planned_next_ < planned_.size()) {
+      shaper_.set_target(planned_[planned_next_++]);  // a planned free motion's target
+    } else if (model_->has_arm && !fault_.any()) {
       const PalmIkSolution arm = ik_.solve(T_world_palm, shaper_.target());
       if (arm.ok()) {
         shaper_.set_target(arm.q);
@@ -338,6 +358,23 @@ class MujocoSim {
         shaper_.set_target(shaper_.position());  // the arm stops where it is
       }
     }
+  }
+
+  // Plans the next motion.times_s.size() commands (PlansArmMotion); with an arm and planning on.
+  void plan_free_motion(const ArmFreeMotion& motion) {
+    if (!model_->has_arm || !options_.plan_arm_motion || fault_.any()) return;
+    // From where the arm is (at the end of the close the commanded palm may be pressed past
+    // where the object holds it).
+    const FreeMotionPlan plan =
+        plan_arm_free_motion(ik_, motion, arm_joint_positions(), options_.arm_workspace,
+                             options_.arm_obstacles, options_.arm_planner);
+    planned_.clear();
+    planned_next_ = 0;
+    if (!plan.ok()) {
+      fault_ = free_motion_fault(plan);
+      return;
+    }
+    planned_ = plan.joint_targets;
   }
 
   void advance(double dt) {
@@ -566,6 +603,8 @@ class MujocoSim {
   PalmIk ik_;
   JointMotionShaper shaper_;
   Vector7 q_arm_home_ = Vector7::Zero();
+  std::vector<Vector7> planned_;  // the joint targets of the planned free motion under way
+  std::size_t planned_next_ = 0;
   RobotFaultReport fault_;
 };
 

@@ -17,6 +17,7 @@
 #include <codex/eval/evaluation.hpp>
 #include <codex/eval/grasp_selection.hpp>
 #include <codex/task/goal_search.hpp>
+#include <codex/task/scenery_shapes.hpp>
 #include <codex/task/task_grasps.hpp>
 
 #include <memory>
@@ -24,10 +25,11 @@
 namespace codex::mujoco {
 
 // The hand's home pose: 0.3 m above the object's start, palm level; the task's domain
-// randomisation.
+// randomisation; the task's scenery as the arm planner's obstacles.
 inline MujocoSimOptions make_sim_options(const TaskSpec& task) {
   MujocoSimOptions o;
   o.randomisation = task.randomisation;
+  o.arm_obstacles = scenery_shapes(task.target_parts);
   o.T_world_palm_home = make_pose<double>(
       Matrix3::Identity(), task.T_world_object_start.translation() + Vector3(0, 0, 0.3));
   return o;
