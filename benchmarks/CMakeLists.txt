@@ -61,4 +61,10 @@ endif()
 # Simulation throughput of the MuJoCo adapter, floating hand and Panda (needs the MuJoCo example).
 if(TARGET codex::mujoco)
   codex_add_benchmark(simulation_throughput_benchmark LIBS codex::mujoco)
+  # Not a timing benchmark: where and why the simulated arm stops on a run's candidates.
+  if(TARGET codex::ompl)
+    add_executable(arm_reach_diagnosis arm_reach_diagnosis.cpp)
+    target_link_libraries(arm_reach_diagnosis PRIVATE codex::mujoco codex::ompl
+                          codex_project_warnings)
+  endif()
 endif()
