@@ -458,12 +458,12 @@ class BasicArmPlanner {
   }
 
   // The free motion from q_start (see FreeMotionRequest): the lift by continuous IK; the end
-  // configuration at T_world_palm_end, the one from which continuous IK takes every pose of
-  // then_palm: first the IK solution from the lift's end (the arm's own branch), else where
-  // continuous IK from q_start along palm_path ends, else, among the solutions from ik_seeds
-  // random seeds, the nearest the lift's end that has a path (up to three tried); then the transit
-  // planned to it. Refused with the reason when no configuration or path
-  // does.
+  // configuration at T_world_palm_end, one from which continuous IK takes every pose of then_palm
+  // and to which a transit is planned that keeps the palm within the workspace's speed bound:
+  // first where continuous IK from q_start along palm_path ends, else the IK solution from the
+  // lift's end (the arm's own branch), else, among the solutions from ik_seeds random seeds, the
+  // nearest the lift's end (up to five tried). Refused with the reason when none does. Refused with
+  // the reason when no configuration or path does.
   FreeMotionPlan plan_free_motion(const Vector7& q_start, const FreeMotionRequest& r) const {
     validate(r);
     FreeMotionPlan out;
@@ -509,79 +509,25 @@ class BasicArmPlanner {
       }
       return true;
     };
-    std::vector<Vector7> ends;
     IkOptions o;
     o.restarts = 0;
     std::mt19937_64 gen(options_.ik_seed);
     const Pose target = inverse(ik_.options().T_world_base) * r.T_world_palm_end;
-    {
-      const PalmIkSolution own = ik_.solve(r.T_world_palm_end, q_transit);
-      if (own.failure == ArmTargetFailure::kUnreachable)
-        return refuse(ArmPlanFailure::kUnreachable, own.message);
-      const IkResult direct = ik_.arm().inverse_kinematics(target, q_transit, gen, o);
-      if (direct.success && is_valid(direct.q) && follows(direct.q)) ends.push_back(direct.q);
-    }
-    std::string last_why = follow_why.empty() ? "no IK solution met the pose" : follow_why;
-    int met = 0, valid = 0;
-    if (ends.empty() && !r.palm_path.empty()) {  // the motion's own path, tracked
-      Vector7 tracked = q_start;
-      bool tracks = true;
-      for (const Pose& p : r.palm_path) {
-        const PalmIkSolution next = ik_.solve(p, tracked);
-        if (!next.ok()) {
-          tracks = false;
-          break;
-        }
-        tracked = next.q;
-      }
-      if (tracks && is_valid(tracked) && follows(tracked)) ends.push_back(tracked);
-    }
-    if (ends.empty()) {
-      std::uniform_real_distribution<double> u(0.0, 1.0);
-      for (int k = 0; k < options_.ik_seeds; ++k) {
-        Vector7 seed;
-        for (int i = 0; i < 7; ++i)
-          seed(i) =
-              PandaLimits::kQMin[i] + u(gen) * (PandaLimits::kQMax[i] - PandaLimits::kQMin[i]);
-        const IkResult sol = ik_.arm().inverse_kinematics(target, seed, gen, o);
-        if (!sol.success) continue;
-        ++met;
-        std::string why;
-        if (!is_valid(sol.q, &why)) {
-          last_why = why;
-          continue;
-        }
-        ++valid;
-        if (!follows(sol.q)) {
-          last_why = follow_why;
-          continue;
-        }
-        ends.push_back(sol.q);
-      }
-      const auto distance = [&](const Vector7& a) { return (a - q_transit).cwiseAbs().maxCoeff(); };
-      std::sort(ends.begin(), ends.end(),
-                [&](const Vector7& a, const Vector7& b) { return distance(a) < distance(b); });
-    }
-    if (ends.empty())
-      return refuse(ArmPlanFailure::kNoIkSolution,
-                    "no configuration at the palm pose " +
-                        detail::format_value(Vector3(r.T_world_palm_end.translation()), 4) +
-                        " takes the targets after it, from " +
-                        std::to_string(options_.ik_seeds + 1) + " IK seeds (" +
-                        std::to_string(met) + " met the pose, " + std::to_string(valid) +
-                        " of them in the workspace and clear of the obstacles; the last refused: " +
-                        last_why + ")");
-    // The transit to each end configuration in turn (up to five): planned, its path stretched over
-    // the motion's time, and its palm kept within the workspace's speed bound between targets (a
-    // path to another IK branch can swing the palm faster than the primitive's own motion).
+    if (ik_.solve(r.T_world_palm_end, q_transit).failure == ArmTargetFailure::kUnreachable)
+      return refuse(ArmPlanFailure::kUnreachable, ik_.solve(r.T_world_palm_end, q_transit).message);
+    // The transit to an end configuration: planned, its path stretched over the motion's time, and
+    // its palm kept within the workspace's speed bound between targets (a path to another IK
+    // branch can swing the palm faster than the primitive's own motion).
     const std::vector<Vector7> lift_targets = out.joint_targets;
     ArmPlanFailure failure = ArmPlanFailure::kNone;
     std::string why;
-    for (std::size_t e = 0; e < std::min<std::size_t>(ends.size(), 5); ++e) {
-      const ArmPlan plan = this->plan(q_transit, ends[e]);
+    int tried = 0;
+    const auto transit_to = [&](const Vector7& q_end) {
+      ++tried;
+      const ArmPlan plan = this->plan(q_transit, q_end);
       if (!plan.ok()) {
         if (failure == ArmPlanFailure::kNone) failure = plan.failure, why = plan.why;
-        continue;
+        return false;
       }
       std::vector<Vector7> targets = lift_targets;
       for (std::size_t k = n_lift; k < r.times_s.size(); ++k) {
@@ -598,18 +544,75 @@ class BasicArmPlanner {
         previous = palm;
       }
       if (!speed.ok()) {
-        failure = ArmPlanFailure::kTooFast;
-        why = "the planned motion to end configuration " + std::to_string(e + 1) + " of " +
-              std::to_string(ends.size()) + ": " + speed.why;
-        continue;
+        if (failure == ArmPlanFailure::kNone || failure == ArmPlanFailure::kTooFast)
+          failure = ArmPlanFailure::kTooFast, why = "the planned motion to end configuration " +
+                                                    std::to_string(tried) + ": " + speed.why;
+        return false;
       }
       out.joint_targets = std::move(targets);
       out.q_end = plan.waypoints.back();
       out.planned = plan.waypoints.size() > 2;
       out.transit_duration_s = plan.duration_s();
-      return out;
+      return true;
+    };
+    // First where continuous IK along the motion's own path ends (what following the primitive's
+    // palm path would give), then the IK solution from the lift's end (the arm's own branch).
+    if (!r.palm_path.empty()) {
+      Vector7 tracked = q_start;
+      bool tracks = true;
+      for (const Pose& p : r.palm_path) {
+        const PalmIkSolution next = ik_.solve(p, tracked);
+        if (!next.ok()) {
+          tracks = false;
+          break;
+        }
+        tracked = next.q;
+      }
+      if (tracks && is_valid(tracked) && follows(tracked) && transit_to(tracked)) return out;
     }
-    return refuse(failure, why);
+    {
+      const IkResult direct = ik_.arm().inverse_kinematics(target, q_transit, gen, o);
+      if (direct.success && is_valid(direct.q) && follows(direct.q) && transit_to(direct.q))
+        return out;
+    }
+    // Then the solutions from random seeds, nearest the lift's end first (up to five tried).
+    std::string last_why = follow_why.empty() ? "no IK solution met the pose" : follow_why;
+    int met = 0, valid = 0;
+    std::vector<Vector7> ends;
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (int k = 0; k < options_.ik_seeds; ++k) {
+      Vector7 seed;
+      for (int i = 0; i < 7; ++i)
+        seed(i) = PandaLimits::kQMin[i] + u(gen) * (PandaLimits::kQMax[i] - PandaLimits::kQMin[i]);
+      const IkResult sol = ik_.arm().inverse_kinematics(target, seed, gen, o);
+      if (!sol.success) continue;
+      ++met;
+      std::string invalid;
+      if (!is_valid(sol.q, &invalid)) {
+        last_why = invalid;
+        continue;
+      }
+      ++valid;
+      if (!follows(sol.q)) {
+        last_why = follow_why;
+        continue;
+      }
+      ends.push_back(sol.q);
+    }
+    const auto distance = [&](const Vector7& a) { return (a - q_transit).cwiseAbs().maxCoeff(); };
+    std::sort(ends.begin(), ends.end(),
+              [&](const Vector7& a, const Vector7& b) { return distance(a) < distance(b); });
+    for (std::size_t e = 0; e < std::min<std::size_t>(ends.size(), 5); ++e)
+      if (transit_to(ends[e])) return out;
+    if (tried > 0) return refuse(failure, why);
+    return refuse(ArmPlanFailure::kNoIkSolution,
+                  "no configuration at the palm pose " +
+                      detail::format_value(Vector3(r.T_world_palm_end.translation()), 4) +
+                      " takes the targets after it, from " + std::to_string(options_.ik_seeds + 1) +
+                      " IK seeds and the motion's own " + "path (" + std::to_string(met) +
+                      " met the pose, " + std::to_string(valid) +
+                      " of them in the workspace and clear of the obstacles; the last refused: " +
+                      last_why + ")");
   }
 
   // The IK solution plan_to_palm plans to, or nullopt with the reason in `failed`.
