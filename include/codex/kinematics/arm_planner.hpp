@@ -513,8 +513,9 @@ class BasicArmPlanner {
     o.restarts = 0;
     std::mt19937_64 gen(options_.ik_seed);
     const Pose target = inverse(ik_.options().T_world_base) * r.T_world_palm_end;
-    if (ik_.solve(r.T_world_palm_end, q_transit).failure == ArmTargetFailure::kUnreachable)
-      return refuse(ArmPlanFailure::kUnreachable, ik_.solve(r.T_world_palm_end, q_transit).message);
+    if (const PalmIkSolution own = ik_.solve(r.T_world_palm_end, q_transit);
+        own.failure == ArmTargetFailure::kUnreachable)
+      return refuse(ArmPlanFailure::kUnreachable, own.message);
     // The transit to an end configuration: planned, its path stretched over the motion's time, and
     // its palm kept within the workspace's speed bound between targets (a path to another IK
     // branch can swing the palm faster than the primitive's own motion).
