@@ -52,6 +52,18 @@ add_test(NAME package.fetch_content
 set_tests_properties(package.find_package package.add_subdirectory package.fetch_content
                      PROPERTIES LABELS package)
 
+# The headline tables of README.md and benchmarks/README.md against the committed result files
+# (benchmarks/tables.py --check), and the generator's own tests. Standard-library Python only.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME documents.tables_check
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/tables.py --check
+            --root ${PROJECT_SOURCE_DIR})
+  add_test(NAME documents.tables_test
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/documents/tables_test.py)
+  set_tests_properties(documents.tables_check documents.tables_test PROPERTIES LABELS documents)
+endif()
+
 codex_add_test(grasp wrench_matrix)
 codex_add_test(grasp min_weight_lp)
 codex_add_test(grasp min_weight)
