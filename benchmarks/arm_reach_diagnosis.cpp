@@ -6,14 +6,19 @@
 // workspace). "continuous IK lost it" (a configuration exists) is what planning to a chosen
 // configuration fixes; "no configuration" is what only a different grasp or goal fixes.
 //
-//   arm_reach_diagnosis TASK_FILE RUN_DIR [TRIALS] [--no-plan]
+//   arm_reach_diagnosis TASK_FILE RUN_DIR [TRIALS] [--no-plan | --reach]
 // --no-plan: every palm target by continuous IK, as before the free motions were planned.
+// --reach: how well the per-start grasp choice's static reach check (codex/eval/grasp_reach.hpp,
+// MujocoSim::palm_reach_check) predicts the arm faults of the trials, what it costs per check, and
+// from how many starts no candidate passes it.
 #include "pipeline.hpp"
 
 #include <codex/io/run_files.hpp>
 #include <codex/kinematics/arm_planner.hpp>
 #include <codex/task/task_squeeze.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -24,7 +29,7 @@ using namespace codex::mujoco;
 
 int main(int argc, char** argv) {
   if (argc < 3 || std::string(argv[1]) == "--help") {
-    std::cout << "usage: arm_reach_diagnosis TASK_FILE RUN_DIR [TRIALS] [--no-plan]\n"
+    std::cout << "usage: arm_reach_diagnosis TASK_FILE RUN_DIR [TRIALS] [--no-plan | --reach]\n"
                  "Runs every candidate of RUN_DIR (goal.json, candidates.json) with the zero\n"
                  "residual on the simulated Panda from TRIALS randomised starts (default 30) and\n"
                  "tells, for each trial the arm stopped, the stage and whether any arm\n"
@@ -36,6 +41,7 @@ int main(int argc, char** argv) {
     const std::filesystem::path dir = argv[2];
     const int trials = argc > 3 ? std::stoi(argv[3]) : 30;
     const bool plan = !(argc > 4 && std::string(argv[4]) == "--no-plan");
+    const bool reach_mode = argc > 4 && std::string(argv[4]) == "--reach";
     const LeapHand hand;
     const auto model = MujocoModel::from_string(scene_mjcf(hand, task, SceneRobot::kPanda),
                                                 task.mechanism.joint_name);
@@ -57,6 +63,46 @@ int main(int argc, char** argv) {
       return planner.palm_goal(from, T, &why).has_value();
     };
     const auto starts = trial_start_poses(task, trials, 20261222);
+    if (reach_mode) {
+      const PalmReachCheck check = sim.palm_reach_check();
+      std::size_t checks = 0;
+      double check_s = 0;
+      const PalmReachCheck timed = [&](const Pose& T, std::string* why) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const bool ok = check(T, why);
+        check_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        ++checks;
+        return ok;
+      };
+      const Pose home = make_sim_options(task).T_world_palm_home;
+      std::vector<int> none_reachable(starts.size(), 1);
+      int pass_fault = 0, pass_clear = 0, fail_fault = 0, fail_clear = 0;
+      for (std::size_t c = 0; c < candidates.size(); ++c) {
+        int passed = 0;
+        for (std::size_t k = 0; k < starts.size(); ++k) {
+          const bool ok = check_grasp_reach(
+              grasp_palm_poses(primitive, candidates[c], starts[k], T_goal, home), timed).ok();
+          sim.reset(starts[k], 1000 + static_cast<std::uint64_t>(k));
+          execute_primitive(sim, primitive, candidates[c], BasicPrimitiveParameters<LeapHand>{},
+                            ptask, reward);
+          const bool fault = sim.robot_fault().any();
+          passed += ok;
+          if (ok) none_reachable[k] = 0;
+          (ok ? (fault ? pass_fault : pass_clear) : (fault ? fail_fault : fail_clear)) += 1;
+        }
+        std::printf("candidate %zu: the check passes from %d of %zu starts\n", c, passed,
+                    starts.size());
+      }
+      std::printf("check passed: %d trials, %d of them stopped on the arm; check refused: %d "
+                  "trials, %d of them stopped on the arm\n",
+                  pass_fault + pass_clear, pass_fault, fail_fault + fail_clear, fail_fault);
+      std::printf("starts from which no candidate passes: %d of %zu\n",
+                  static_cast<int>(std::count(none_reachable.begin(), none_reachable.end(), 1)),
+                  starts.size());
+      std::printf("%zu reach checks, %.2f ms each on average\n", checks,
+                  1e3 * check_s / static_cast<double>(std::max<std::size_t>(1, checks)));
+      return 0;
+    }
     const char* stage_names[] = {"", "pre-contact", "approach", "close", "move+actuate"};
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       std::map<std::string, int> counts;

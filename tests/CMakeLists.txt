@@ -144,6 +144,7 @@ codex_add_test(env hand_generic)
 codex_add_test(env simulator_conformance)
 codex_add_test(env domain_randomisation)
 codex_add_test(eval evaluation)
+codex_add_test(eval grasp_reach)
 # A backend missing a member must fail to compile with a message naming it.
 get_target_property(codex_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set(codex_compile_fail_includes -I${PROJECT_SOURCE_DIR}/include)

@@ -6,7 +6,8 @@
 //                    [--robot-ip IP] [--base X,Y,Z] [--object X,Y,Z,YAW_DEG] [--log FILE]
 //
 // DIR is codex-demo's output folder for the task (goal.json, candidates.json, policy.json); without
-// --candidate the grasp codex-demo chose for the policy runs. The
+// --candidate the grasp codex-demo chose for the policy runs (for a run that chose the grasp per
+// start, the first in its order the arm reaches from the object's pose, as codex-demo tested). The
 // object's start pose defaults to the task's nominal start; give the measured one with --object.
 // Before anything is connected, the object's start and goal poses must lie in the arm's workspace
 // (codex/kinematics/arm_workspace.hpp) and the whole run is executed once on the dry-run arm and
@@ -26,6 +27,8 @@
 #include <codex/task/task_file.hpp>
 #include <codex/task/task_squeeze.hpp>
 #ifdef CODEX_HAS_OMPL
+#include <codex/eval/grasp_reach.hpp>
+#include <codex/kinematics/arm_planner.hpp>
 #include <codex/task/scenery_shapes.hpp>
 #endif
 
@@ -50,7 +53,9 @@ constexpr const char* kUsage =
     "executed dry (the preflight) with every target checked: IK, the arm and hand above the "
     "table,\n"
     "the palm's speed. Nothing moves otherwise.\n"
-    "  --candidate K     the grasp to run (default: the one codex-demo chose for the policy)\n"
+    "  --candidate K     the grasp to run (default: the one codex-demo chose for the policy; for\n"
+    "                    a run that chose one per start, the first in its order the arm reaches\n"
+    "                    from the object's pose)\n"
     "  --hand-device     the LEAP hand's serial port (default /dev/ttyUSB0); --baud (4000000)\n"
     "  --goal-current    the servos' current limit in mA (default 350, at most 550)\n"
     "  --robot-ip        the Panda's address (needed unless --dry-run; needs libfranka)\n"
@@ -124,6 +129,17 @@ struct ValidatedRun {
   // the base frame it was trained to observe from.
   std::optional<PolicySnapshot<float>> network;
   Pose T_world_robot_base_trained = Pose::Identity();
+  // Every candidate and its action, and the grasp choice's order, for the grasp per start.
+  std::vector<PrimitiveCandidate> candidates;
+  std::vector<Eigen::VectorXd> actions;
+  std::vector<std::size_t> candidate_order;
+  bool grasp_per_start = false;
+  bool candidate_given = false;  // --candidate
+  void use(std::size_t c) {
+    candidate_index = c;
+    candidate = candidates.at(c);
+    action = actions.at(c);
+  }
 };
 
 ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& dir,
@@ -144,6 +160,10 @@ ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& d
                   std::to_string(candidates.size()) + " candidates (0 to " +
                   std::to_string(candidates.size() - 1) + ")");
     out.candidate_index = static_cast<std::size_t>(*wanted);
+    out.candidate_given = true;
+  } else if (policy.grasp_per_start) {
+    // Chosen for the object's pose once it is known (grasp_for_start).
+    out.candidate_index = policy.candidate_order.front();
   } else {
     // Without --candidate: the grasp codex-demo chose for the policy (older runs: the first).
     out.candidate_index = policy.chosen_candidate.value_or(0);
@@ -154,8 +174,43 @@ ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& d
   out.action = policy.actions[out.candidate_index];
   out.network = policy.network;
   out.T_world_robot_base_trained = policy.T_world_robot_base;
+  out.candidates = candidates;
+  out.actions = policy.actions;
+  out.candidate_order = policy.candidate_order;
+  out.grasp_per_start = policy.grasp_per_start;
   return out;
 }
+
+// The grasp for the object's pose, as codex-demo chose it in every test trial: the first
+// candidate in the grasp choice's order whose pre-grasp, grasp and palm at the goal the arm
+// reaches (codex/eval/grasp_reach.hpp), checked with the planner's own reach check among the table
+// and the scenery from the ready configuration. With none reachable, the first in the order (the
+// preflight then refuses it with the reason).
+#ifdef CODEX_HAS_OMPL
+std::size_t grasp_for_start(const FunctionalTask& task, const franka_leap::RobotOptions& options,
+                            const ValidatedRun& run, const Pose& T_object, const Pose& T_goal,
+                            const Vector7& q_ready) {
+  const LeapHand hand;
+  const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+  ArmPlanningScene scene;
+  scene.workspace = options.workspace;
+  scene.obstacle_shapes = options.obstacles;
+  const BasicArmPlanner<LeapHand> planner(PalmIk(options.ik), std::move(scene), options.planner);
+  const PalmReachCheck reaches = [&](const Pose& T, std::string* why) {
+    return planner.reaches_palm(q_ready, T, why);
+  };
+  const PerStartChoice choice = choose_per_start(
+      primitive, with_squeeze(task, primitive, run.candidates), run.candidate_order, {T_object},
+      T_goal, planner.ik().palm_pose(q_ready), reaches);
+  std::cerr << "codex-run-policy: candidate " << choice.candidate.front()
+            << (choice.reachable.front()
+                    ? " (the first in the grasp choice's order the arm reaches from the object's "
+                      "pose)\n"
+                    : " (the first in the grasp choice's order: the arm reaches none from the "
+                      "object's pose)\n");
+  return choice.candidate.front();
+}
+#endif
 
 }  // namespace
 
@@ -208,9 +263,8 @@ int main(int argc, char** argv) {
   if (task_file.empty() || run_dir.empty()) usage("--task and --run are required");
   try {
     const FunctionalTask task = io::load_functional_task(task_file);
-    const ValidatedRun run_files = load_run(task, run_dir, candidate_index);
+    ValidatedRun run_files = load_run(task, run_dir, candidate_index);
     const Pose& T_goal = run_files.T_goal;
-    const PrimitiveCandidate& candidate = run_files.candidate;
     Pose T_object = task.T_world_object_start;
     if (object)
       T_object = make_pose<double>(
@@ -252,9 +306,27 @@ int main(int argc, char** argv) {
     };
     franka_leap::RobotOptions options;
     if (base) options.ik.T_world_base.translation() = *base;
+    // A comfortable start: elbow up, the palm above the table.
+    Vector7 q_ready;
+    q_ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
 #ifdef CODEX_HAS_OMPL
     options.obstacles = scenery_shapes(task.target_parts);  // the scenery the planned motions avoid
 #endif
+    // The grasp for where the object is, when the run chose one per start; the object's poses are
+    // checked first, so the reach check sees only poses in the workspace.
+    check_object_poses(task, options, T_object, object ? "--object" : "the task's nominal start",
+                       T_goal);
+    if (run_files.grasp_per_start && !run_files.candidate_given) {
+#ifdef CODEX_HAS_OMPL
+      run_files.use(grasp_for_start(task, options, run_files, T_object, T_goal, q_ready));
+#else
+      std::cerr << "codex-run-policy: built without OMPL, so without the arm's reach check: "
+                   "candidate "
+                << run_files.candidate_index
+                << " (the first in the grasp choice's order) runs from every pose\n";
+#endif
+    }
+    const PrimitiveCandidate& candidate = run_files.candidate;
     // A policy that observes the start acts on where the object is, seen from the arm's base
     // (policy_observation); an older run's policy has one action per candidate.
     Eigen::VectorXd action = run_files.action;
@@ -273,14 +345,8 @@ int main(int argc, char** argv) {
                   << " m from where the policy was trained to see it from; where the object "
                      "stands relative to the arm is then outside what it was trained on\n";
     }
-    // A comfortable start: elbow up, the palm above the table.
-    Vector7 q_ready;
-    q_ready << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
-
-    // Nothing is connected until the object's poses pass, and the hand is not started nor the arm
-    // sent a target until the preflight from the arm's measured joints has passed.
-    check_object_poses(task, options, T_object, object ? "--object" : "the task's nominal start",
-                       T_goal);
+    // Nothing is connected until the object's poses pass (above), and the hand is not started
+    // nor the arm sent a target until the preflight from the arm's measured joints has passed.
 
     const auto report = [&](auto& robot, std::size_t targets) {
       std::cerr << "codex-run-policy: " << targets << " targets followed; palm ended at "

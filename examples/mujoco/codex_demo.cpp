@@ -59,6 +59,7 @@
 #include <csignal>
 #include <iostream>
 #include <map>
+#include <numeric>
 #include <optional>
 
 namespace {
@@ -80,7 +81,7 @@ int g_ranks_on_this_host = 1;
 constexpr const char* kUsage =
     "usage: codex-demo --task NAME|FILE.json | --all  [--budget EPISODES] [--trials N]\n"
     "                  [--seed S] [--threads T] [--envs N] [--candidates N|FILE] [--out DIR]\n"
-    "                  [--resume] [--no-render] [--video N] [--tasks-dir DIR]\n"
+    "                  [--resume] [--no-render] [--video N] [--tasks-dir DIR] [--one-grasp]\n"
     "                  [--robot floating|panda] [--synthesis-solver nlopt|codex]\n"
     "                  [--scorer geometric|vlm] [--proposer cem|pivot|vlm] [--vlm-url URL]\n"
     "                  [--vlm-model NAME] [--vlm-prompts DIR] [--vlm-timeout S]\n"
@@ -93,6 +94,12 @@ constexpr const char* kUsage =
     "                    still rises, up to --budget-limit (codex/rl/adaptive_budget.hpp)\n"
     "  --budget-limit N  the most episodes training may take (default 2 x --budget)\n"
     "  --fixed-budget    train exactly --budget episodes       --trials N  test starts (50)\n"
+    "  --one-grasp       the policy's chosen grasp from every start, and a screening blind to\n"
+    "                    reach (default with the arm: from each start the first candidate, in\n"
+    "                    the grasp choice's order, whose pre-grasp, grasp and palm at the goal\n"
+    "                    the arm reaches; training draws among the candidates the arm reaches\n"
+    "                    from each episode's start; the screening scores a candidate by the\n"
+    "                    share of the start region it reaches)\n"
     "  --seed S          seed (1)  --threads T  threads (all cores)  --envs N  environments (16)\n"
     "  --candidates N|FILE  grasp candidates to synthesise (5), or a file of them (for example\n"
     "                    codex-synthesize's output for the task's object and actuator)\n"
@@ -150,6 +157,10 @@ struct Options {
   double drop_credit = 0.2;  // CreditDropsWhenReturnsAreZero's credit; 0: never
   std::filesystem::path candidates_file;  // given candidates instead of synthesis
   SceneRobot robot = SceneRobot::kPanda;
+  // The grasp for each start among the kept candidates, the first the arm reaches in the
+  // pipeline's order (codex/eval/grasp_reach.hpp), in screening, training and testing;
+  // --one-grasp: one candidate for every start and a screening blind to reach, as before.
+  bool grasp_per_start = true;
 #ifdef CODEX_DEMO_HAS_VLM
   std::filesystem::path vlm_prompts = CODEX_VLM_PROMPTS_DIR;
 #else
@@ -256,14 +267,44 @@ void write_json(const std::filesystem::path& path, const json& j) {
 
 const char* finger_name(std::optional<LeapFinger> f) { return f ? leap_finger_name(*f) : "none"; }
 
+// "candidate 2 x31, candidate 0 x19" in the order's sequence, for the report's sentence.
+std::string per_start_use(const PerStartChoice& choice, const std::vector<std::size_t>& order) {
+  std::string out;
+  for (std::size_t c : order) {
+    const auto n = std::count(choice.candidate.begin(), choice.candidate.end(), c);
+    if (n == 0) continue;
+    out += (out.empty() ? "" : ", ") + std::string("candidate ") + std::to_string(c) + " x" +
+           std::to_string(n);
+  }
+  return out;
+}
+
+// A per-start grasp choice as report.json records it: the candidate of each test start, how often
+// each was used, and the starts from which the arm reaches none.
+json per_start_json(const PerStartChoice& choice, std::size_t n_candidates) {
+  std::vector<std::size_t> used(n_candidates, 0);
+  for (std::size_t c : choice.candidate) ++used.at(c);
+  return {{"candidate_per_start", choice.candidate},
+          {"starts_per_candidate", used},
+          {"unreachable_starts", choice.unreachable_starts()},
+          {"reach_checks", choice.checks}};
+}
+
 struct TaskReport {
   std::string name;
   EvaluationSummary analytic_average, analytic_oracle;
-  EvaluationSummary policy;                  // the policy with its chosen grasp
+  EvaluationSummary policy;                  // the policy with its grasp (per start, or chosen)
   EvaluationSummary policy_every_candidate;  // the policy with each candidate in turn
   std::size_t chosen_candidate = 0;
   std::size_t oracle_candidate = 0;         // the best Analytical candidate
   std::vector<EvaluationSummary> analytic_per_candidate;  // each candidate's zero action
+  // The grasp per start (codex/eval/grasp_reach.hpp), when the run chooses one: the policy's, in
+  // the grasp choice's order (chosen_candidate first), and the Analytical baseline's, in the
+  // screening's order (candidate 0 first), with what each did over the test starts.
+  bool grasp_per_start = false;
+  std::vector<std::size_t> policy_order;
+  PerStartChoice policy_per_start, analytic_per_start;
+  EvaluationSummary analytic_per_start_summary;
   // The policy validated below its zero action (graded_better), so the zero action of the chosen
   // candidate is what was tested as the policy; with the validations of both.
   bool zero_action_tested = false;
@@ -525,6 +566,12 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
     sel.screening.keep = static_cast<std::size_t>(o.candidates);
     sel.screening.seed = o.seed + kScreeningSeedOffset;
     sel.screening.num_threads = r.threads;
+    if (o.grasp_per_start && r.model->has_arm) {
+      // Screened where the arm reaches each candidate, scored by how much of the start region it
+      // reaches (codex/eval/grasp_screening.hpp).
+      sel.screening.reach = MujocoSim(r.model, make_sim_options(task)).palm_reach_check();
+      sel.screening.T_world_palm_home = make_sim_options(task).T_world_palm_home;
+    }
     const int n_options = static_cast<int>(task.force_closure_options.size());
     std::optional<ProgressBar> bar;
     int bar_round = -1;
@@ -561,6 +608,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
            {"holds_without_actuation_finger", g.holds_without_actuation_finger},
            {"round", selection.round_of[i]},
            {"score", screening.score[i]},
+           {"reach_fraction", screening.reach_fraction[i]},
            {"summary", summary_json(screening.per_candidate[i])},
            {"held", static_cast<bool>(selection.held[i])},
            {"kept", kept[i]}});
@@ -575,6 +623,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
       c["worst_constraint"] = g.constraints.worst();
       c["solve_time_s"] = g.solve_time_s;
       c["screening_score"] = screening.score[k];
+      c["screening_reach_fraction"] = screening.reach_fraction[k];
       c["synthesis_round"] = selection.round_of[k];
       list.push_back(c);
     }
@@ -635,6 +684,9 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
                            {"screening", {{"starts", sel.screening.starts},
                                           {"seed", sel.screening.seed},
                                           {"drop_credit", sel.screening.drop_credit},
+                                          {"reach_starts", sel.screening.reach
+                                                               ? json(sel.screening.reach_starts)
+                                                               : json(nullptr)},
                                           {"screened", screened}}}});
   }
   return candidates;
@@ -702,14 +754,38 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
   out.analytic_per_candidate = per_candidate;
   for (std::size_t i = 0; i < starts.size(); ++i)
     out.oracle_trials.push_back(episodes[out.oracle_candidate * starts.size() + i].reward);
+  // The baseline as a pipeline that sees the object's pose runs it: from each start the first
+  // candidate in the screening's order (best first) whose palm poses the arm reaches. Its trial
+  // from start i is the one already run with that candidate from start i.
+  out.grasp_per_start = r.o.grasp_per_start && r.model->has_arm;
+  if (out.grasp_per_start) {
+    std::vector<std::size_t> order(candidates.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    out.analytic_per_start =
+        choose_per_start(primitive, candidates, order, starts, T_goal,
+                         make_sim_options(task).T_world_palm_home,
+                         MujocoSim(r.model, make_sim_options(task)).palm_reach_check());
+    std::vector<EpisodeResult> picked;
+    for (std::size_t i = 0; i < starts.size(); ++i)
+      picked.push_back(episodes[out.analytic_per_start.candidate[i] * starts.size() + i]);
+    out.analytic_per_start_summary = summarise(picked);
+  }
   json per = json::array();
   for (const auto& s : per_candidate) per.push_back(summary_json(s));
   bar.finish("success " + percent(out.analytic_average.success) + " average, " +
-             percent(out.analytic_oracle.success) + " best candidate, " +
-             format(seconds_since(t0)) + " s");
+             percent(out.analytic_oracle.success) + " best candidate" +
+             (out.grasp_per_start
+                  ? ", " + percent(out.analytic_per_start_summary.success) + " with a grasp per start"
+                  : std::string()) +
+             ", " + format(seconds_since(t0)) + " s");
   r.report["analytic"] = {{"average", summary_json(out.analytic_average)},
                           {"oracle", summary_json(out.analytic_oracle)},
                           {"per_candidate", per}};
+  if (out.grasp_per_start) {
+    r.report["analytic"]["per_start"] = summary_json(out.analytic_per_start_summary);
+    r.report["analytic"]["per_start"]["choice"] =
+        per_start_json(out.analytic_per_start, candidates.size());
+  }
 }
 
 // 4: PPO training of the residual primitive parameters (resumed from the checkpoint on --resume);
@@ -782,6 +858,10 @@ std::optional<PolicySnapshot<float>> train_policy(
   const bool root = g_ranks->is_root();
   PrimitiveEnvConfig ec = make_env_config(task, T_goal, threads);
   ec.T_world_robot_base = robot_base_pose(*model);
+  if (o.grasp_per_start && model->has_arm)
+    ec.candidate_reachable =
+        reach_predicate(primitive, candidates, T_goal, make_sim_options(task).T_world_palm_home,
+                        MujocoSim(model, make_sim_options(task)).palm_reach_check());
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
   using Env = PrimitiveEnv<MujocoSim>;
@@ -1067,6 +1147,13 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
       act = fixed_actions(zeros);
     }
     out.chosen_candidate = choice.chosen;
+    out.policy_order = graded_order(choice.validation);  // choice.chosen first
+    out.grasp_per_start = o.grasp_per_start && model->has_arm;
+    if (out.grasp_per_start)
+      out.policy_per_start =
+          choose_per_start(primitive, candidates, out.policy_order, starts, T_goal,
+                           make_sim_options(task).T_world_palm_home,
+                           MujocoSim(model, make_sim_options(task)).palm_reach_check());
     bar.finish("candidate " + std::to_string(choice.chosen) +
                (out.zero_action_tested ? " with its zero action (it validated above the policy)"
                                        : std::string()) +
@@ -1079,6 +1166,8 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
     json file = policy_json(policy, candidates, task, base,
                             {{"task", task_record},
                              {"chosen_candidate", choice.chosen},
+                             {"candidate_order", out.policy_order},
+                             {"grasp_per_start", out.grasp_per_start},
                              {"layout", "codex PrimitiveActionLayout (" +
                                             std::to_string(PrimitiveActionLayout::kSize) + ")"}});
     if (out.zero_action_tested) {
@@ -1094,8 +1183,9 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   }
   // Test trials: the chosen grasp from every start, and every candidate in turn (as the
   // Analytical average does) to show what the choice is worth.
-  const std::vector<Trial> trials =
-      policy_trials(act, starts, [&](std::size_t) { return choice.chosen; });
+  const std::vector<Trial> trials = policy_trials(act, starts, [&](std::size_t i) {
+    return out.grasp_per_start ? out.policy_per_start.candidate[i] : choice.chosen;
+  });
   // (every candidate in turn: the trained policy, whichever was tested)
   const std::vector<Trial> trials_every =
       policy_trials(trained, starts, [&](std::size_t i) { return i % candidates.size(); });
@@ -1116,6 +1206,9 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
   }
   report["policy"] = summary_json(out.policy);
   report["policy"]["chosen_candidate"] = choice.chosen;
+  report["policy"]["candidate_order"] = out.policy_order;
+  if (out.grasp_per_start)
+    report["policy"]["per_start"] = per_start_json(out.policy_per_start, candidates.size());
   report["policy"]["validation_starts"] = kValidationStarts;
   report["policy"]["zero_action_tested"] = out.zero_action_tested;
   report["policy"]["validation"] = summary_json(out.policy_validation);
@@ -1201,17 +1294,17 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
         const char* name;
         std::string label;
         const std::vector<RewardBreakdown>* results;
-        std::size_t candidate;
+        std::function<std::size_t(std::size_t)> candidate;   // of test trial i
         std::function<Eigen::VectorXd(std::size_t)> action;  // of test trial i
         std::size_t first_index;  // of the kind's trials in their evaluate() call
       };
       const std::vector<Kind> kinds = {
-          {"policy", "CoDex policy, candidate " + std::to_string(out.chosen_candidate),
-           &out.policy_trials, out.chosen_candidate,
+          {"policy", "CoDex policy", &out.policy_trials,
+           [&](std::size_t i) { return trials[i].candidate; },
            [&](std::size_t i) { return trials[i].action; }, 0},
           {"analytical_best",
            "Analytical, best candidate (" + std::to_string(out.oracle_candidate) + ")",
-           &out.oracle_trials, out.oracle_candidate,
+           &out.oracle_trials, [&](std::size_t) { return out.oracle_candidate; },
            [](std::size_t) { return Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize).eval(); },
            out.oracle_candidate * starts.size()}};
       ProgressBar bar("trial videos       ", 4L * o.video);
@@ -1227,9 +1320,13 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
                           want_success ? "success" : "failure", i);
             const std::string file = std::string("videos/") + name + ".mp4";
             sim.reset(starts[i], trial_reset_seed(k.first_index + i));
+            const std::size_t c = k.candidate(i);
+            const std::string label =
+                std::string(k.name) == "policy"
+                    ? k.label + ", candidate " + std::to_string(c) : k.label;
             const auto f = film_trial(renderer, sim, view, dir / file,
-                                      k.label + ", test trial " + std::to_string(i), primitive,
-                                      candidates[k.candidate], decode_action(k.action(i)),
+                                      label + ", test trial " + std::to_string(i), primitive,
+                                      candidates[c], decode_action(k.action(i)),
                                       primitive_task, reward, kVideoFps);
             const std::string poster = std::string("videos/") + name + ".png";
             write_file_atomically(
@@ -1241,9 +1338,9 @@ json render_views(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
             videos.push_back({{"file", file},
                               {"poster", poster},
                               {"kind", k.name},
-                              {"label", k.label},
+                              {"label", label},
                               {"trial", i},
-                              {"candidate", k.candidate},
+                              {"candidate", c},
                               {"success", f.episode.reward.success},
                               {"verdict", trial_verdict(f.episode.reward)},
                               {"matches_evaluation", same},
@@ -1276,19 +1373,30 @@ const std::vector<std::string> kQ1Header = {
 
 std::vector<std::pair<std::string, const EvaluationSummary*>> q1_rows(const TaskReport& out,
                                                                       std::size_t n_candidates) {
-  return {{"Analytical (average over " + std::to_string(n_candidates) + " candidates)",
+  std::vector<std::pair<std::string, const EvaluationSummary*>> rows = {
+          {"Analytical (average over " + std::to_string(n_candidates) + " candidates)",
            &out.analytic_average},
-          {"Analytical (best candidate, oracle)", &out.analytic_oracle},
-          {out.zero_action_tested
-               ? "CoDex policy (PPO): validated below its zero action, so the zero action of "
-                 "candidate " + std::to_string(out.chosen_candidate) + " was tested"
-               : "CoDex policy (PPO), its chosen grasp (candidate " +
-                     std::to_string(out.chosen_candidate) + ")",
+          {"Analytical (best candidate, oracle)", &out.analytic_oracle}};
+  if (out.grasp_per_start)
+    rows.push_back({"Analytical, a grasp per start (the first in the screening's order the arm "
+                    "reaches)",
+                    &out.analytic_per_start_summary});
+  const std::string grasp =
+      out.grasp_per_start
+          ? "a grasp per start (the first the arm reaches in the grasp choice's order, led by "
+            "candidate " + std::to_string(out.chosen_candidate) + ")"
+          : "candidate " + std::to_string(out.chosen_candidate);
+  rows.insert(rows.end(),
+         {{out.zero_action_tested
+               ? "CoDex policy (PPO): validated below its zero action, so the zero action was "
+                 "tested, " + grasp
+               : "CoDex policy (PPO), " + grasp,
            &out.policy},
           {"Analytical, the policy's chosen candidate (" + std::to_string(out.chosen_candidate) +
                "): its zero action",
            &out.analytic_per_candidate.at(out.chosen_candidate)},
-          {"CoDex policy (PPO), every candidate in turn", &out.policy_every_candidate}};
+          {"CoDex policy (PPO), every candidate in turn", &out.policy_every_candidate}});
+  return rows;
 }
 
 std::vector<std::string> q1_cells(const std::string& what, const EvaluationSummary& s) {
@@ -1336,9 +1444,17 @@ std::string training_sentence(const TaskRun& r, const TaskReport& out) {
               : std::to_string(r.o.envs) + " environments, " + std::to_string(r.threads) +
                     " threads") +
          "). Seed " + std::to_string(r.o.seed) +
-         ". The policy's grasp is the candidate whose action did best on " +
+         ". The grasp choice ranks the candidates by how their actions did on " +
          std::to_string(kValidationStarts) +
-         " validation starts, drawn apart from the test starts." +
+         " validation starts, drawn apart from the test starts" +
+         (out.grasp_per_start
+              ? "; from each test start the policy uses the first in that order whose pre-grasp, "
+                "grasp and palm at the goal the arm reaches (candidates used: " +
+                    per_start_use(out.policy_per_start, out.policy_order) + "; " +
+                    std::to_string(out.policy_per_start.unreachable_starts()) +
+                    " starts with none), and training drew each episode's candidate among those "
+                    "the arm reaches from its start."
+              : std::string(", and the policy uses the first from every start.")) +
          (out.zero_action_tested
               ? " On those starts the policy (validation success " +
                     percent(out.policy_validation.success) + ", held " +
@@ -1419,7 +1535,12 @@ std::string grasp_sentence(const json& candidates) {
          std::to_string(screening.at("screened").size()) +
          " kept by a physical check (the Analytical execution from " +
          std::to_string(screening.at("starts").get<int>()) +
-         " screening starts each, drops graded)." + rounds + " Pressing fingers of the kept: " +
+         (screening.contains("reach_starts") && !screening.at("reach_starts").is_null()
+              ? " screening starts each where the arm reaches it, drops graded, scaled by the "
+                "share of " + std::to_string(screening.at("reach_starts").get<int>()) +
+                    " starts it reaches)."
+              : std::string(" screening starts each, drops graded).")) +
+         rounds + " Pressing fingers of the kept: " +
          pressing + "." +
          (candidates.contains("synthesis_solver") &&
                   candidates.at("synthesis_solver") == "codex"
@@ -1750,6 +1871,8 @@ int main(int argc, char** argv) {
       o.budget_limit = static_cast<long>(integer(1, 1LL << 40));
     else if (a == "--fixed-budget")
       o.fixed_budget = true;
+    else if (a == "--one-grasp")
+      o.grasp_per_start = false;
     else if (a == "--trials")
       o.trials = static_cast<int>(integer(1, 1 << 20));
     else if (a == "--seed")

@@ -15,6 +15,7 @@
 
 #include <codex/env/primitive_env.hpp>
 #include <codex/eval/evaluation.hpp>
+#include <codex/eval/grasp_reach.hpp>
 #include <codex/eval/grasp_selection.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/scenery_shapes.hpp>

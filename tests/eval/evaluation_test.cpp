@@ -1,6 +1,7 @@
 // The library's evaluation over any Simulator (here the kinematic test double): summaries in closed
 // form, the oracle's tie rule, thread-count independence, the grasp choice, and bad input.
 #include <codex/eval/evaluation.hpp>
+#include <codex/eval/grasp_reach.hpp>
 #include <codex/eval/grasp_screening.hpp>
 
 #include <gtest/gtest.h>
@@ -340,6 +341,61 @@ TEST(GraspScreening, KeepsTheBestCandidatesBestFirst) {
                codex::Error);
   settings.drop_credit = 0.2;
   EXPECT_THROW(codex::screen_grasps(s.factory(), s.task, s.primitive, {}, s.goal(), settings),
+               codex::Error);
+}
+
+// With a reach check the screening runs each candidate where the arm reaches it and scales its
+// score by the share of the reach starts it reaches: a grasp the arm cannot take from most starts
+// ranks below one it can, whatever either does physically.
+TEST(GraspScreening, WithAReachCheckScoresTheShareOfTheStartRegionTheArmReaches) {
+  EvalSetup s;
+  s.task.start_region_m = Eigen::Vector2d(0.2, 0.2);  // starts x in [0.4, 0.6]
+  codex::PrimitiveCandidate behind = s.candidates[0];  // palm 8 cm behind the object (-x)
+  codex::PrimitiveCandidate beyond = behind;             // the same grasp from the far side
+  beyond.T_object_palm =
+      codex::make_pose<double>(codex::Matrix3(Eigen::AngleAxisd(M_PI, Vector3::UnitZ())),
+                               Vector3::Zero()) *
+      behind.T_object_palm;
+  const std::vector<codex::PrimitiveCandidate> two = {beyond, behind};
+  codex::GraspScreeningSettings settings;
+  settings.starts = 3;
+  settings.num_threads = 2;
+  settings.reach_starts = 16;
+  settings.T_world_palm_home =
+      codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.4));
+  const double x_max = 0.55;
+  settings.reach = [x_max](const Pose& T, std::string*) { return T.translation().x() <= x_max; };
+  const auto out = codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), settings);
+  ASSERT_EQ(out.reach_fraction.size(), 2u);
+  // The fractions by brute force over the same reach starts (the screening's seed).
+  const auto pool = codex::trial_start_poses(s.task, 16, settings.seed);
+  for (std::size_t c = 0; c < 2; ++c) {
+    int n = 0;
+    for (const Pose& start : pool)
+      n += codex::check_grasp_reach(codex::grasp_palm_poses(s.primitive, two[c], start, s.goal(),
+                                                            settings.T_world_palm_home),
+                                    settings.reach)
+               .ok();
+    EXPECT_DOUBLE_EQ(out.reach_fraction[c], n / 16.0) << c;
+    EXPECT_DOUBLE_EQ(out.score[c], out.per_candidate[c].mean_reward * out.reach_fraction[c]) << c;
+    EXPECT_EQ(out.per_candidate[c].trials, 3) << c;
+  }
+  EXPECT_LT(out.reach_fraction[0], out.reach_fraction[1]);
+  EXPECT_EQ(out.kept.front(), 1u);
+  // Without the check: every fraction is 1 and the score is the mean reward, as before.
+  codex::GraspScreeningSettings plain = settings;
+  plain.reach = nullptr;
+  const auto blind = codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), plain);
+  EXPECT_EQ(blind.reach_fraction, (std::vector<double>{1.0, 1.0}));
+  for (std::size_t c = 0; c < 2; ++c)
+    EXPECT_EQ(blind.score[c], blind.per_candidate[c].mean_reward);
+  // An arm that reaches nothing: every score 0, and synthesis order.
+  settings.reach = [](const Pose&, std::string*) { return false; };
+  const auto none = codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), settings);
+  EXPECT_EQ(none.score, (std::vector<double>{0.0, 0.0}));
+  EXPECT_EQ(none.kept, (std::vector<std::size_t>{0, 1}));
+  settings.reach_starts = 0;
+  EXPECT_THROW(codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), settings),
                codex::Error);
 }
 

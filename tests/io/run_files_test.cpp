@@ -282,6 +282,31 @@ TEST(PolicyFile, ReadsActionsAndTheChosenGraspAndRefusesMismatches) {
   EXPECT_ERROR_MENTIONS(read_policy(j, 2), "actions[0].candidate", "must be 0");
 }
 
+TEST(PolicyFile, ReadsTheGraspOrderAndRefusesOneThatIsNotEachCandidateOnce) {
+  Json j = valid_policy(3);
+  EXPECT_TRUE(read_policy(j, 3).candidate_order.empty());  // a file from before
+  EXPECT_FALSE(read_policy(j, 3).grasp_per_start);
+  j["candidate_order"] = {2, 0, 1};
+  j["grasp_per_start"] = true;
+  const auto p = read_policy(j, 3);
+  EXPECT_EQ(p.candidate_order, (std::vector<std::size_t>{2, 0, 1}));
+  EXPECT_TRUE(p.grasp_per_start);
+  j["candidate_order"] = {2, 0};
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "candidate_order", "each of the run's 3 candidates");
+  j["candidate_order"] = {2, 0, 0};
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "candidate_order", "candidate 0 twice");
+  j["candidate_order"] = {2, 0, 3};
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "candidate_order[2]", "[0, 2]");
+  j["candidate_order"] = {0, 2, 1};
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "candidate_order", "begin with chosen_candidate (2)");
+  j["candidate_order"] = {2, 0, 1};
+  j["grasp_per_start"] = "yes";
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "grasp_per_start", "true or false");
+  j.erase("candidate_order");
+  j["grasp_per_start"] = true;
+  EXPECT_ERROR_MENTIONS(read_policy(j, 3), "grasp_per_start", "needs candidate_order");
+}
+
 TEST(GoalAndTrainingFiles, ReadValidFilesAndRefuseBadOnes) {
   const Pose T = make_pose<double>(Matrix3(Eigen::AngleAxisd(1.0, Vector3::UnitZ())),
                                    Vector3(0.3, 0.1, 0.2));

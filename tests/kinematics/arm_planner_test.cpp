@@ -208,6 +208,31 @@ TEST(ArmPlanner, APalmGoalIsPlannedToAValidIkSolution) {
   expect_clear(planner, plan.waypoints.back());
 }
 
+TEST(ArmPlanner, AReachCheckAgreesWithThePlannersOwnSearchAndSaysWhyNot) {
+  const ArmPlanner planner(PalmIk{}, scene_with_a_block());
+  const Vector7 start = swung(-1.2);
+  Pose below = planner.ik().palm_pose(start);
+  below.translation() = Vector3(-0.1, -0.3, -0.2);
+  const Pose poses[] = {planner.ik().palm_pose(swung(1.2)), planner.ik().palm_pose(start),
+                        at(1.5, 0, 0.3), below};
+  for (const Pose& T : poses) {
+    ArmPlan failed;
+    const bool searched = planner.palm_goal(start, T, &failed).has_value();
+    std::string why;
+    EXPECT_EQ(planner.reaches_palm(start, T, &why), searched) << T.translation().transpose();
+    EXPECT_EQ(why.empty(), searched) << why;
+    if (!searched) {
+      EXPECT_EQ(why, failed.why);
+    }
+  }
+  EXPECT_TRUE(planner.reaches_palm(start, poses[0]));
+  std::string why;
+  EXPECT_FALSE(planner.reaches_palm(start, at(1.5, 0, 0.3), &why));
+  EXPECT_NE(why.find("the arm reaches"), std::string::npos) << why;
+  EXPECT_FALSE(planner.reaches_palm(start, below, &why));
+  EXPECT_NE(why.find("no valid IK solution"), std::string::npos) << why;
+}
+
 TEST(ArmPlanner, BadSettingsAreRefusedByName) {
   ArmPlanningScene scene = scene_with_a_block();
   scene.clearance_m = -1;

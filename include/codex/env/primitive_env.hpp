@@ -2,7 +2,8 @@
 // action per episode (every step terminates), observations from the grasp candidates, N simulators
 // stepped in parallel on worker threads.
 //
-// Each episode draws a candidate (uniformly) and a start pose (the task's nominal start perturbed
+// Each episode draws a candidate (uniformly; among those the arm reaches from the start when
+// PrimitiveEnvConfig::candidate_reachable is set) and a start pose (the task's nominal start perturbed
 // as StartPoseDistribution says: Gaussian noise, a uniform region and yaw range) from the environment's
 // own generator, resets its simulator there, and observes policy_observation(candidate, start pose
 // in the robot's base frame).
@@ -14,6 +15,7 @@
 #include <codex/rl/vector_env.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <numbers>
 #include <ostream>
@@ -113,6 +115,12 @@ struct PrimitiveEnvConfig {
   // The robot's base in the world: the frame the policy observes the object's start pose in
   // (policy_observation).
   Pose T_world_robot_base = Pose::Identity();
+  // Optional: whether the arm can take candidate c's grasp when the object starts at a pose
+  // (codex/eval/grasp_reach.hpp, reach_predicate). When set, an episode whose drawn candidate the
+  // arm cannot take from its start draws again, uniformly among the candidates it can (and keeps
+  // the first draw when it can take none), so training sees the pairs the per-start grasp choice
+  // tests. Called from the environment's worker threads.
+  std::function<bool(std::size_t candidate, const Pose& T_world_object_start)> candidate_reachable;
 };
 
 // Sim must satisfy Simulator<Sim, Hand>; the check below names any member it lacks. The
@@ -247,6 +255,14 @@ class PrimitiveEnv {
     const Pose start =
         StartPoseSampler(config_.T_world_object_start, config_.start_distribution())(gen);
     starts_[i] = start;
+    if (config_.candidate_reachable && !config_.candidate_reachable(current_[i], start)) {
+      std::vector<std::size_t> reachable;
+      for (std::size_t c = 0; c < candidates_.size(); ++c)
+        if (c != current_[i] && config_.candidate_reachable(c, start)) reachable.push_back(c);
+      if (!reachable.empty())
+        current_[i] =
+            reachable[std::uniform_int_distribution<std::size_t>(0, reachable.size() - 1)(gen)];
+    }
     seeds_[i] = gen();
     sims_[i].reset(start, seeds_[i]);
     return observe(i);

@@ -121,6 +121,7 @@ BasicGraspSelection<Hand> select_grasps(
         out.grasps.push_back(synthesised.grasps[i]);
         out.round_of.push_back(round);
         out.screening.score.push_back(screened.score[i]);
+        out.screening.reach_fraction.push_back(screened.reach_fraction[i]);
         out.screening.per_candidate.push_back(screened.per_candidate[i]);
         out.held.push_back(holds_in_screening(screened.per_candidate[i], s.hold_fraction));
         out.holding += out.held.back();

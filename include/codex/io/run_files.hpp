@@ -368,6 +368,11 @@ PolicySnapshot<Scalar> read_policy_network(const RunFileReader& f, const Json& j
 struct PolicyFile {
   std::vector<Eigen::VectorXd> actions;  // one per candidate, PrimitiveActionLayout::kSize each
   std::optional<std::size_t> chosen_candidate;  // absent in files from before the grasp choice
+  // The grasp choice's order of the candidates (chosen_candidate first), and whether the run
+  // chose the grasp per start from it (codex/eval/grasp_reach.hpp); empty and false in files from
+  // before.
+  std::vector<std::size_t> candidate_order;
+  bool grasp_per_start = false;
   std::optional<RunProvenance> provenance;
   // The policy itself, when it observes where the object starts (policy_observation): the actions
   // above are then its actions from the task's nominal start. With it, the robot's base in the
@@ -398,6 +403,30 @@ inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidate
     out.chosen_candidate = static_cast<std::size_t>(
         f.integer(f.root()["chosen_candidate"], "chosen_candidate", 0,
                   static_cast<long long>(candidates) - 1));
+  if (f.has(f.root(), "candidate_order")) {
+    const Json& order = f.root()["candidate_order"];
+    if (!order.is_array() || order.size() != candidates)
+      f.fail("candidate_order", "must list each of the run's " + std::to_string(candidates) +
+                                    " candidates once");
+    std::vector<bool> seen(candidates, false);
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const auto c = static_cast<std::size_t>(
+          f.integer(order[i], "candidate_order[" + std::to_string(i) + "]", 0,
+                    static_cast<long long>(candidates) - 1));
+      if (seen[c])
+        f.fail("candidate_order", "names candidate " + std::to_string(c) + " twice");
+      seen[c] = true;
+      out.candidate_order.push_back(c);
+    }
+    if (out.chosen_candidate && out.candidate_order.front() != *out.chosen_candidate)
+      f.fail("candidate_order", "must begin with chosen_candidate (" +
+                                    std::to_string(*out.chosen_candidate) + ")");
+  }
+  if (f.has(f.root(), "grasp_per_start")) {
+    out.grasp_per_start = f.boolean(f.root()["grasp_per_start"], "grasp_per_start");
+    if (out.grasp_per_start && out.candidate_order.empty())
+      f.fail("grasp_per_start", "needs candidate_order, the order the grasp is chosen in");
+  }
   if (f.has(f.root(), "network") && !f.root()["network"].is_null()) {
     out.network = read_policy_network<float>(f, f.root()["network"], "network",
                                              policy_observation_size<LeapHand>,

@@ -619,6 +619,25 @@ class BasicArmPlanner {
   // The IK solution plan_to_palm plans to, or nullopt with the reason in `failed`.
   std::optional<Vector7> palm_goal(const Vector7& q_start, const Pose& T_world_palm,
                                    ArmPlan* failed) const {
+    return search_palm_configuration(q_start, T_world_palm, failed, false);
+  }
+
+  // Whether some arm configuration takes the palm pose, in the workspace and clear of the
+  // obstacles: palm_goal's search (the start, then the random seeds), stopped at the first valid
+  // solution, so a reach check costs one IK solve where the pose is easy. When none does, `why`
+  // (if given) gets the reason.
+  bool reaches_palm(const Vector7& q_start, const Pose& T_world_palm,
+                    std::string* why = nullptr) const {
+    ArmPlan failed;
+    const bool ok = search_palm_configuration(q_start, T_world_palm, &failed, true).has_value();
+    if (!ok && why) *why = failed.why;
+    return ok;
+  }
+
+ private:
+  std::optional<Vector7> search_palm_configuration(const Vector7& q_start,
+                                                   const Pose& T_world_palm, ArmPlan* failed,
+                                                   bool first_valid) const {
     const Pose target = inverse(ik_.options().T_world_base) * T_world_palm;
     const Vector3 shoulder(0, 0, 0.333);
     const double distance = (target.translation() - shoulder).norm();
@@ -655,6 +674,7 @@ class BasicArmPlanner {
       }
       if (!best || (q - q_start).cwiseAbs().maxCoeff() < (*best - q_start).cwiseAbs().maxCoeff())
         best = q;
+      if (first_valid) break;
     }
     if (!best)
       refused(*failed, ArmPlanFailure::kNoIkSolution,
@@ -664,7 +684,6 @@ class BasicArmPlanner {
     return best;
   }
 
- private:
   struct LinkGeometry {
     std::size_t link;
     Pose T_link;  // the capsule's frame (FCL: along its z, centred) in the link frame
