@@ -487,14 +487,26 @@ def table_demo(spec, sets_by_name, where):
     o = count_of(oracle, "success", r.folder)
     a = count_of(r.summary("analytic.average"), "success", r.folder)
     budget = r.summary("training").get("episodes")
+    per_start = policy.get("per_start")
+    grasp = ("with a grasp per start (the first the arm reaches in the grasp choice's order, led "
+             "by candidate %s; from %d starts it reaches none)"
+             % (policy.get("chosen_candidate", "?"), per_start.get("unreachable_starts", 0))
+             if isinstance(per_start, dict)
+             else "on candidate %s" % policy.get("chosen_candidate", "?"))
     code = " at code %s" % s.code_commit if s.code_commit else ""
-    text = ("In the committed demo run (`%s`: %s%s, seed %s, the %s, %s training episodes), the trained "
-            "policy, on candidate %s, succeeds in %d of %d test trials (%s); the best Analytical "
-            "candidate in %d of %d (%s), and the Analytical candidates on average in %s."
-            % (r.folder, r.task, code, r.seed, "simulated Panda" if r.robot == "panda" else r.robot + " hand",
-               "{:,}".format(budget), policy.get("chosen_candidate", "?"), p.k, p.n,
-               p.cell(with_counts=False), o.k, o.n, o.cell(with_counts=False),
-               a.cell(with_counts=False)))
+    analytic = r.summary("analytic")
+    per_start_analytic = ""
+    if isinstance(analytic.get("per_start"), dict):
+        c = count_of(analytic["per_start"], "success", r.folder)
+        per_start_analytic = ", with a grasp per start in %d of %d (%s)" % (
+            c.k, c.n, c.cell(with_counts=False))
+    text = ("In the committed demo run (`%s`: %s%s, seed %s, the %s, %s training episodes), the "
+            "trained policy, %s, succeeds in %d of %d test trials (%s); the best Analytical "
+            "candidate in %d of %d (%s)%s, and the Analytical candidates on average in %s."
+            % (r.folder, r.task, code, r.seed,
+               "simulated Panda" if r.robot == "panda" else r.robot + " hand",
+               "{:,}".format(budget), grasp, p.k, p.n, p.cell(with_counts=False), o.k, o.n,
+               o.cell(with_counts=False), per_start_analytic, a.cell(with_counts=False)))
     return [text]
 
 

@@ -187,6 +187,20 @@ class Regeneration(Fixture):
         self.assertEqual(run(self.args("--check"))[0], 0)
         self.assertEqual(run(self.args())[1], "")  # nothing to rewrite
 
+    def test_the_demo_sentence_names_a_grasp_per_start_when_the_run_chose_one(self):
+        run(self.args())
+        self.assertIn("on candidate 0, succeeds in 5 of 50", self.text())
+        rep = report("b", 1, 0.1, [summary(50, 0.2, 0.6), summary(50, 0.0, 0.8)])
+        rep["policy"]["per_start"] = {"unreachable_starts": 3}
+        rep["analytic"]["per_start"] = summary(50, 0.3, 0.5)
+        self.write_run("results/b_s1", rep)
+        run(self.args())
+        text = self.text()
+        self.assertIn("with a grasp per start (the first the arm reaches in the grasp choice's "
+                      "order, led by candidate 0; from 3 starts it reaches none), succeeds in 5 "
+                      "of 50", text)
+        self.assertIn("with a grasp per start in 15 of 50 (30 % [19, 44])", text)
+
     def test_a_figure_edited_by_hand_fails_the_check(self):
         run(self.args())
         text = self.text()
