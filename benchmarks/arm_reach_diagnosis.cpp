@@ -106,13 +106,15 @@ int main(int argc, char** argv) {
     const char* stage_names[] = {"", "pre-contact", "approach", "close", "move+actuate"};
     for (std::size_t c = 0; c < candidates.size(); ++c) {
       std::map<std::string, int> counts;
-      int faults = 0, successes = 0;
+      int faults = 0, successes = 0, dropped = 0, lifted = 0;
       for (int k = 0; k < trials; ++k) {
         sim.reset(starts[static_cast<std::size_t>(k)], 1000 + static_cast<std::uint64_t>(k));
         const Vector7 q_home = sim.arm_joint_positions();
         const auto r = execute_primitive(sim, primitive, candidates[c],
                                          BasicPrimitiveParameters<LeapHand>{}, ptask, reward);
         successes += r.reward.success;
+        dropped += r.reward.dropped;
+        lifted += r.reward.lifted;
         if (!sim.robot_fault().any()) continue;
         ++faults;
         const std::string what = sim.robot_fault().detail;
@@ -142,8 +144,8 @@ int main(int argc, char** argv) {
                                 (reachable(goal_palm, q_home) ? "y" : "n");
         ++counts[key];
       }
-      std::printf("candidate %zu: %d/%d success, %d/%d arm faults\n", c, successes, trials, faults,
-                  trials);
+      std::printf("candidate %zu: %d/%d success, %d/%d arm faults, %d dropped, %d lifted\n", c,
+                  successes, trials, faults, trials, dropped, lifted);
       for (const auto& [key, n] : counts) std::printf("  %3d  %s\n", n, key.c_str());
     }
   } catch (const std::exception& e) {
