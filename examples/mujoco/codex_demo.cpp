@@ -569,7 +569,7 @@ std::vector<PrimitiveCandidate> compute_candidates(TaskRun& r, const Pose& T_goa
     if (o.grasp_per_start && r.model->has_arm) {
       // Screened where the arm reaches each candidate, scored by how much of the start region it
       // reaches (codex/eval/grasp_screening.hpp).
-      sel.screening.reach = MujocoSim(r.model, make_sim_options(task)).palm_reach_check();
+      sel.screening.reach = palm_reach_check(r.model, task);
       sel.screening.T_world_palm_home = make_sim_options(task).T_world_palm_home;
     }
     const int n_options = static_cast<int>(task.force_closure_options.size());
@@ -764,7 +764,7 @@ void evaluate_analytic(TaskRun& r, const GraspMoveActuatePrimitive& primitive,
     out.analytic_per_start =
         choose_per_start(primitive, candidates, order, starts, T_goal,
                          make_sim_options(task).T_world_palm_home,
-                         MujocoSim(r.model, make_sim_options(task)).palm_reach_check());
+                         palm_reach_check(r.model, task));
     std::vector<EpisodeResult> picked;
     for (std::size_t i = 0; i < starts.size(); ++i)
       picked.push_back(episodes[out.analytic_per_start.candidate[i] * starts.size() + i]);
@@ -861,7 +861,7 @@ std::optional<PolicySnapshot<float>> train_policy(
   if (o.grasp_per_start && model->has_arm)
     ec.candidate_reachable =
         reach_predicate(primitive, candidates, T_goal, make_sim_options(task).T_world_palm_home,
-                        MujocoSim(model, make_sim_options(task)).palm_reach_check());
+                        palm_reach_check(model, task));
   std::vector<MujocoSim> sims;
   for (int i = 0; i < o.envs; ++i) sims.emplace_back(model, make_sim_options(task));
   using Env = PrimitiveEnv<MujocoSim>;
@@ -1153,7 +1153,7 @@ std::vector<Trial> evaluate_policy(TaskRun& r, const GraspMoveActuatePrimitive& 
       out.policy_per_start =
           choose_per_start(primitive, candidates, out.policy_order, starts, T_goal,
                            make_sim_options(task).T_world_palm_home,
-                           MujocoSim(model, make_sim_options(task)).palm_reach_check());
+                           palm_reach_check(model, task));
     bar.finish("candidate " + std::to_string(choice.chosen) +
                (out.zero_action_tested ? " with its zero action (it validated above the policy)"
                                        : std::string()) +

@@ -51,4 +51,11 @@ inline auto simulator_factory(std::shared_ptr<const MujocoModel> model, const Ta
   };
 }
 
+// The per-start grasp choice's reach check in the task's scene (MujocoSim::palm_reach_check): one
+// planner, shared by every call of the returned check.
+inline PalmReachCheck palm_reach_check(std::shared_ptr<const MujocoModel> model,
+                                       const TaskSpec& task) {
+  return MujocoSim(std::move(model), make_sim_options(task)).palm_reach_check();
+}
+
 }  // namespace codex::mujoco
