@@ -53,7 +53,8 @@ struct GraspScreeningSettings {
 
 struct GraspScreening {
   std::vector<std::size_t> kept;  // indices into the screened candidates, best first
-  std::vector<double> score;      // per screened candidate: its mean graded reward
+  // Per screened candidate: its mean graded reward (times its reach_fraction with a reach check).
+  std::vector<double> score;
   std::vector<EvaluationSummary> per_candidate;  // per screened candidate, the paper's criteria
   // Per screened candidate: the fraction of the reach starts the arm takes its grasp from (1
   // without a reach check).
