@@ -407,216 +407,14 @@ class FunctionalGraspSynthesizer {
   // One attempt; converged says whether SLSQP stopped on its tolerances, failed_exact_check
   // whether a solution on the solver's field was refused by the exact one.
   std::optional<Candidate> attempt(int index, bool& converged,
-                                   bool* failed_exact_check = nullptr) const {
-    converged = false;
-    if (failed_exact_check) *failed_exact_check = false;
-    std::seed_seq seq{options_.seed, static_cast<std::uint64_t>(index)};
-    std::mt19937_64 gen(seq);
-    const Finger act = actuation_
-                           ? actuation_->allowed_fingers[static_cast<std::size_t>(index) %
-                                                         actuation_->allowed_fingers.size()]
-                           : static_cast<Finger>(0);
-    Problem problem(*hand_, *object_, options_.problem, actuation_, act);
-    Variables x = initial_guess(problem, act, gen);
-    const auto start = std::chrono::steady_clock::now();
-    problem.set_contact_tangents(x.data());
-
-    Variables lo, hi;
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = bounds_.min()(k) - options_.problem.palm_range_m;
-      hi[k] = bounds_.max()(k) + options_.problem.palm_range_m;
-      lo[3 + k] = -6.0;
-      hi[3 + k] = 6.0;
-    }
-    for (int j = 0; j < kNumJoints; ++j) {
-      lo[6 + j] = hand_->tree().lower_limits()(j);
-      hi[6 + j] = hand_->tree().upper_limits()(j);
-    }
-    for (int k = 0; k < kNumVariables; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
-    if (options_.solver == SynthesisSolver::kCodexSqp) {
-      SqpOptions so;
-      so.max_evaluations = options_.max_evaluations;
-      so.xtol_rel = options_.xtol_rel;
-      so.time_limit_s = options_.solve_time_limit_s;
-      so.feasibility_tolerance = options_.acceptance_slack;  // the point kept is one we accept
-      so.nonmonotone_memory = options_.sqp_nonmonotone_memory;
-      so.step_regularisation = options_.sqp_step_regularisation;
-      so.regularisation_resets = options_.sqp_regularisation_resets;
-      SqpSolver<kNumVariables> solver(so);
-      using Vec = typename SqpSolver<kNumVariables>::Vector;
-      Vec xv = Eigen::Map<const Vec>(x.data());
-      // Problem exceptions (a bug or bad input, not an infeasible start) propagate from here.
-      const auto r = solver.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
-                                     Eigen::Map<const Vec>(hi.data()));
-      converged = r.converged();
-      if (options_.sqp_polish_evaluations > 0 && r.feasible) {
-        const double left =
-            options_.solve_time_limit_s -
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (left > 0) {
-          SqpOptions po = so;
-          po.max_evaluations = options_.sqp_polish_evaluations;
-          po.regularisation_resets = options_.sqp_polish_regularisation_resets;
-          po.time_limit_s = left;
-          SqpSolver<kNumVariables> polisher(po);
-          polisher.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
-                            Eigen::Map<const Vec>(hi.data()));
-        }
-      }
-      Eigen::Map<Vec>(x.data()) = xv;
-    } else {
-      nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
-      detail::NloptBridge<Problem> bridge{&problem, opt, nullptr};
-      nlopt_set_lower_bounds(opt, lo.data());
-      nlopt_set_upper_bounds(opt, hi.data());
-      nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
-      const std::vector<double> tol(static_cast<std::size_t>(problem.num_constraints()), 1e-8);
-      nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(problem.num_constraints()),
-                                       &decltype(bridge)::constraints, &bridge, tol.data());
-      nlopt_set_xtol_rel(opt, options_.xtol_rel);
-      nlopt_set_maxeval(opt, options_.max_evaluations);
-      nlopt_set_maxtime(opt, options_.solve_time_limit_s);
-      double f = 0;
-      const nlopt_result rc = nlopt_optimize(opt, x.data(), &f);
-      nlopt_destroy(opt);
-      if (bridge.error)
-        std::rethrow_exception(bridge.error);  // a bug or bad input, not an infeasible start
-      converged = rc > 0 && rc != NLOPT_MAXEVAL_REACHED && rc != NLOPT_MAXTIME_REACHED;
-    }
-    if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
-      return std::nullopt;
-
-    const ConstraintValues values = problem.evaluate_constraints(x.data());
-    if (values.worst() > options_.acceptance_slack) return std::nullopt;
-    Candidate c;
-    c.T_object_palm = Problem::palm_pose(x.data());
-    c.q = Problem::joints(x.data());
-    // What the candidate reports (contacts, normals, constraint values, l*) comes from the exact
-    // field when there is one (its friction pyramids set up at the solution).
-    const auto describe = [&](auto& on, const ConstraintValues& constraints) {
-      on.update(x.data());
-      c.contacts = on.contacts();
-      MinWeightMetric metric(options_.problem.friction);
-      const auto sol = metric.evaluate(on.force_closure_contacts());
-      c.l_star = sol.l_star;
-      c.l_bar = sol.l_bar;
-      c.constraints = constraints;
-    };
-    if (exact_ != nullptr &&
-        static_cast<const void*>(exact_) != static_cast<const void*>(object_)) {
-      FunctionalGraspProblem<Exact, Hand> check(*hand_, *exact_, options_.problem, actuation_, act);
-      check.set_contact_tangents(x.data());
-      const ConstraintValues exact_values = check.evaluate_constraints(x.data());
-      if (exact_values.worst() > options_.exact_check_slack) {
-        if (failed_exact_check) *failed_exact_check = true;
-        return std::nullopt;
-      }
-      describe(check, exact_values);
-    } else {
-      describe(problem, values);
-    }
-    if (actuation_) {
-      c.actuation_finger = act;
-      c.holds_without_actuation_finger = actuation_->exclude_from_force_closure;
-    }
-    c.solve_time_s =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    c.attempt = index;
-    return c;
-  }
+                                   bool* failed_exact_check = nullptr) const;
 
  private:
-  Variables initial_guess(Problem& problem, Finger act, std::mt19937_64& gen) const {
-    const Hand& hand = *hand_;
-    Eigen::VectorXd q = hand.reference_posture();
-    std::normal_distribution<double> noise(0.0, options_.initial_joint_noise_rad);
-    for (int j = 0; j < kNumJoints; ++j) q(j) += noise(gen);
-    q = hand.tree().clamp_to_limits(q);
-    // Fingertips and pads of the reference posture in the palm frame.
-    auto s = hand.tree().make_state();
-    hand.tree().forward_kinematics(q, Pose::Identity(), s);
-    std::array<Vector3, Hand::kNumFingers> tips;
-    Vector3 centroid = Vector3::Zero();
-    for (int f = 0; f < Hand::kNumFingers; ++f) {
-      tips[static_cast<std::size_t>(f)] = fingertip_position(hand, s, Problem::finger(f));
-      centroid += tips[static_cast<std::size_t>(f)] / double(Hand::kNumFingers);
-    }
-    std::uniform_real_distribution<double> u01(0.0, 1.0);
-    Matrix3 R;
-    Vector3 t;
-    if (actuation_) {
-      const Vector3 pad = pad_normal_world(hand, s, act);
-      const double roll = (u01(gen) - 0.5) * std::numbers::pi;
-      R = Eigen::AngleAxisd(roll, actuation_->d_act_object).toRotationMatrix() *
-          rotation_between(pad, actuation_->d_act_object);
-      t = actuation_->p_act_object - 0.005 * actuation_->d_act_object -
-          R * tips[static_cast<std::size_t>(static_cast<int>(act))];
-    } else {
-      const Vector3 sides = bounds_.sizes();
-      double pick = u01(gen) * sides.sum();
-      int axis = 0;
-      while (axis < 2 && pick > sides(axis)) pick -= sides(axis++);
-      Vector3 out = Vector3::Zero();
-      out(axis) = u01(gen) < 0.5 ? -1.0 : 1.0;
-      out = so3_exp(Vector3(options_.approach_noise_rad * random_normal3(gen))) * out;
-      // Palm approach: from the palm origin towards the fingertips' centroid, pointing into the
-      // object.
-      const Vector3 approach = centroid.normalized();
-      const double roll = 2 * std::numbers::pi * u01(gen);
-      R = Eigen::AngleAxisd(roll, out).toRotationMatrix() * rotation_between(approach, -out);
-      // March in from outside along -out to the surface.
-      const Vector3 center = bounds_.center();
-      Vector3 p = center + out * (bounds_.sizes().norm());
-      for (int it = 0; it < 64; ++it) {
-        const double d = object_->distance(p);
-        if (d < 1e-4) break;
-        p -= out * d;
-      }
-      t = p - R * centroid;
-    }
-    Variables x{};
-    const Vector3 r = so3_log(R);
-    for (int k = 0; k < 3; ++k) {
-      x[k] = t(k);
-      x[3 + k] = r(k);
-    }
-    for (int j = 0; j < kNumJoints; ++j) x[6 + j] = q(j);
-    warm_start(problem, act, x);
-    return x;
-  }
+  Variables initial_guess(Problem& problem, Finger act, std::mt19937_64& gen) const;
 
   // Damped least squares on the fingertips: each to its closest surface point (the actuation finger
   // to p_act), joints clamped to their limits.
-  void warm_start(Problem& problem, Finger act, Variables& x) const {
-    constexpr int n_res = 3 * Hand::kNumFingers;
-    Eigen::Matrix<double, n_res, kNumVariables> J;
-    Eigen::Matrix<double, n_res, 1> r;
-    for (int it = 0; it < 30; ++it) {
-      problem.update(x.data());
-      for (int f = 0; f < Hand::kNumFingers; ++f) {
-        const Vector3 p = problem.tip_position(f);
-        Vector3 target;
-        if (actuation_ && f == static_cast<int>(act))
-          target = actuation_->p_act_object;
-        else
-          target = p - object_->distance(p) * object_->gradient(p);
-        r.template segment<3>(3 * f) = target - p;
-        J.template middleRows<3>(3 * f) = problem.tip_jacobian(f);
-      }
-      if (r.norm() < 1e-4) break;
-      const Eigen::Matrix<double, n_res, n_res> JJt =
-          J * J.transpose() + 1e-4 * Eigen::Matrix<double, n_res, n_res>::Identity();
-      const Eigen::Matrix<double, kNumVariables, 1> dx = J.transpose() * JJt.ldlt().solve(r);
-      const double scale = std::min(
-          1.0,
-          0.05 / std::max(1e-12, dx.template head<6>().norm() +
-                                     0.2 * dx.template tail<kNumJoints>().cwiseAbs().maxCoeff()));
-      for (int k = 0; k < kNumVariables; ++k) x[k] += scale * dx(k);
-      for (int j = 0; j < kNumJoints; ++j)
-        x[6 + j] =
-            std::clamp(x[6 + j], hand_->tree().lower_limits()(j), hand_->tree().upper_limits()(j));
-    }
-  }
+  void warm_start(Problem& problem, Finger act, Variables& x) const;
 
   bool is_duplicate(const Candidate& c, const std::vector<Candidate>& found) const {
     for (const auto& o : found) {
@@ -635,5 +433,224 @@ class FunctionalGraspSynthesizer {
   std::optional<Actuation> actuation_;
   SynthesisOptions options_;
 };
+
+// The members with long bodies, apart from the class's declaration. Not being inline, they are what
+// an explicit instantiation (`template class FunctionalGraspSynthesizer<...>;` in one translation
+// unit, `extern template` in the others) compiles once.
+template <typename Object, typename Hand, typename Exact>
+auto FunctionalGraspSynthesizer<Object, Hand, Exact>::attempt(int index, bool& converged,
+                                                              bool* failed_exact_check) const
+    -> std::optional<Candidate> {
+  converged = false;
+  if (failed_exact_check) *failed_exact_check = false;
+  std::seed_seq seq{options_.seed, static_cast<std::uint64_t>(index)};
+  std::mt19937_64 gen(seq);
+  const Finger act = actuation_
+                         ? actuation_->allowed_fingers[static_cast<std::size_t>(index) %
+                                                       actuation_->allowed_fingers.size()]
+                         : static_cast<Finger>(0);
+  Problem problem(*hand_, *object_, options_.problem, actuation_, act);
+  Variables x = initial_guess(problem, act, gen);
+  const auto start = std::chrono::steady_clock::now();
+  problem.set_contact_tangents(x.data());
+
+  Variables lo, hi;
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = bounds_.min()(k) - options_.problem.palm_range_m;
+    hi[k] = bounds_.max()(k) + options_.problem.palm_range_m;
+    lo[3 + k] = -6.0;
+    hi[3 + k] = 6.0;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    lo[6 + j] = hand_->tree().lower_limits()(j);
+    hi[6 + j] = hand_->tree().upper_limits()(j);
+  }
+  for (int k = 0; k < kNumVariables; ++k) x[k] = std::clamp(x[k], lo[k], hi[k]);
+  if (options_.solver == SynthesisSolver::kCodexSqp) {
+    SqpOptions so;
+    so.max_evaluations = options_.max_evaluations;
+    so.xtol_rel = options_.xtol_rel;
+    so.time_limit_s = options_.solve_time_limit_s;
+    so.feasibility_tolerance = options_.acceptance_slack;  // the point kept is one we accept
+    so.nonmonotone_memory = options_.sqp_nonmonotone_memory;
+    so.step_regularisation = options_.sqp_step_regularisation;
+    so.regularisation_resets = options_.sqp_regularisation_resets;
+    SqpSolver<kNumVariables> solver(so);
+    using Vec = typename SqpSolver<kNumVariables>::Vector;
+    Vec xv = Eigen::Map<const Vec>(x.data());
+    // Problem exceptions (a bug or bad input, not an infeasible start) propagate from here.
+    const auto r = solver.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
+                                   Eigen::Map<const Vec>(hi.data()));
+    converged = r.converged();
+    if (options_.sqp_polish_evaluations > 0 && r.feasible) {
+      const double left =
+          options_.solve_time_limit_s -
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (left > 0) {
+        SqpOptions po = so;
+        po.max_evaluations = options_.sqp_polish_evaluations;
+        po.regularisation_resets = options_.sqp_polish_regularisation_resets;
+        po.time_limit_s = left;
+        SqpSolver<kNumVariables> polisher(po);
+        polisher.minimize(problem, xv, Eigen::Map<const Vec>(lo.data()),
+                          Eigen::Map<const Vec>(hi.data()));
+      }
+    }
+    Eigen::Map<Vec>(x.data()) = xv;
+  } else {
+    nlopt_opt opt = nlopt_create(NLOPT_LD_SLSQP, kNumVariables);
+    detail::NloptBridge<Problem> bridge{&problem, opt, nullptr};
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_min_objective(opt, &decltype(bridge)::objective, &bridge);
+    const std::vector<double> tol(static_cast<std::size_t>(problem.num_constraints()), 1e-8);
+    nlopt_add_inequality_mconstraint(opt, static_cast<unsigned>(problem.num_constraints()),
+                                     &decltype(bridge)::constraints, &bridge, tol.data());
+    nlopt_set_xtol_rel(opt, options_.xtol_rel);
+    nlopt_set_maxeval(opt, options_.max_evaluations);
+    nlopt_set_maxtime(opt, options_.solve_time_limit_s);
+    double f = 0;
+    const nlopt_result rc = nlopt_optimize(opt, x.data(), &f);
+    nlopt_destroy(opt);
+    if (bridge.error)
+      std::rethrow_exception(bridge.error);  // a bug or bad input, not an infeasible start
+    converged = rc > 0 && rc != NLOPT_MAXEVAL_REACHED && rc != NLOPT_MAXTIME_REACHED;
+  }
+  if (!std::all_of(x.begin(), x.end(), [](double v) { return std::isfinite(v); }))
+    return std::nullopt;
+
+  const ConstraintValues values = problem.evaluate_constraints(x.data());
+  if (values.worst() > options_.acceptance_slack) return std::nullopt;
+  Candidate c;
+  c.T_object_palm = Problem::palm_pose(x.data());
+  c.q = Problem::joints(x.data());
+  // What the candidate reports (contacts, normals, constraint values, l*) comes from the exact
+  // field when there is one (its friction pyramids set up at the solution).
+  const auto describe = [&](auto& on, const ConstraintValues& constraints) {
+    on.update(x.data());
+    c.contacts = on.contacts();
+    MinWeightMetric metric(options_.problem.friction);
+    const auto sol = metric.evaluate(on.force_closure_contacts());
+    c.l_star = sol.l_star;
+    c.l_bar = sol.l_bar;
+    c.constraints = constraints;
+  };
+  if (exact_ != nullptr &&
+      static_cast<const void*>(exact_) != static_cast<const void*>(object_)) {
+    FunctionalGraspProblem<Exact, Hand> check(*hand_, *exact_, options_.problem, actuation_, act);
+    check.set_contact_tangents(x.data());
+    const ConstraintValues exact_values = check.evaluate_constraints(x.data());
+    if (exact_values.worst() > options_.exact_check_slack) {
+      if (failed_exact_check) *failed_exact_check = true;
+      return std::nullopt;
+    }
+    describe(check, exact_values);
+  } else {
+    describe(problem, values);
+  }
+  if (actuation_) {
+    c.actuation_finger = act;
+    c.holds_without_actuation_finger = actuation_->exclude_from_force_closure;
+  }
+  c.solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  c.attempt = index;
+  return c;
+}
+
+template <typename Object, typename Hand, typename Exact>
+auto FunctionalGraspSynthesizer<Object, Hand, Exact>::initial_guess(Problem& problem, Finger act,
+                                                                    std::mt19937_64& gen) const
+    -> Variables {
+  const Hand& hand = *hand_;
+  Eigen::VectorXd q = hand.reference_posture();
+  std::normal_distribution<double> noise(0.0, options_.initial_joint_noise_rad);
+  for (int j = 0; j < kNumJoints; ++j) q(j) += noise(gen);
+  q = hand.tree().clamp_to_limits(q);
+  // Fingertips and pads of the reference posture in the palm frame.
+  auto s = hand.tree().make_state();
+  hand.tree().forward_kinematics(q, Pose::Identity(), s);
+  std::array<Vector3, Hand::kNumFingers> tips;
+  Vector3 centroid = Vector3::Zero();
+  for (int f = 0; f < Hand::kNumFingers; ++f) {
+    tips[static_cast<std::size_t>(f)] = fingertip_position(hand, s, Problem::finger(f));
+    centroid += tips[static_cast<std::size_t>(f)] / double(Hand::kNumFingers);
+  }
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  Matrix3 R;
+  Vector3 t;
+  if (actuation_) {
+    const Vector3 pad = pad_normal_world(hand, s, act);
+    const double roll = (u01(gen) - 0.5) * std::numbers::pi;
+    R = Eigen::AngleAxisd(roll, actuation_->d_act_object).toRotationMatrix() *
+        rotation_between(pad, actuation_->d_act_object);
+    t = actuation_->p_act_object - 0.005 * actuation_->d_act_object -
+        R * tips[static_cast<std::size_t>(static_cast<int>(act))];
+  } else {
+    const Vector3 sides = bounds_.sizes();
+    double pick = u01(gen) * sides.sum();
+    int axis = 0;
+    while (axis < 2 && pick > sides(axis)) pick -= sides(axis++);
+    Vector3 out = Vector3::Zero();
+    out(axis) = u01(gen) < 0.5 ? -1.0 : 1.0;
+    out = so3_exp(Vector3(options_.approach_noise_rad * random_normal3(gen))) * out;
+    // Palm approach: from the palm origin towards the fingertips' centroid, pointing into the
+    // object.
+    const Vector3 approach = centroid.normalized();
+    const double roll = 2 * std::numbers::pi * u01(gen);
+    R = Eigen::AngleAxisd(roll, out).toRotationMatrix() * rotation_between(approach, -out);
+    // March in from outside along -out to the surface.
+    const Vector3 center = bounds_.center();
+    Vector3 p = center + out * (bounds_.sizes().norm());
+    for (int it = 0; it < 64; ++it) {
+      const double d = object_->distance(p);
+      if (d < 1e-4) break;
+      p -= out * d;
+    }
+    t = p - R * centroid;
+  }
+  Variables x{};
+  const Vector3 r = so3_log(R);
+  for (int k = 0; k < 3; ++k) {
+    x[k] = t(k);
+    x[3 + k] = r(k);
+  }
+  for (int j = 0; j < kNumJoints; ++j) x[6 + j] = q(j);
+  warm_start(problem, act, x);
+  return x;
+}
+
+template <typename Object, typename Hand, typename Exact>
+void FunctionalGraspSynthesizer<Object, Hand, Exact>::warm_start(Problem& problem, Finger act,
+                                                                 Variables& x) const {
+  constexpr int n_res = 3 * Hand::kNumFingers;
+  Eigen::Matrix<double, n_res, kNumVariables> J;
+  Eigen::Matrix<double, n_res, 1> r;
+  for (int it = 0; it < 30; ++it) {
+    problem.update(x.data());
+    for (int f = 0; f < Hand::kNumFingers; ++f) {
+      const Vector3 p = problem.tip_position(f);
+      Vector3 target;
+      if (actuation_ && f == static_cast<int>(act))
+        target = actuation_->p_act_object;
+      else
+        target = p - object_->distance(p) * object_->gradient(p);
+      r.template segment<3>(3 * f) = target - p;
+      J.template middleRows<3>(3 * f) = problem.tip_jacobian(f);
+    }
+    if (r.norm() < 1e-4) break;
+    const Eigen::Matrix<double, n_res, n_res> JJt =
+        J * J.transpose() + 1e-4 * Eigen::Matrix<double, n_res, n_res>::Identity();
+    const Eigen::Matrix<double, kNumVariables, 1> dx = J.transpose() * JJt.ldlt().solve(r);
+    const double scale = std::min(
+        1.0,
+        0.05 / std::max(1e-12, dx.template head<6>().norm() +
+                                   0.2 * dx.template tail<kNumJoints>().cwiseAbs().maxCoeff()));
+    for (int k = 0; k < kNumVariables; ++k) x[k] += scale * dx(k);
+    for (int j = 0; j < kNumJoints; ++j)
+      x[6 + j] =
+          std::clamp(x[6 + j], hand_->tree().lower_limits()(j), hand_->tree().upper_limits()(j));
+  }
+}
 
 }  // namespace codex
