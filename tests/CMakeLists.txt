@@ -1,22 +1,43 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# codex_add_test(<module> <name> [LIBS ...]): tests/<module>/<name>_test.cpp as one executable whose
-# cases are registered with CTest individually (label = module).
+# codex_add_test(<module> <name> [LIBS ...] [OWN_EXECUTABLE]): tests/<module>/<name>_test.cpp, whose
+# cases are registered with CTest individually (label = module). The files of one module build into
+# one executable, <module>_tests, compiled as unity sources (several test files per translation unit,
+# CODEX_UNIT_TEST_BATCH of them): the headers they share are parsed and their templates instantiated
+# once per batch instead of once per file, which makes the unit tests build about three times faster
+# (benchmarks/README.md, "Where the test command's time goes"). A test that changes how a library is
+# compiled (the allocation counter redefines Eigen's assertion and replaces operator new) is
+# OWN_EXECUTABLE: <module>_<name>_test, alone.
 # CODEX_BUILD_UNIT_TESTS=OFF leaves these out and keeps the rest (the examples', Python, packaging,
 # compile-fail, header and MPI tests): scripts/test.sh builds the unit tests once, under ASan + UBSan
 # (scripts/sanitizers.sh), instead of twice.
 option(CODEX_BUILD_UNIT_TESTS "Build the library's unit tests (tests/<module>/, label unit)" ON)
+set(CODEX_UNIT_TEST_BATCH 6 CACHE STRING
+    "Unit test files per translation unit (1: each file alone, as a compiler error is easiest to read)")
 function(codex_add_test module name)
   if(NOT CODEX_BUILD_UNIT_TESTS)
     return()
   endif()
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
-  set(target ${module}_${name}_test)
-  add_executable(${target} ${module}/${name}_test.cpp)
-  target_link_libraries(${target} PRIVATE codex::codex codex_project_warnings GTest::gtest_main
-                        ${ARG_LIBS})
-  gtest_discover_tests(${target} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+  cmake_parse_arguments(ARG "OWN_EXECUTABLE" "" "LIBS" ${ARGN})
+  if(ARG_OWN_EXECUTABLE)
+    set(target ${module}_${name}_test)
+  else()
+    set(target ${module}_tests)
+  endif()
+  if(NOT TARGET ${target})
+    add_executable(${target})
+    target_link_libraries(${target} PRIVATE codex::codex codex_project_warnings GTest::gtest_main)
+    if(NOT ARG_OWN_EXECUTABLE)
+      set_target_properties(${target} PROPERTIES UNITY_BUILD ON
+                            UNITY_BUILD_BATCH_SIZE ${CODEX_UNIT_TEST_BATCH})
+    endif()
+    gtest_discover_tests(${target} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+  endif()
+  target_sources(${target} PRIVATE ${module}/${name}_test.cpp)
+  if(ARG_LIBS)
+    target_link_libraries(${target} PRIVATE ${ARG_LIBS})
+  endif()
 endfunction()
 
 codex_add_test(geometry se3)
@@ -26,10 +47,11 @@ codex_add_test(geometry mesh_repair)
 codex_add_test(geometry convex_decomposition)
 if(TARGET codex::assimp)
   codex_add_test(geometry mesh_loading LIBS codex::assimp)
-  if(TARGET codex::io AND TARGET geometry_mesh_loading_test)
-    # The formats through the whole synthesis request (object_spec, synthesis_json).
-    target_link_libraries(geometry_mesh_loading_test PRIVATE codex::io)
-    target_compile_definitions(geometry_mesh_loading_test PRIVATE CODEX_TEST_SYNTHESIS_JSON=1)
+  if(TARGET codex::io AND TARGET geometry_tests)
+    # The formats through the whole synthesis request (mesh_object, synthesis_json).
+    target_link_libraries(geometry_tests PRIVATE codex::io)
+    set_source_files_properties(geometry/mesh_loading_test.cpp PROPERTIES
+                                COMPILE_DEFINITIONS CODEX_TEST_SYNTHESIS_JSON=1)
   endif()
 endif()
 
@@ -69,7 +91,7 @@ codex_add_test(grasp min_weight_lp)
 codex_add_test(grasp min_weight)
 codex_add_test(grasp smoothed_min_weight)
 codex_add_test(grasp batch)
-codex_add_test(grasp no_allocation)
+codex_add_test(grasp no_allocation OWN_EXECUTABLE)
 if(TARGET codex::qhull)
   codex_add_test(grasp ferrari_canny LIBS codex::qhull)
 endif()
@@ -129,8 +151,8 @@ codex_add_test(geometry mesh_sdf)
 codex_add_test(geometry segment_distance)
 codex_add_test(geometry sdf_properties)
 
-codex_add_test(optim dual_active_set_qp)
-codex_add_test(optim sqp)
+codex_add_test(optim dual_active_set_qp OWN_EXECUTABLE)
+codex_add_test(optim sqp OWN_EXECUTABLE)
 codex_add_test(synthesis functional_grasp_problem)
 codex_add_test(synthesis synthesizer)
 
@@ -180,8 +202,8 @@ if(TARGET codex::io)
     codex_add_test(io mp4_video LIBS codex::video)
   endif()
   codex_add_test(task task_file LIBS codex::io)
-  if(TARGET codex::assimp AND TARGET task_task_file_test)
-    target_link_libraries(task_task_file_test PRIVATE codex::assimp)
+  if(TARGET codex::assimp AND TARGET task_tests)
+    target_link_libraries(task_tests PRIVATE codex::assimp)
   endif()
 endif()
 

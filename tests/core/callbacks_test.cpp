@@ -1,16 +1,17 @@
-// The one callback protocol (codex/callbacks.hpp) on the three long loops: PPO training, grasp
-// synthesis and the goal-pose search.
+// The one callback protocol (codex/callbacks.hpp) on PPO training and the goal-pose search; grasp
+// synthesis's loop is tested with the synthesizer (tests/synthesis/synthesizer_test.cpp), whose
+// instantiation is compiled there already.
 #include <codex/callbacks.hpp>
 #include <codex/cem/cem_proposer.hpp>
 #include <codex/cem/search.hpp>
-#include <codex/geometry/signed_distance.hpp>
 #include <codex/rl/envs/contextual_bandit.hpp>
 #include <codex/rl/ppo.hpp>
-#include <codex/synthesis/synthesizer.hpp>
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
+
+#include "../support/callback_recorder.hpp"
 
 namespace {
 
@@ -26,26 +27,7 @@ codex::PpoConfig small_config() {
   return c;
 }
 
-// Counts every hook it gets, and may ask to stop at a given step.
-struct Recorder {
-  int begins = 0, steps = 0, ends = 0;
-  long stop_at = -1;
-  std::vector<codex::StepProgress> seen;
-  template <typename Loop>
-  void on_begin(const Loop&) {
-    ++begins;
-  }
-  template <typename Loop, typename Event>
-  bool on_step(Loop&, const Event& e) {
-    ++steps;
-    seen.push_back(e.progress());
-    return steps == stop_at;
-  }
-  template <typename Loop>
-  void on_end(Loop&) {
-    ++ends;
-  }
-};
+using Recorder = codex::testing::CallbackRecorder;
 
 TEST(Callbacks, PpoCallsEveryHookAndEveryCallbackSeesTheStepThatStops) {
   BanditEnv env(std::vector<codex::ContextualBanditEnv>(4));
@@ -95,26 +77,6 @@ TEST(Callbacks, CheckpointEverySavesOnItsPeriodAndAtTheEndAndStopWhenStops) {
   resumed.train(8 * 4 * 7, codex::StopAfterSteps(100));
   EXPECT_EQ(resumed.updates_done(), 7);
   std::filesystem::remove_all(dir);
-}
-
-TEST(Callbacks, SynthesisReportsFoundOfWantedAndStopsAfterTheBatch) {
-  const codex::LeapHand hand;
-  const codex::Sphere ball(0.04);
-  const Eigen::AlignedBox3d box(codex::Vector3::Constant(-0.04), codex::Vector3::Constant(0.04));
-  codex::SynthesisOptions o;
-  o.candidates_wanted = 50;
-  o.max_attempts = 6;
-  o.num_threads = 2;
-  codex::FunctionalGraspSynthesizer<codex::Sphere> synth(hand, ball, box, std::nullopt, o);
-  Recorder r;
-  r.stop_at = 2;
-  const auto result = synth.run(r);
-  EXPECT_EQ(result.stats.attempts, 4);  // two batches of two restarts
-  EXPECT_EQ(r.begins, 1);
-  EXPECT_EQ(r.ends, 1);
-  ASSERT_EQ(r.seen.size(), 2u);
-  EXPECT_EQ(r.seen.back().planned, 50);
-  EXPECT_LE(r.seen.front().done, r.seen.back().done);
 }
 
 struct Quadratic {

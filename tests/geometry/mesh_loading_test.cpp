@@ -276,8 +276,11 @@ TEST_F(MeshLoading, FuzzedFilesNeverCrash) {
 }
 
 #if defined(CODEX_TEST_SYNTHESIS_JSON)
-// What codex-synthesize does with --object mesh:FILE, for every format: candidates, whose contacts
-// lie on the sphere, and an object_model that says the mesh was welded and closed.
+// What codex-synthesize does with --object mesh:FILE, for every format: the file loaded unrepaired
+// and prepared as a MeshObject (as visit_object does for a mesh), then the synthesis request on it:
+// candidates, whose contacts lie on the sphere, and an object_model that says the mesh was welded
+// and closed. (The request goes through the MeshObject overload, not the ObjectSpec one, so that
+// this file instantiates the synthesizer for the mesh's two fields only, not for every primitive.)
 TEST_F(MeshLoading, EveryFormatGivesCandidatesThroughTheSynthesisRequest) {
   for (const auto& [format, file] : kFiles) {
     codex::io::SynthesisRequest request;
@@ -285,9 +288,13 @@ TEST_F(MeshLoading, EveryFormatGivesCandidatesThroughTheSynthesisRequest) {
     request.options.num_threads = 2;
     request.options.seed = 4;
     request.options.max_attempts = 60;
-    const auto json =
-        codex::io::synthesize_json(codex::parse_object_spec("mesh:" + (dir_ / file).string()),
-                                   request);
+    const std::string path = (dir_ / file).string();
+    codex::MeshLoadOptions load;
+    load.repair = false;  // MeshObject repairs
+    codex::MeshObjectOptions mesh_options = request.mesh;
+    mesh_options.threads = request.options.num_threads;
+    const codex::MeshObject object(codex::load_mesh_file(path, load).mesh, path, mesh_options);
+    const auto json = codex::io::synthesize_json(object, request, "mesh:" + path);
     ASSERT_FALSE(json["candidates"].empty()) << file << ": " << json["reason"];
     for (const auto& contact : json["candidates"][0]["contacts"]) {
       const Vector3 p(contact["p"][0].get<double>(), contact["p"][1].get<double>(),

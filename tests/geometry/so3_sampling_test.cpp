@@ -9,7 +9,7 @@
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+constexpr double kPiRadians = std::numbers::pi;
 
 // Under the Haar measure the rotation angle has density (1 - cos t) / pi on [0, pi], so its CDF is
 // (t - sin t) / pi. A Kolmogorov–Smirnov statistic over many samples must be small.
@@ -21,7 +21,7 @@ TEST(RandomRotation, AngleFollowsHaarDistribution) {
   std::sort(angles.begin(), angles.end());
   double ks = 0.0;
   for (int i = 0; i < n; ++i) {
-    const double cdf = (angles[i] - std::sin(angles[i])) / kPi;
+    const double cdf = (angles[i] - std::sin(angles[i])) / kPiRadians;
     ks = std::max({ks, std::abs(cdf - double(i) / n), std::abs(cdf - double(i + 1) / n)});
   }
   // 99.9 % critical value of the KS statistic is 1.95 / sqrt(n).

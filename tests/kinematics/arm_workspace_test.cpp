@@ -11,7 +11,7 @@ namespace {
 
 using namespace codex;
 
-Vector7 ready_pose() {
+Vector7 ready_joint_configuration() {
   Vector7 q;
   q << 0, -0.785, 0, -2.356, 0, 1.571, 0.785;
   return q;
@@ -96,19 +96,19 @@ TEST(ArmWorkspace, TheReadyPoseIsInsideAndTheTableTopIsAFloorForTheArm) {
   const PalmIk ik;
   ArmWorkspace w;
   const Eigen::VectorXd none;
-  EXPECT_TRUE(check_arm_configuration<LeapHand>(w, ik, ready_pose(), nullptr, none).ok());
+  EXPECT_TRUE(check_arm_configuration<LeapHand>(w, ik, ready_joint_configuration(), nullptr, none).ok());
   // Raising the table top to just under the arm's lowest point less the clearance keeps it
   // inside; just over it, the arm is refused.
   const KinematicTree& tree = ik.arm().tree();
   KinematicState s = tree.make_state();
-  tree.forward_kinematics(ready_pose(), ik.options().T_world_base, s);
+  tree.forward_kinematics(ready_joint_configuration(), ik.options().T_world_base, s);
   std::vector<LinkCapsule> all = panda_link_capsules();
   all.push_back(panda_flange_sphere());
   const double lowest = lowest_capsule_point(all, s);
   w.table_top_z_m = lowest - w.arm_clearance_m - 1e-4;
-  EXPECT_TRUE(check_arm_configuration<LeapHand>(w, ik, ready_pose(), nullptr, none).ok());
+  EXPECT_TRUE(check_arm_configuration<LeapHand>(w, ik, ready_joint_configuration(), nullptr, none).ok());
   w.table_top_z_m = lowest - w.arm_clearance_m + 1e-4;
-  const WorkspaceCheck c = check_arm_configuration<LeapHand>(w, ik, ready_pose(), nullptr, none);
+  const WorkspaceCheck c = check_arm_configuration<LeapHand>(w, ik, ready_joint_configuration(), nullptr, none);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.why.find("over the table top, below the arm's clearance"), std::string::npos);
 }
@@ -118,7 +118,7 @@ TEST(ArmWorkspace, AnArmReachingDownIntoTheTableIsRefused) {
   const ArmWorkspace w;
   // The shoulder pitched forward and the elbow bent: the forearm, the wrist and the flange go
   // down past the table top in front of the base (the flange 12 cm under it).
-  Vector7 q = ready_pose();
+  Vector7 q = ready_joint_configuration();
   q(1) = 1.5;
   q(3) = -1.0;
   q(5) = 1.5;
@@ -134,17 +134,17 @@ TEST(ArmWorkspace, TheHandMayTouchTheTableTopButNotGoInto) {
   ArmWorkspace w;
   w.hand_clearance_m = 0;
   const Eigen::VectorXd q_hand = hand.reference_posture();
-  ASSERT_TRUE(check_arm_configuration(w, ik, ready_pose(), &hand, q_hand).ok());
+  ASSERT_TRUE(check_arm_configuration(w, ik, ready_joint_configuration(), &hand, q_hand).ok());
   // The hand's lowest point at the ready pose, and the table top raised just past it.
-  const Pose T_world_palm = ik.palm_pose(ready_pose());
+  const Pose T_world_palm = ik.palm_pose(ready_joint_configuration());
   auto hs = hand.tree().make_state();
   hand.tree().forward_kinematics(q_hand, T_world_palm, hs);
   const double hand_low = lowest_capsule_point(hand.collision_capsules(), hs);
   w.table_top_z_m = hand_low - 1e-4;
   w.arm_clearance_m = -1.0;  // only the hand is asked here
-  EXPECT_TRUE(check_arm_configuration(w, ik, ready_pose(), &hand, q_hand).ok());
+  EXPECT_TRUE(check_arm_configuration(w, ik, ready_joint_configuration(), &hand, q_hand).ok());
   w.table_top_z_m = hand_low + 1e-3;
-  const WorkspaceCheck c = check_arm_configuration(w, ik, ready_pose(), &hand, q_hand);
+  const WorkspaceCheck c = check_arm_configuration(w, ik, ready_joint_configuration(), &hand, q_hand);
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.why.find("the hand would reach 0.001 m into the table"), std::string::npos);
 }

@@ -17,13 +17,13 @@ codex::Composite ball_at(const Vector3& c, double r) {
   return b;
 }
 
-struct Scene {
+struct SqueezeScene {
   codex::LeapHand hand;
   codex::GraspMoveActuatePrimitive primitive{hand};
   Eigen::VectorXd q = Eigen::VectorXd::Zero(16);
   Pose T_object_palm = codex::make_pose<double>(
       codex::Matrix3(Eigen::AngleAxisd(0.3, Vector3::UnitX())), Vector3(0.01, -0.02, 0.03));
-  Scene() {
+  SqueezeScene() {
     q = 0.4 * (hand.tree().lower_limits() + hand.tree().upper_limits());
     q(0) = q(4) = q(8) = 0.0;
   }
@@ -35,7 +35,7 @@ struct Scene {
 };
 
 TEST(Squeeze, AContactFingertipGoesItsDepthAlongTheInwardNormalAndNoOtherFingerMoves) {
-  Scene s;
+  SqueezeScene s;
   const Vector3 tip = s.tip_object(s.q, codex::LeapFinger::kIndex);
   // A sphere the index fingertip touches from outside, 2 mm away: the inward normal at the tip
   // points at the centre.
@@ -74,7 +74,7 @@ TEST(Squeeze, AContactFingertipGoesItsDepthAlongTheInwardNormalAndNoOtherFingerM
 }
 
 TEST(Squeeze, ThePrimitiveClosesToTheSqueezeAndTheResidualAddsOnTop) {
-  Scene s;
+  SqueezeScene s;
   const codex::Composite ball =
       ball_at(s.tip_object(s.q, codex::LeapFinger::kThumb) + Vector3(0, 0, 0.03), 0.03);
   codex::PrimitiveCandidate c;
@@ -98,7 +98,7 @@ TEST(Squeeze, ThePrimitiveClosesToTheSqueezeAndTheResidualAddsOnTop) {
 }
 
 TEST(Squeeze, BadOptionsAreRefusedByName) {
-  Scene s;
+  SqueezeScene s;
   const codex::Composite ball = ball_at(Vector3::Zero(), 0.03);
   for (double depth : {-0.01, std::nan("")}) {
     codex::SqueezeOptions o;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/callback_recorder.hpp"
 #include "../support/meshes.hpp"
 #include "../support/tool_objects.hpp"
 
@@ -508,6 +509,27 @@ TEST(Synthesizer, BadOrInfeasibleRequestsAreReported) {
   } catch (const codex::Error& e) {
     EXPECT_NE(std::string(e.what()).find("min_object_size_m"), std::string::npos) << e.what();
   }
+}
+
+// The one callback protocol (codex/callbacks.hpp) on synthesis: found of wanted, stop after a batch.
+TEST(SynthesizerCallbacks, ReportsFoundOfWantedAndStopsAfterTheBatch) {
+  const codex::LeapHand hand;
+  const codex::Sphere ball(0.04);
+  const Eigen::AlignedBox3d box(codex::Vector3::Constant(-0.04), codex::Vector3::Constant(0.04));
+  codex::SynthesisOptions o;
+  o.candidates_wanted = 50;
+  o.max_attempts = 6;
+  o.num_threads = 2;
+  codex::FunctionalGraspSynthesizer<codex::Sphere> synth(hand, ball, box, std::nullopt, o);
+  codex::testing::CallbackRecorder r;
+  r.stop_at = 2;
+  const auto result = synth.run(r);
+  EXPECT_EQ(result.stats.attempts, 4);  // two batches of two restarts
+  EXPECT_EQ(r.begins, 1);
+  EXPECT_EQ(r.ends, 1);
+  ASSERT_EQ(r.seen.size(), 2u);
+  EXPECT_EQ(r.seen.back().planned, 50);
+  EXPECT_LE(r.seen.front().done, r.seen.back().done);
 }
 
 }  // namespace
