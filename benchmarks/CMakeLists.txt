@@ -42,7 +42,7 @@ if(Torch_FOUND)
   message(STATUS "codex: LibTorch ${Torch_VERSION} found, building ppo_update_libtorch_benchmark")
 endif()
 codex_add_benchmark(kinematics_geometry_benchmark)
-codex_add_benchmark(grasp_synthesis_benchmark)
+codex_add_benchmark(grasp_synthesis_benchmark LIBS codex::synthesis_instances)
 # PPO over MPI ranks (mpirun -np K ppo_mpi_benchmark), when MPI is found.
 if(TARGET codex::mpi)
   codex_add_benchmark(ppo_mpi_benchmark LIBS codex::mpi)

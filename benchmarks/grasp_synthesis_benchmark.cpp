@@ -14,6 +14,7 @@
 #include <codex/geometry/mesh_sdf.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/synthesis/synthesizer.hpp>
+#include <codex/synthesis/synthesizer_instances.hpp>
 
 #include <algorithm>
 #include <cerrno>

@@ -42,7 +42,8 @@ if(TARGET codex::mujoco)
 endif()
 # NO_EXTRAS: no link-time optimisation (it made the link serial and took minutes).
 pybind11_add_module(codex_python MODULE NO_EXTRAS ${codex_python_sources})
-target_link_libraries(codex_python PRIVATE codex::codex codex::io codex_project_warnings)
+target_link_libraries(codex_python PRIVATE codex::codex codex::io codex::synthesis_instances
+                      codex_project_warnings)
 if(TARGET codex::assimp)
   target_link_libraries(codex_python PRIVATE codex::assimp)
 endif()

@@ -30,7 +30,7 @@ if(TARGET codex::video)
 endif()
 
 add_executable(codex-demo codex_demo.cpp)
-target_link_libraries(codex-demo PRIVATE codex::mujoco codex_project_warnings)
+target_link_libraries(codex-demo PRIVATE codex::mujoco codex::synthesis_instances codex_project_warnings)
 # Multi-process training under mpirun when MPI is found.
 if(TARGET codex::mpi)
   target_link_libraries(codex-demo PRIVATE codex::mpi)
@@ -41,7 +41,8 @@ if(CODEX_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_executable(mujoco_adapter_test ${PROJECT_SOURCE_DIR}/tests/mujoco/mujoco_adapter_test.cpp)
-  target_link_libraries(mujoco_adapter_test PRIVATE codex::mujoco codex_project_warnings GTest::gtest_main)
+  target_link_libraries(mujoco_adapter_test PRIVATE codex::mujoco codex::synthesis_instances
+                        codex_project_warnings GTest::gtest_main)
   gtest_discover_tests(mujoco_adapter_test PROPERTIES LABELS "unit;mujoco" DISCOVERY_TIMEOUT 60)
   # The whole pipeline with a tiny budget: goal pose, candidates, baseline, a few PPO updates,
   # evaluation, report.

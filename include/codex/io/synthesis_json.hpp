@@ -23,6 +23,7 @@
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/synthesis/object_spec.hpp>
 #include <codex/synthesis/synthesizer.hpp>
+#include <codex/synthesis/synthesizer_instances.hpp>
 
 #include <optional>
 #include <string>

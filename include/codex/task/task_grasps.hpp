@@ -6,6 +6,7 @@
 
 #include <codex/primitive/squeeze.hpp>
 #include <codex/synthesis/synthesizer.hpp>
+#include <codex/synthesis/synthesizer_instances.hpp>
 #include <codex/task/functional_task.hpp>
 #include <codex/task/task_squeeze.hpp>
 
