@@ -2,13 +2,4 @@
 // codex/synthesis/synthesizer_instances.hpp.
 #include <codex/synthesis/synthesizer_instances.hpp>
 
-#if defined(CODEX_SYNTHESIS_INSTANCES)
-#error \
-    "codex::synthesis_instances defines the instantiations; it must not see their extern declarations"
-#endif
-
-#define CODEX_DEFINE_SYNTHESIZER_INSTANCE(Object, Hand, Exact) \
-  template class FunctionalGraspSynthesizer<Object, Hand, Exact>;
-namespace codex {
-CODEX_SYNTHESIZER_INSTANCES_LEAP_PRIMITIVES(CODEX_DEFINE_SYNTHESIZER_INSTANCE)
-}  // namespace codex
+CODEX_DEFINE_SYNTHESIZER_INSTANCES(CODEX_SYNTHESIZER_INSTANCES_LEAP_PRIMITIVES)

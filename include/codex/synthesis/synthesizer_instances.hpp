@@ -40,6 +40,14 @@
   X(GridSdf, AllegroHand, MeshSdf)             \
   X(MeshSdf, AllegroHand, MeshSdf)
 
+// The explicit instantiation definitions of one list (src/synthesis/ expands each list once).
+#define CODEX_DEFINE_SYNTHESIZER_INSTANCE(Object, Hand, Exact) \
+  template class FunctionalGraspSynthesizer<Object, Hand, Exact>;
+#define CODEX_DEFINE_SYNTHESIZER_INSTANCES(LIST) \
+  namespace codex {                              \
+  LIST(CODEX_DEFINE_SYNTHESIZER_INSTANCE)        \
+  }
+
 #if defined(CODEX_SYNTHESIS_INSTANCES)
 #define CODEX_DECLARE_SYNTHESIZER_INSTANCE(Object, Hand, Exact) \
   extern template class FunctionalGraspSynthesizer<Object, Hand, Exact>;
