@@ -139,6 +139,17 @@ else()
   message(STATUS "codex: MPI not found or CODEX_WITH_MPI=OFF, codex/distributed/mpi_communicator.hpp unusable (install libopenmpi-dev openmpi-bin)")
 endif()
 
+# Warning flags for codex's own tests, examples and benchmarks (never forced on users).
+add_library(codex_project_warnings INTERFACE)
+target_compile_options(codex_project_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<BOOL:${CODEX_WARNINGS_AS_ERRORS}>:-Werror>)
+# GCC 12's -Wrestrict fires on std::string concatenation inside libstdc++ at -O3 (GCC bug 105329,
+# fixed in 13): a false positive in the standard library's code, not ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  target_compile_options(codex_project_warnings INTERFACE -Wno-restrict)
+endif()
+
 # The synthesizer's common instantiations compiled once (codex/synthesis/synthesizer_instances.hpp):
 # codex's programs, benchmarks and Python package link it, so that each does not instantiate the
 # synthesizer again for every hand and object kind. Built only when a target links it, and not
@@ -152,18 +163,7 @@ target_link_libraries(codex_synthesis_instances PUBLIC codex)
 target_compile_definitions(codex_synthesis_instances INTERFACE CODEX_SYNTHESIS_INSTANCES=1)
 # The Python package is a shared module.
 set_target_properties(codex_synthesis_instances PROPERTIES POSITION_INDEPENDENT_CODE ON)
-
-# Warning flags for codex's own tests, examples and benchmarks (never forced on users).
-add_library(codex_project_warnings INTERFACE)
-target_compile_options(codex_project_warnings INTERFACE -Wall -Wextra -Wpedantic
-  $<$<BOOL:${CODEX_WARNINGS_AS_ERRORS}>:-Werror>)
 target_link_libraries(codex_synthesis_instances PRIVATE codex_project_warnings)
-# GCC 12's -Wrestrict fires on std::string concatenation inside libstdc++ at -O3 (GCC bug 105329,
-# fixed in 13): a false positive in the standard library's code, not ours.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
-   AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  target_compile_options(codex_project_warnings INTERFACE -Wno-restrict)
-endif()
 
 include(CMakePackageConfigHelpers)
 install(DIRECTORY include/codex DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

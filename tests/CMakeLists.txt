@@ -5,8 +5,8 @@ include(GoogleTest)
 # cases are registered with CTest individually (label = module). The files of one module build into
 # one executable, <module>_tests, compiled as unity sources (several test files per translation unit,
 # CODEX_UNIT_TEST_BATCH of them): the headers they share are parsed and their templates instantiated
-# once per batch instead of once per file, which makes the unit tests build about three times faster
-# (benchmarks/README.md, "Where the test command's time goes"). A test that changes how a library is
+# once per batch instead of once per file (the saving is in benchmarks/README.md, "Where the test
+# command's time goes"). A test that changes how a library is
 # compiled (the allocation counter redefines Eigen's assertion and replaces operator new) is
 # OWN_EXECUTABLE: <module>_<name>_test, alone.
 # CODEX_BUILD_UNIT_TESTS=OFF leaves these out and keeps the rest (the examples', Python, packaging,
