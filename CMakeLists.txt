@@ -97,7 +97,7 @@ else()
   message(STATUS "codex: FFmpeg not found, codex/io/mp4_video.hpp unusable (install libavcodec-dev libavformat-dev libswscale-dev)")
 endif()
 
-# Optional: the run-file readers and writers (codex/io/run_files.hpp) through nlohmann/json. The
+# Optional: the run-file readers and writers (codex/run/run_files.hpp) through nlohmann/json. The
 # target codex::io adds the library, so only users who read or write run files need it.
 find_package(nlohmann_json 3 QUIET)
 if(nlohmann_json_FOUND)
@@ -108,7 +108,7 @@ if(nlohmann_json_FOUND)
   list(APPEND codex_export_targets codex_io)
   message(STATUS "codex: nlohmann_json found, run-file readers enabled (codex::io)")
 else()
-  message(STATUS "codex: nlohmann_json not found, codex/io/run_files.hpp unusable (install nlohmann-json3-dev)")
+  message(STATUS "codex: nlohmann_json not found, codex/run/run_files.hpp unusable (install nlohmann-json3-dev)")
 endif()
 
 # Optional: data-parallel training over processes and machines through MPI

@@ -13,7 +13,7 @@
 // from how many starts no candidate passes it.
 #include "pipeline.hpp"
 
-#include <codex/io/run_files.hpp>
+#include <codex/run/run_files.hpp>
 #include <codex/kinematics/arm_planner.hpp>
 #include <codex/task/task_squeeze.hpp>
 
@@ -45,10 +45,10 @@ int main(int argc, char** argv) {
     const LeapHand hand;
     const auto model = MujocoModel::from_string(scene_mjcf(hand, task, SceneRobot::kPanda),
                                                 task.mechanism.joint_name);
-    const Pose T_goal = io::read_goal_file(dir / "goal.json").T_world_object_goal;
+    const Pose T_goal = run::read_goal_file(dir / "goal.json").T_world_object_goal;
     const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
     const auto candidates = with_squeeze(
-        task, primitive, io::read_candidates_file(dir / "candidates.json", hand).candidates,
+        task, primitive, run::read_candidates_file(dir / "candidates.json", hand).candidates,
         SqueezeOptions{});
     const PrimitiveTask ptask = make_primitive_task(task, T_goal);
     const RewardParams reward = make_reward_params(task, T_goal);

@@ -23,7 +23,7 @@
 #include <codex/atomic_file.hpp>
 #include <codex/env/executor.hpp>
 #include <codex/io/arguments.hpp>
-#include <codex/io/run_files.hpp>
+#include <codex/run/run_files.hpp>
 #include <codex/task/task_file.hpp>
 #include <codex/task/task_squeeze.hpp>
 #ifdef CODEX_HAS_OMPL
@@ -69,8 +69,9 @@ constexpr const char* kUsage =
 }
 
 template <typename Robot>
-std::size_t run(Robot& robot, const FunctionalTask& task, const PrimitiveCandidate& candidate,
-                const Eigen::VectorXd& action, const Pose& T_goal, const Pose& T_object) {
+std::size_t run_primitive_on(Robot& robot, const FunctionalTask& task,
+                             const PrimitiveCandidate& candidate, const Eigen::VectorXd& action,
+                             const Pose& T_goal, const Pose& T_object) {
   robot.set_object_pose(T_object);
   const LeapHand hand;
   // The primitive exactly as codex-demo trained it (the task's press depth and timing).
@@ -111,7 +112,7 @@ PreflightResult preflight(const FunctionalTask& task, const franka_leap::RobotOp
   hand.start();
   franka_leap::FrankaLeapRobot robot(arm, hand, options);
   try {
-    const std::size_t targets = run(robot, task, candidate, action, T_goal, T_object);
+    const std::size_t targets = run_primitive_on(robot, task, candidate, action, T_goal, T_object);
     return {targets, robot.peak_palm_speed_m_s()};
   } catch (const HardwareError& e) {
     throw Error(std::string("preflight (the run executed dry first): ") + e.what() +
@@ -144,16 +145,16 @@ struct ValidatedRun {
 
 ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& dir,
                       std::optional<long long> wanted) {
-  const io::RunProvenance expected{task.name, task.fingerprint};
+  const run::RunProvenance expected{task.name, task.fingerprint};
   const LeapHand hand;
-  const io::RunFileReader goal_file(dir / "goal.json"), cand_file(dir / "candidates.json"),
+  const run::RunFileReader goal_file(dir / "goal.json"), cand_file(dir / "candidates.json"),
       policy_file(dir / "policy.json");
   for (const auto* f : {&goal_file, &cand_file, &policy_file})
-    io::check_run_provenance(*f, expected);
+    run::check_run_provenance(*f, expected);
   ValidatedRun out;
-  out.T_goal = io::read_goal_file(goal_file).T_world_object_goal;
-  const auto candidates = io::read_candidates_file(cand_file, hand).candidates;
-  const auto policy = io::read_policy_file(policy_file, candidates.size());
+  out.T_goal = run::read_goal_file(goal_file).T_world_object_goal;
+  const auto candidates = run::read_candidates_file(cand_file, hand).candidates;
+  const auto policy = run::read_policy_file(policy_file, candidates.size());
   if (wanted) {
     if (*wanted < 0 || *wanted >= static_cast<long long>(candidates.size()))
       throw Error("--candidate " + std::to_string(*wanted) + ": the run has " +
@@ -363,7 +364,7 @@ int main(int argc, char** argv) {
         franka_leap::DryRunHand hand(log);
         hand.start();
         franka_leap::FrankaLeapRobot robot(arm, hand, options);
-        return report(robot, run(robot, task, candidate, action, T_goal, T_object));
+        return report(robot, run_primitive_on(robot, task, candidate, action, T_goal, T_object));
       }
       dynamixel::SerialPort port(device, baud);
       dynamixel::DynamixelBus bus(port);
@@ -372,7 +373,7 @@ int main(int argc, char** argv) {
       dynamixel::LeapHandDriver hand(bus, ho);
       hand.start();
       franka_leap::FrankaLeapRobot robot(arm, hand, options);
-      return report(robot, run(robot, task, candidate, action, T_goal, T_object));
+      return report(robot, run_primitive_on(robot, task, candidate, action, T_goal, T_object));
     };
 #ifdef CODEX_HAS_LIBFRANKA
     if (!dry_run) {

@@ -7,7 +7,8 @@
 //                           (codex/eval/grasp_selection.hpp)
 //   3 evaluate              primitive episodes from randomised start poses, in parallel, one
 //                           simulator per thread, with any action rule (zero residual =
-//                           "Analytical"), and the policy's grasp choice (codex/eval/evaluation.hpp)
+//                           "Analytical"), and the policy's grasp choice
+//                           (codex/eval/evaluation.hpp)
 //   4 training              PrimitiveEnv<MujocoSim> + the PPO core (in codex-demo)
 #pragma once
 
@@ -17,6 +18,7 @@
 #include <codex/eval/evaluation.hpp>
 #include <codex/eval/grasp_reach.hpp>
 #include <codex/eval/grasp_selection.hpp>
+#include <codex/run/task_run.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/scenery_shapes.hpp>
 #include <codex/task/task_grasps.hpp>
@@ -56,6 +58,19 @@ inline auto simulator_factory(std::shared_ptr<const MujocoModel> model, const Ta
 inline PalmReachCheck palm_reach_check(std::shared_ptr<const MujocoModel> model,
                                        const TaskSpec& task) {
   return MujocoSim(std::move(model), make_sim_options(task)).palm_reach_check();
+}
+
+// The library's stages' view of the task's scene (codex/run/task_run.hpp): MujocoSims of the
+// model, the robot's base and the hand's home pose, and the arm's reach when the model has one.
+inline run::TaskSimulation<MujocoSim> task_simulation(std::shared_ptr<const MujocoModel> model,
+                                                      const TaskSpec& task) {
+  run::TaskSimulation<MujocoSim> s;
+  s.make = simulator_factory(model, task);
+  s.T_world_robot_base = robot_base_pose(*model);
+  s.T_world_palm_home = make_sim_options(task).T_world_palm_home;
+  s.arm = model->has_arm;
+  if (s.arm) s.reach_check = [model, task] { return palm_reach_check(model, task); };
+  return s;
 }
 
 }  // namespace codex::mujoco

@@ -17,7 +17,7 @@
 // with --out.
 #include <codex/atomic_file.hpp>
 #include <codex/io/arguments.hpp>
-#include <codex/io/synthesis_json.hpp>
+#include <codex/run/synthesis_json.hpp>
 
 #include <filesystem>
 #include <iostream>
@@ -66,7 +66,7 @@ codex::Vector3 vector3(const std::string& text, const std::string& what) {
 
 int main(int argc, char** argv) {
   std::string object_arg, out_path;
-  codex::io::SynthesisRequest request;
+  codex::run::SynthesisRequest request;
   auto& p_act = request.p_act;
   auto& d_act = request.d_act;
   auto& options = request.options;
@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
     usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
   }
   try {
-    const Json json = codex::io::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
+    const Json json = codex::run::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
       std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
                 << " candidates, " << p.stats.total_time_s << " s\n";
     });

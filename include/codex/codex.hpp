@@ -1,6 +1,6 @@
 // Everything in codex that needs no optional dependency. Include single modules (codex/grasp/...,
 // codex/rl/...) to depend on less. Not here, because each needs a library codex::codex does not
-// bring: codex/io/run_files.hpp, codex/io/synthesis_json.hpp and codex/task/task_file.hpp
+// bring: codex/run/run_files.hpp, codex/run/synthesis_json.hpp and codex/task/task_file.hpp
 // (codex::io, nlohmann_json), codex/grasp/ferrari_canny.hpp (codex::qhull),
 // codex/geometry/mesh_loading.hpp (codex::assimp), codex/io/mp4_video.hpp (codex::video),
 // codex/kinematics/arm_planner.hpp and codex/env/planned_arm_motion.hpp (codex::ompl) and

@@ -13,7 +13,7 @@
 
 #include <codex/env/primitive_env.hpp>
 #include <codex/eval/grasp_selection.hpp>
-#include <codex/io/run_files.hpp>
+#include <codex/run/run_files.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_grasps.hpp>
 
@@ -53,7 +53,7 @@ class PythonPrimitiveEnv {
       py::gil_scoped_release release;
       T_goal_ = search_goal_pose(task_, gs).T_world_object_goal;
     } else if (py::isinstance<py::str>(goal) || py::hasattr(goal, "__fspath__")) {
-      T_goal_ = io::read_goal_file(std::filesystem::path(py::str(goal).cast<std::string>()))
+      T_goal_ = run::read_goal_file(std::filesystem::path(py::str(goal).cast<std::string>()))
                     .T_world_object_goal;
     } else {
       T_goal_ = pose_from_array(goal, "goal");
@@ -90,7 +90,7 @@ class PythonPrimitiveEnv {
     } else {
       cands = with_squeeze(
           task_, *primitive_,
-          io::read_candidates_file(std::filesystem::path(py::str(candidates).cast<std::string>()),
+          run::read_candidates_file(std::filesystem::path(py::str(candidates).cast<std::string>()),
                                    hand_)
               .candidates);
     }

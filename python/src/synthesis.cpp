@@ -1,11 +1,11 @@
 // codex.synthesize: functional grasp synthesis (Eq. 1) on a primitive, a mesh file or vertex/face
-// arrays, returning what codex-synthesize writes (codex/io/synthesis_json.hpp), as Python objects.
+// arrays, returning what codex-synthesize writes (codex/run/synthesis_json.hpp), as Python objects.
 // The GIL is released while the restarts run on all cores; Ctrl-C stops after the current batch of
 // restarts and raises KeyboardInterrupt.
 #include "arrays.hpp"
 #include "solver_argument.hpp"
 
-#include <codex/io/synthesis_json.hpp>
+#include <codex/run/synthesis_json.hpp>
 
 #include <pybind11/stl.h>
 
@@ -16,15 +16,15 @@ namespace codex::python {
 namespace {
 
 // nlohmann::json -> Python, through the json module (exact for the numbers codex writes).
-py::object to_python(const io::Json& j) {
+py::object to_python(const run::Json& j) {
   return py::module_::import("json").attr("loads")(j.dump());
 }
 
-io::SynthesisRequest request_from(int count, long long seed, int threads, const py::object& actuation,
+run::SynthesisRequest request_from(int count, long long seed, int threads, const py::object& actuation,
                                   const std::string& hand, const py::object& table_height,
                                   bool avoid_finger_collisions, int max_attempts,
                                   double time_budget_s, const std::string& solver) {
-  io::SynthesisRequest r;
+  run::SynthesisRequest r;
   r.hand = hand;
   if (count < 1) throw py::value_error("count must be >= 1 (got " + std::to_string(count) + ")");
   if (seed < 0) throw py::value_error("seed must be >= 0");
@@ -68,7 +68,7 @@ io::SynthesisRequest request_from(int count, long long seed, int threads, const 
     if (d.contains("hold_without_actuation_finger"))
       r.hold_without_actuation_finger = d["hold_without_actuation_finger"].cast<bool>();
   }
-  io::validate_synthesis_request(r);
+  run::validate_synthesis_request(r);
   return r;
 }
 
@@ -104,7 +104,7 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
                       const py::object& table_height, bool avoid_finger_collisions,
                       int max_attempts, double time_budget_s, double scale,
                       const std::string& solver) {
-  const io::SynthesisRequest request =
+  const run::SynthesisRequest request =
       request_from(count, seed, threads, actuation, hand, table_height, avoid_finger_collisions,
                    max_attempts, time_budget_s, solver);
   if (!(scale > 0 && std::isfinite(scale))) throw py::value_error("scale must be positive");
@@ -116,7 +116,7 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
     if (PyErr_CheckSignals() != 0) interrupted = true;
     return interrupted.load();
   };
-  io::Json json;
+  run::Json json;
   const auto finish = [&]() -> py::object {
     if (interrupted) throw py::error_already_set();
     return to_python(json);
@@ -134,7 +134,7 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
     MeshObjectOptions options = request.mesh;
     if (options.threads == 0) options.threads = request.options.num_threads;
     const MeshObject prepared(std::move(mesh), "object (vertex and face arrays)", options);
-    json = io::synthesize_json(prepared, request, text, check_signals);
+    json = run::synthesize_json(prepared, request, text, check_signals);
   } else {
     std::string text;
     if (py::isinstance<py::str>(object)) {
@@ -154,7 +154,7 @@ py::object synthesize(const py::object& object, int count, long long seed, int t
     else if (scale != 1.0)
       throw py::value_error("scale applies to meshes only; give a primitive's sizes in metres");
     py::gil_scoped_release release;
-    json = io::synthesize_json(spec, request, check_signals);
+    json = run::synthesize_json(spec, request, check_signals);
   }
   return finish();
 }

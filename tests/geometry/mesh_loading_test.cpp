@@ -4,7 +4,7 @@
 #include <codex/geometry/mesh_loading.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
 #if defined(CODEX_TEST_SYNTHESIS_JSON)
-#include <codex/io/synthesis_json.hpp>
+#include <codex/run/synthesis_json.hpp>
 #endif
 
 #include <assimp/Exporter.hpp>
@@ -283,7 +283,7 @@ TEST_F(MeshLoading, FuzzedFilesNeverCrash) {
 // this file instantiates the synthesizer for the mesh's two fields only, not for every primitive.)
 TEST_F(MeshLoading, EveryFormatGivesCandidatesThroughTheSynthesisRequest) {
   for (const auto& [format, file] : kFiles) {
-    codex::io::SynthesisRequest request;
+    codex::run::SynthesisRequest request;
     request.options.candidates_wanted = 1;
     request.options.num_threads = 2;
     request.options.seed = 4;
@@ -294,7 +294,7 @@ TEST_F(MeshLoading, EveryFormatGivesCandidatesThroughTheSynthesisRequest) {
     codex::MeshObjectOptions mesh_options = request.mesh;
     mesh_options.threads = request.options.num_threads;
     const codex::MeshObject object(codex::load_mesh_file(path, load).mesh, path, mesh_options);
-    const auto json = codex::io::synthesize_json(object, request, "mesh:" + path);
+    const auto json = codex::run::synthesize_json(object, request, "mesh:" + path);
     ASSERT_FALSE(json["candidates"].empty()) << file << ": " << json["reason"];
     for (const auto& contact : json["candidates"][0]["contacts"]) {
       const Vector3 p(contact["p"][0].get<double>(), contact["p"][1].get<double>(),

@@ -24,6 +24,7 @@
 
 #include <codex/eval/evaluation.hpp>
 #include <codex/eval/grasp_reach.hpp>
+#include <codex/seed_offsets.hpp>
 
 #include <algorithm>
 #include <cstdint>
@@ -31,10 +32,6 @@
 #include <vector>
 
 namespace codex {
-
-// The screening starts' seed is a run's seed plus this (codex-demo and the Python environment
-// alike; apart from codex-demo's test starts, +7919, and validation starts, +104729).
-inline constexpr std::uint64_t kScreeningSeedOffset = 15485863;
 
 struct GraspScreeningSettings {
   int starts = 4;         // screening start poses per candidate

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <codex/eval/grasp_screening.hpp>
+#include <codex/seed_offsets.hpp>
 #include <codex/task/task_grasps.hpp>
 
 #include <algorithm>
@@ -28,10 +29,6 @@
 #include <vector>
 
 namespace codex {
-
-// Round r of the selection synthesises with the run's seed plus r times this (round 0 keeps the
-// run's seed); apart from the option seeds inside a round (+1000003 per option).
-inline constexpr std::uint64_t kGraspRoundSeed = 104395301;
 
 struct GraspSelectionSettings {
   GraspSettings synthesis;           // per round; its seed is round 0's

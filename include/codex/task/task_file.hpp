@@ -51,7 +51,6 @@
 // The object must rest on the table (z = 0) at its start pose.
 #pragma once
 
-#include <codex/io/run_files.hpp>
 #include <codex/task/functional_task.hpp>
 #if defined(CODEX_HAS_ASSIMP)
 #include <codex/geometry/mesh_loading.hpp>
@@ -60,6 +59,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -68,6 +69,20 @@
 #include <vector>
 
 namespace codex::io {
+
+// A fingerprint of a task file's content: FNV-1a (64 bit) of its JSON in canonical form (parsed and
+// re-serialised, so whitespace and key order do not matter; any change of a value does). It
+// detects a run folder made for another version of a task; it is not a cryptographic hash.
+inline std::string task_fingerprint(const nlohmann::json& task) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : task.dump()) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
 
 // Reads typed, checked values out of a task file's JSON; every error names the file and the field.
 class TaskFileReader {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <codex/primitive/squeeze.hpp>
+#include <codex/seed_offsets.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 #include <codex/synthesis/synthesizer_instances.hpp>
 #include <codex/task/functional_task.hpp>
@@ -103,9 +104,9 @@ BasicGraspOutcome<Hand> synthesize_grasps(
   for (int k = 0; k < n_options; ++k) {
     auto actuation = task.actuation;
     actuation.exclude_from_force_closure = task.force_closure_options[static_cast<std::size_t>(k)];
-    // The first option keeps the run's seed (a one-option task synthesises as before); the others
+    // The first option keeps the run's seed (a one-option task synthesises with it alone); the others
     // their own restarts.
-    o.seed = s.seed + 1000003ull * static_cast<std::uint64_t>(k);
+    o.seed = s.seed + kForceClosureOptionSeed * static_cast<std::uint64_t>(k);
     FunctionalGraspSynthesizer<Composite, Hand> synth(hand, sdf, bounds, actuation, o);
     const int found_before = k * o.candidates_wanted;
     const auto result = synth.run([&](const SynthesisProgress& p) {

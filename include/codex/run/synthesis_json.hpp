@@ -17,10 +17,10 @@
 // q_motor_order is in the hand's own joint order (LEAP: motor ids). Needs codex::io.
 #pragma once
 
-#include <codex/io/run_files.hpp>
 #include <codex/io/utf8.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/kinematics/leap_hand.hpp>
+#include <codex/run/run_files.hpp>
 #include <codex/synthesis/object_spec.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 #include <codex/synthesis/synthesizer_instances.hpp>
@@ -29,7 +29,7 @@
 #include <string>
 #include <vector>
 
-namespace codex::io {
+namespace codex::run {
 
 struct SynthesisRequest {
   std::string hand = "leap";  // leap | allegro
@@ -47,7 +47,7 @@ struct SynthesisRequest {
 // fingers' names. Throws codex::Error naming the field.
 inline void validate_synthesis_request(const SynthesisRequest& r) {
   if (r.hand != "leap" && r.hand != "allegro")
-    throw Error("hand must be leap or allegro (got '" + sanitize_utf8(r.hand) + "')");
+    throw Error("hand must be leap or allegro (got '" + io::sanitize_utf8(r.hand) + "')");
   if (r.p_act.has_value() != r.d_act.has_value())
     throw Error("p_act and d_act go together: give both or neither");
   if (r.hold_without_actuation_finger && !r.p_act)
@@ -55,7 +55,7 @@ inline void validate_synthesis_request(const SynthesisRequest& r) {
   if (r.p_act && r.fingers.empty()) throw Error("fingers: give at least one finger");
   for (const auto& f : r.fingers)
     if (!leap_finger_from_name(f))  // both hands name their fingers alike
-      throw Error("unknown finger '" + sanitize_utf8(f) + "' (index, middle, ring, thumb)");
+      throw Error("unknown finger '" + io::sanitize_utf8(f) + "' (index, middle, ring, thumb)");
 }
 
 template <HandModel Hand>
@@ -96,7 +96,7 @@ inline Json object_model_json(const ObjectModel& m) {
                    {"closed", m.repair.closed}};
     j["sign"] = to_string(m.sdf.sign_method);
     if (!m.sdf.why_not_pseudonormal.empty())
-      j["why_not_pseudonormal"] = sanitize_utf8(m.sdf.why_not_pseudonormal);
+      j["why_not_pseudonormal"] = io::sanitize_utf8(m.sdf.why_not_pseudonormal);
     j["grid_spacing_m"] = m.grid_spacing_m;
   }
   return j;
@@ -106,9 +106,9 @@ inline Json object_model_json(const ObjectModel& m) {
 // checked and reported on (the object is then an approximation of it, e.g. a GridSdf); callbacks
 // as FunctionalGraspSynthesizer::run takes.
 template <HandModel Hand, typename Object, typename... Callbacks>
-Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
-                     const MeshSdf* exact, const SynthesisRequest& request,
-                     const std::string& object_text, Callbacks&&... callbacks) {
+Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds, const MeshSdf* exact,
+                     const SynthesisRequest& request, const std::string& object_text,
+                     Callbacks&&... callbacks) {
   validate_synthesis_request(request);
   const Hand hand;
   using Synthesizer = FunctionalGraspSynthesizer<Object, Hand, MeshSdf>;
@@ -120,8 +120,7 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
     a.allowed_fingers.clear();
     for (const auto& name : request.fingers) {
       const auto f = Hand::finger_from_name(name);
-      if (!f)
-        throw Error("the " + std::string(Hand::kName) + " hand has no finger '" + name + "'");
+      if (!f) throw Error("the " + std::string(Hand::kName) + " hand has no finger '" + name + "'");
       a.allowed_fingers.push_back(*f);
     }
     a.exclude_from_force_closure = request.hold_without_actuation_finger;
@@ -131,7 +130,7 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
   const auto result = synth.run(std::forward<Callbacks>(callbacks)...);
   Json list = Json::array();
   for (const auto& c : result.candidates) list.push_back(synthesis_candidate_json<Hand>(c));
-  return {{"object", sanitize_utf8(object_text)},
+  return {{"object", io::sanitize_utf8(object_text)},
           {"hand", Hand::kName},
           {"candidates", list},
           {"stats",
@@ -146,7 +145,7 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
             {"step_regularisation", request.options.solver == SynthesisSolver::kCodexSqp &&
                                         request.options.sqp_step_regularisation},
             {"l_star_smoothing", request.options.problem.l_star_smoothing}}},
-          {"reason", sanitize_utf8(result.reason)}};
+          {"reason", io::sanitize_utf8(result.reason)}};
 }
 
 template <HandModel Hand, typename Object, typename... Callbacks>
@@ -164,8 +163,7 @@ Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& b
                               const std::string& object_text, Callbacks&&... callbacks) {
   validate_synthesis_request(request);
   if (request.hand == "allegro")
-    return synthesize_json<AllegroHand>(object, bounds, exact, request, object_text,
-                                        callbacks...);
+    return synthesize_json<AllegroHand>(object, bounds, exact, request, object_text, callbacks...);
   return synthesize_json<LeapHand>(object, bounds, exact, request, object_text, callbacks...);
 }
 template <typename Object, typename... Callbacks>
@@ -180,10 +178,9 @@ Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& b
 template <typename... Callbacks>
 Json synthesize_json(const MeshObject& object, const SynthesisRequest& request,
                      const std::string& object_text, Callbacks&&... callbacks) {
-  Json json = object.visit(
-      [&](const auto& field, const Eigen::AlignedBox3d& bounds, const MeshSdf* exact) {
-        return synthesize_json_for_hand(field, bounds, exact, request, object_text,
-                                        callbacks...);
+  Json json =
+      object.visit([&](const auto& field, const Eigen::AlignedBox3d& bounds, const MeshSdf* exact) {
+        return synthesize_json_for_hand(field, bounds, exact, request, object_text, callbacks...);
       });
   json["object_model"] = object_model_json(describe(object));
   return json;
@@ -207,4 +204,4 @@ Json synthesize_json(const ObjectSpec& spec, const SynthesisRequest& request,
   return json;
 }
 
-}  // namespace codex::io
+}  // namespace codex::run

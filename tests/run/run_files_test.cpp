@@ -2,7 +2,8 @@
 // the error, nothing malformed ever returned, and a fuzzed file never escapes as anything but a
 // codex::Error that names the file.
 #include <codex/io/arguments.hpp>
-#include <codex/io/run_files.hpp>
+#include <codex/run/run_files.hpp>
+#include <codex/task/task_file.hpp>
 
 #include <gtest/gtest.h>
 
@@ -11,7 +12,7 @@
 namespace {
 
 using namespace codex;
-using io::Json;
+using run::Json;
 
 // Runs f and returns the codex::Error's message; fails the test if f does not throw one.
 template <typename F>
@@ -87,15 +88,15 @@ Json valid_candidates() {
         Matrix3(Eigen::AngleAxisd(0.3 + k, Vector3(1, 2, 3).normalized())), Vector3(0.1, -0.02, k));
     c.q = 0.5 * (hand.tree().lower_limits() + hand.tree().upper_limits());
     c.actuation_finger = k == 0 ? std::optional<LeapFinger>(LeapFinger::kThumb) : std::nullopt;
-    Json j = io::candidate_json(c);
+    Json j = run::candidate_json(c);
     j["l_star"] = 0.4;  // extra fields are ignored
     list.push_back(j);
   }
-  return {{"candidates", list}, {"task", io::provenance_json({"spray_plant", "0123456789abcdef"})}};
+  return {{"candidates", list}, {"task", run::provenance_json({"spray_plant", "0123456789abcdef"})}};
 }
 
-io::CandidatesFile read_candidates(const Json& j) {
-  return io::read_candidates_file(io::RunFileReader("candidates.json", j.dump()), LeapHand());
+run::CandidatesFile read_candidates(const Json& j) {
+  return run::read_candidates_file(run::RunFileReader("candidates.json", j.dump()), LeapHand());
 }
 
 TEST(CandidatesFile, ReadsBackWhatWasWritten) {
@@ -116,13 +117,13 @@ TEST(CandidatesFile, ReadsBackWhatWasWritten) {
   PrimitiveCandidate holding = file.candidates[0];
   holding.holds_without_actuation_finger = true;
   Json written = j;
-  written["candidates"][0] = io::candidate_json(holding);
+  written["candidates"][0] = run::candidate_json(holding);
   EXPECT_TRUE(read_candidates(written).candidates[0].holds_without_actuation_finger);
   ASSERT_TRUE(file.provenance.has_value());
   EXPECT_EQ(file.provenance->task_name, "spray_plant");
   // The pose survives the round trip.
-  const Json again = io::candidate_json(file.candidates[0]);
-  EXPECT_LT((io::RunFileReader("x", again.dump()).pose(again["T_object_palm"], "p").matrix() -
+  const Json again = run::candidate_json(file.candidates[0]);
+  EXPECT_LT((run::RunFileReader("x", again.dump()).pose(again["T_object_palm"], "p").matrix() -
              file.candidates[0].T_object_palm.matrix())
                 .norm(),
             1e-12);
@@ -185,9 +186,9 @@ TEST(CandidatesFile, RefusesEachMalformedFieldByName) {
                         "'allegro'", "another hand");
   EXPECT_NO_THROW(read_candidates(with([](Json& j) { j["hand"] = "leap"; })));
   EXPECT_ERROR_MENTIONS(read_candidates(Json::array()), "candidates.json", "must be a JSON object");
-  EXPECT_ERROR_MENTIONS(io::RunFileReader("candidates.json", "{\"candidates\": [1,"),
+  EXPECT_ERROR_MENTIONS(run::RunFileReader("candidates.json", "{\"candidates\": [1,"),
                         "candidates.json", "not valid JSON");
-  EXPECT_ERROR_MENTIONS(io::RunFileReader("/no/such/dir/candidates.json"), "cannot read",
+  EXPECT_ERROR_MENTIONS(run::RunFileReader("/no/such/dir/candidates.json"), "cannot read",
                         "/no/such/dir/candidates.json");
 }
 
@@ -198,8 +199,8 @@ Json valid_policy(std::size_t candidates) {
   return {{"actions", list}, {"chosen_candidate", candidates - 1}};
 }
 
-io::PolicyFile read_policy(const Json& j, std::size_t candidates) {
-  return io::read_policy_file(io::RunFileReader("policy.json", j.dump()), candidates);
+run::PolicyFile read_policy(const Json& j, std::size_t candidates) {
+  return run::read_policy_file(run::RunFileReader("policy.json", j.dump()), candidates);
 }
 
 // A policy network (the primitive's observation and action sizes) with random parameters and a
@@ -225,10 +226,10 @@ codex::PolicySnapshot<float> random_network(unsigned seed) {
 TEST(PolicyFile, ANetworkReadsBackExactlyAndItsSizesAreChecked) {
   const auto net = random_network(3);
   Json j = valid_policy(2);
-  j["network"] = io::policy_network_json(net);
+  j["network"] = run::policy_network_json(net);
   const codex::Pose base =
       codex::make_pose<double>(codex::Matrix3::Identity(), codex::Vector3(-0.55, 0, 0));
-  j["robot_base"] = io::pose_json(base);
+  j["robot_base"] = run::pose_json(base);
   const auto p = read_policy(j, 2);
   ASSERT_TRUE(p.network.has_value());
   EXPECT_TRUE(p.T_world_robot_base.isApprox(base, 1e-15));
@@ -310,39 +311,39 @@ TEST(PolicyFile, ReadsTheGraspOrderAndRefusesOneThatIsNotEachCandidateOnce) {
 TEST(GoalAndTrainingFiles, ReadValidFilesAndRefuseBadOnes) {
   const Pose T = make_pose<double>(Matrix3(Eigen::AngleAxisd(1.0, Vector3::UnitZ())),
                                    Vector3(0.3, 0.1, 0.2));
-  Json goal = {{"T_world_object_goal", io::pose_json(T)}, {"score", 1.0}};
-  const auto g = io::read_goal_file(io::RunFileReader("goal.json", goal.dump()));
+  Json goal = {{"T_world_object_goal", run::pose_json(T)}, {"score", 1.0}};
+  const auto g = run::read_goal_file(run::RunFileReader("goal.json", goal.dump()));
   EXPECT_LT((g.T_world_object_goal.matrix() - T.matrix()).norm(), 1e-12);
   goal["T_world_object_goal"]["quaternion_wxyz"] = {0, 0, 0, 0};
-  EXPECT_ERROR_MENTIONS(io::read_goal_file(io::RunFileReader("goal.json", goal.dump())),
+  EXPECT_ERROR_MENTIONS(run::read_goal_file(run::RunFileReader("goal.json", goal.dump())),
                         "goal.json", "T_world_object_goal.quaternion_wxyz", "unit quaternion");
 
   const Json t = {{"training_seconds", 12.5}, {"episodes", 64}, {"updates", 2}};
-  const auto r = io::read_training_file(io::RunFileReader("training.json", t.dump()));
+  const auto r = run::read_training_file(run::RunFileReader("training.json", t.dump()));
   EXPECT_DOUBLE_EQ(r.training_seconds, 12.5);
   EXPECT_EQ(r.episodes, 64);
   Json bad = t;
   bad["training_seconds"] = "12";
-  EXPECT_ERROR_MENTIONS(io::read_training_file(io::RunFileReader("training.json", bad.dump())),
+  EXPECT_ERROR_MENTIONS(run::read_training_file(run::RunFileReader("training.json", bad.dump())),
                         "training.json", "training_seconds", "must be a number");
   bad = t;
   bad["episodes"] = -3;
-  EXPECT_ERROR_MENTIONS(io::read_training_file(io::RunFileReader("training.json", bad.dump())),
+  EXPECT_ERROR_MENTIONS(run::read_training_file(run::RunFileReader("training.json", bad.dump())),
                         "episodes");
 }
 
 TEST(RunProvenance, RefusesAnotherTaskAnotherVersionAndUnrecordedFiles) {
-  const io::RunProvenance expected{"glue_wood", "00000000000000aa"};
+  const run::RunProvenance expected{"glue_wood", "00000000000000aa"};
   Json j = valid_candidates();  // made for spray_plant
-  EXPECT_ERROR_MENTIONS(io::check_run_provenance(io::RunFileReader("c.json", j.dump()), expected),
+  EXPECT_ERROR_MENTIONS(run::check_run_provenance(run::RunFileReader("c.json", j.dump()), expected),
                         "task.name", "'spray_plant'", "another task than 'glue_wood'");
   j["task"]["name"] = "glue_wood";
-  EXPECT_ERROR_MENTIONS(io::check_run_provenance(io::RunFileReader("c.json", j.dump()), expected),
+  EXPECT_ERROR_MENTIONS(run::check_run_provenance(run::RunFileReader("c.json", j.dump()), expected),
                         "task.fingerprint", "the task file changed");
   j["task"]["fingerprint"] = "00000000000000aa";
-  io::check_run_provenance(io::RunFileReader("c.json", j.dump()), expected);  // no throw
+  run::check_run_provenance(run::RunFileReader("c.json", j.dump()), expected);  // no throw
   j.erase("task");
-  EXPECT_ERROR_MENTIONS(io::check_run_provenance(io::RunFileReader("c.json", j.dump()), expected),
+  EXPECT_ERROR_MENTIONS(run::check_run_provenance(run::RunFileReader("c.json", j.dump()), expected),
                         "records no task");
 }
 
@@ -379,9 +380,9 @@ TEST(RunFilesFuzz, MutatedFilesAreReadCorrectlyOrRefusedByName) {
     }
     const std::string name = cand ? "fuzz_candidates.json" : "fuzz_policy.json";
     try {
-      const io::RunFileReader reader(name, bytes);
+      const run::RunFileReader reader(name, bytes);
       if (cand) {
-        const auto file = io::read_candidates_file(reader, hand);
+        const auto file = run::read_candidates_file(reader, hand);
         ASSERT_FALSE(file.candidates.empty());
         for (const auto& c : file.candidates) {
           ASSERT_EQ(c.q.size(), 16);
@@ -392,7 +393,7 @@ TEST(RunFilesFuzz, MutatedFilesAreReadCorrectlyOrRefusedByName) {
           ASSERT_NEAR(c.T_object_palm.linear().determinant(), 1.0, 1e-9);
         }
       } else {
-        const auto file = io::read_policy_file(reader, 2);
+        const auto file = run::read_policy_file(reader, 2);
         ASSERT_EQ(file.actions.size(), 2u);
         for (const auto& a : file.actions) {
           ASSERT_EQ(a.size(), 38);

@@ -1,6 +1,6 @@
 // One run per folder: a second lock on a folder is refused while the first is held, naming the
 // folder and the holder, and granted once it is released.
-#include <codex/io/run_folder_lock.hpp>
+#include <codex/run/run_folder_lock.hpp>
 
 #include <gtest/gtest.h>
 
@@ -22,9 +22,9 @@ std::filesystem::path fresh_folder(const std::string& name) {
 
 TEST(RunFolderLock, ASecondRunIsRefusedWhileTheFirstHoldsTheFolder) {
   const auto dir = fresh_folder("second");
-  std::optional<codex::io::RunFolderLock> first(dir);
+  std::optional<codex::run::RunFolderLock> first(dir);
   try {
-    codex::io::RunFolderLock second(dir);
+    codex::run::RunFolderLock second(dir);
     FAIL() << "a second lock on the same folder was granted";
   } catch (const codex::Error& e) {
     const std::string m = e.what();
@@ -34,16 +34,16 @@ TEST(RunFolderLock, ASecondRunIsRefusedWhileTheFirstHoldsTheFolder) {
         << m;
   }
   first.reset();
-  EXPECT_NO_THROW(codex::io::RunFolderLock again(dir));
+  EXPECT_NO_THROW(codex::run::RunFolderLock again(dir));
   std::filesystem::remove_all(dir);
 }
 
 TEST(RunFolderLock, OtherFoldersAreIndependentAndAMissingFolderIsNamed) {
   const auto a = fresh_folder("a"), b = fresh_folder("b");
-  codex::io::RunFolderLock la(a);
-  EXPECT_NO_THROW(codex::io::RunFolderLock lb(b));
+  codex::run::RunFolderLock la(a);
+  EXPECT_NO_THROW(codex::run::RunFolderLock lb(b));
   try {
-    codex::io::RunFolderLock missing(a / "does_not_exist");
+    codex::run::RunFolderLock missing(a / "does_not_exist");
     FAIL();
   } catch (const codex::Error& e) {
     EXPECT_NE(std::string(e.what()).find("does_not_exist"), std::string::npos);

@@ -1,7 +1,8 @@
 // The run files codex's programs write into a task's run folder and read back: goal.json (the goal
 // pose T*), candidates.json (the grasp candidates), policy.json (the trained policy: its network,
-// its action per candidate from the nominal start, and its chosen grasp) and training.json (the training record). One validated reader per
-// file, shared by every program, so that nothing read back reaches a simulator or a robot unchecked:
+// its action per candidate from the nominal start, and its chosen grasp) and training.json (the
+// training record). One validated reader per file, shared by every program, so that nothing read
+// back reaches a simulator or a robot unchecked:
 //   - sizes are checked against the hand model (joints) and the primitive's action layout;
 //   - every number must be finite, every joint angle within the hand's limits, every quaternion a
 //     unit quaternion (to 1e-6, as written), every finger a finger the hand has;
@@ -19,6 +20,7 @@
 //    ...) that readers ignore}
 #pragma once
 
+#include <codex/atomic_file.hpp>
 #include <codex/error.hpp>
 #include <codex/geometry/se3.hpp>
 #include <codex/kinematics/leap_hand.hpp>
@@ -37,25 +39,11 @@
 #include <string>
 #include <vector>
 
-namespace codex::io {
+namespace codex::run {
 
 using Json = nlohmann::json;
 
 // ---- Task provenance ----
-
-// A fingerprint of a task file's content: FNV-1a (64 bit) of its JSON in canonical form (parsed and
-// re-serialised, so whitespace and key order do not matter; any change of a value does). It
-// detects a run folder made for another version of a task; it is not a cryptographic hash.
-inline std::string task_fingerprint(const Json& task) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char c : task.dump()) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-  return out;
-}
 
 // Which task a run file was made for.
 struct RunProvenance {
@@ -120,9 +108,12 @@ class RunFileReader {
   }
   long long integer(const Json& v, const std::string& field, long long lo, long long hi) const {
     if (!v.is_number_integer())
-      fail(field, "must be an integer (it is " + (v.is_number() ? "a non-integer number "
-                                                                    "(" + v.dump() + ")"
-                                                                  : type_name(v)) + ")");
+      fail(field, "must be an integer (it is " +
+                      (v.is_number() ? "a non-integer number "
+                                       "(" +
+                                           v.dump() + ")"
+                                     : type_name(v)) +
+                      ")");
     long long x = 0;
     if (v.is_number_unsigned()) {
       const auto u = v.get<std::uint64_t>();
@@ -165,8 +156,7 @@ class RunFileReader {
     return make_pose<double>(quat.toRotationMatrix(), Vector3(p(0), p(1), p(2)));
   }
   // "index" | "middle" | "ring" | "thumb", or "none" (allowed only when `allow_none`).
-  std::optional<LeapFinger> finger(const Json& v, const std::string& field,
-                                   bool allow_none) const {
+  std::optional<LeapFinger> finger(const Json& v, const std::string& field, bool allow_none) const {
     const std::string name = string(v, field);
     if (allow_none && name == "none") return std::nullopt;
     const auto f = leap_finger_from_name(name);
@@ -206,21 +196,29 @@ class RunFileReader {
 inline void check_run_provenance(const RunFileReader& file, const RunProvenance& expected) {
   if (!file.has(file.root(), "task"))
     file.fail("task", "is missing: the file records no task, so it cannot be checked against '" +
-                          expected.task_name + "' (it predates task fingerprints; make the run again "
+                          expected.task_name +
+                          "' (it predates task fingerprints; make the run again "
                           "for this task)");
   const RunProvenance got = file.provenance();
   if (got.task_name != expected.task_name)
-    file.fail("task.name", "is '" + got.task_name + "': this run folder was made for another task "
-                           "than '" + expected.task_name + "'");
+    file.fail("task.name", "is '" + got.task_name +
+                               "': this run folder was made for another task "
+                               "than '" +
+                               expected.task_name + "'");
   if (got.task_fingerprint != expected.task_fingerprint)
     file.fail("task.fingerprint",
-              "is " + got.task_fingerprint + " but task '" + expected.task_name +
-                  "' is now " + expected.task_fingerprint +
+              "is " + got.task_fingerprint + " but task '" + expected.task_name + "' is now " +
+                  expected.task_fingerprint +
                   ": the task file changed after this run was made; make the run again with this "
                   "task file");
 }
 
 // ---- Writing ----
+
+// A JSON run file, written atomically (pretty-printed, one trailing newline).
+inline void write_json_file(const std::filesystem::path& path, const Json& j) {
+  write_file_atomically(path, j.dump(2) + "\n");
+}
 
 inline Json pose_json(const Pose& T) {
   const Eigen::Quaterniond q(T.linear());
@@ -274,8 +272,8 @@ inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
   // Absent in files from before the pipeline chose the force-closure option (and in
   // codex-synthesize's without hold_without_actuation_finger): the acting finger is in the grasp.
   if (f.has(c, "holds_without_actuation_finger"))
-    pc.holds_without_actuation_finger = f.boolean(c["holds_without_actuation_finger"],
-                                                  field + ".holds_without_actuation_finger");
+    pc.holds_without_actuation_finger =
+        f.boolean(c["holds_without_actuation_finger"], field + ".holds_without_actuation_finger");
   return pc;
 }
 
@@ -340,9 +338,11 @@ PolicySnapshot<Scalar> read_policy_network(const RunFileReader& f, const Json& j
         f.integer(sizes_json[k], field + ".sizes[" + std::to_string(k) + "]", 1, 1 << 16)));
   if (sizes.front() != observations || sizes.back() != actions)
     f.fail(field + ".sizes", "maps " + std::to_string(sizes.front()) + " observations to " +
-                                 std::to_string(sizes.back()) + " actions; this program's policy "
-                                 "has " + std::to_string(observations) + " and " +
-                                 std::to_string(actions) + " (a run of another codex version?)");
+                                 std::to_string(sizes.back()) +
+                                 " actions; this program's policy "
+                                 "has " +
+                                 std::to_string(observations) + " and " + std::to_string(actions) +
+                                 " (a run of another codex version?)");
   const std::string activation = f.string(f.member(j, field, "activation"), field + ".activation");
   if (activation != "tanh" && activation != "relu")
     f.fail(field + ".activation", "must be tanh or relu (it is '" + activation + "')");
@@ -392,35 +392,33 @@ inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidate
                           " candidates: policy.json and candidates.json are not from one run");
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string field = "actions[" + std::to_string(i) + "]";
-    if (f.has(list[i], "candidate") &&
-        f.integer(list[i]["candidate"], field + ".candidate", 0, 1LL << 40) !=
-            static_cast<long long>(i))
+    if (f.has(list[i], "candidate") && f.integer(list[i]["candidate"], field + ".candidate", 0,
+                                                 1LL << 40) != static_cast<long long>(i))
       f.fail(field + ".candidate", "must be " + std::to_string(i) + " (entries are in order)");
     out.actions.push_back(f.vector(f.member(list[i], field, "action"), field + ".action",
                                    PrimitiveActionLayout::kSize));
   }
   if (f.has(f.root(), "chosen_candidate"))
-    out.chosen_candidate = static_cast<std::size_t>(
-        f.integer(f.root()["chosen_candidate"], "chosen_candidate", 0,
-                  static_cast<long long>(candidates) - 1));
+    out.chosen_candidate =
+        static_cast<std::size_t>(f.integer(f.root()["chosen_candidate"], "chosen_candidate", 0,
+                                           static_cast<long long>(candidates) - 1));
   if (f.has(f.root(), "candidate_order")) {
     const Json& order = f.root()["candidate_order"];
     if (!order.is_array() || order.size() != candidates)
-      f.fail("candidate_order", "must list each of the run's " + std::to_string(candidates) +
-                                    " candidates once");
+      f.fail("candidate_order",
+             "must list each of the run's " + std::to_string(candidates) + " candidates once");
     std::vector<bool> seen(candidates, false);
     for (std::size_t i = 0; i < order.size(); ++i) {
-      const auto c = static_cast<std::size_t>(
-          f.integer(order[i], "candidate_order[" + std::to_string(i) + "]", 0,
-                    static_cast<long long>(candidates) - 1));
-      if (seen[c])
-        f.fail("candidate_order", "names candidate " + std::to_string(c) + " twice");
+      const auto c =
+          static_cast<std::size_t>(f.integer(order[i], "candidate_order[" + std::to_string(i) + "]",
+                                             0, static_cast<long long>(candidates) - 1));
+      if (seen[c]) f.fail("candidate_order", "names candidate " + std::to_string(c) + " twice");
       seen[c] = true;
       out.candidate_order.push_back(c);
     }
     if (out.chosen_candidate && out.candidate_order.front() != *out.chosen_candidate)
-      f.fail("candidate_order", "must begin with chosen_candidate (" +
-                                    std::to_string(*out.chosen_candidate) + ")");
+      f.fail("candidate_order",
+             "must begin with chosen_candidate (" + std::to_string(*out.chosen_candidate) + ")");
   }
   if (f.has(f.root(), "grasp_per_start")) {
     out.grasp_per_start = f.boolean(f.root()["grasp_per_start"], "grasp_per_start");
@@ -428,9 +426,9 @@ inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidate
       f.fail("grasp_per_start", "needs candidate_order, the order the grasp is chosen in");
   }
   if (f.has(f.root(), "network") && !f.root()["network"].is_null()) {
-    out.network = read_policy_network<float>(f, f.root()["network"], "network",
-                                             policy_observation_size<LeapHand>,
-                                             PrimitiveActionLayout::kSize);
+    out.network =
+        read_policy_network<float>(f, f.root()["network"], "network",
+                                   policy_observation_size<LeapHand>, PrimitiveActionLayout::kSize);
     out.T_world_robot_base = f.pose(f.member(f.root(), "", "robot_base"), "robot_base");
   }
   if (f.has(f.root(), "task")) out.provenance = f.provenance();
@@ -451,8 +449,7 @@ struct TrainingRecord {
 
 inline TrainingRecord read_training_file(const RunFileReader& f) {
   TrainingRecord out;
-  out.training_seconds =
-      f.number(f.member(f.root(), "", "training_seconds"), "training_seconds");
+  out.training_seconds = f.number(f.member(f.root(), "", "training_seconds"), "training_seconds");
   if (out.training_seconds < 0) f.fail("training_seconds", "must be >= 0");
   if (f.has(f.root(), "episodes"))
     out.episodes = f.integer(f.root()["episodes"], "episodes", 0, 1LL << 50);
@@ -460,8 +457,8 @@ inline TrainingRecord read_training_file(const RunFileReader& f) {
     out.updates = f.integer(f.root()["updates"], "updates", 0, 1LL << 50);
   if (f.has(f.root(), "drop_credit_after_update") &&
       !f.root()["drop_credit_after_update"].is_null())
-    out.drop_credit_after_update = static_cast<long>(f.integer(
-        f.root()["drop_credit_after_update"], "drop_credit_after_update", 1, 1LL << 50));
+    out.drop_credit_after_update = static_cast<long>(
+        f.integer(f.root()["drop_credit_after_update"], "drop_credit_after_update", 1, 1LL << 50));
   if (f.has(f.root(), "task")) out.provenance = f.provenance();
   return out;
 }
@@ -469,4 +466,4 @@ inline TrainingRecord read_training_file(const std::filesystem::path& path) {
   return read_training_file(RunFileReader(path));
 }
 
-}  // namespace codex::io
+}  // namespace codex::run

@@ -16,7 +16,7 @@
 #include <filesystem>
 #include <string>
 
-namespace codex::io {
+namespace codex::run {
 
 class RunFolderLock {
  public:
@@ -63,4 +63,4 @@ class RunFolderLock {
   int fd_ = -1;
 };
 
-}  // namespace codex::io
+}  // namespace codex::run
