@@ -439,18 +439,8 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   return out;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-#ifdef CODEX_HAS_MPI
-  // MPI only when started by mpirun (a plain run never touches it).
-  MpiSession mpi(argc, argv);
-  const std::unique_ptr<Communicator> ranks = mpi.communicator();
-  g_ranks_on_this_host = MpiSession::ranks_on_this_host();
-#else
-  const auto ranks = std::make_unique<SingleProcess>();
-#endif
-  g_ranks = ranks.get();
+// The command line, checked: a bad argument exits 2 with the usage; --help prints it and exits 0.
+Options parse_options(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -467,8 +457,8 @@ int main(int argc, char** argv) {
       }
     };
     if (a == "--help" || a == "-h") {
-      std::cout << kUsage;
-      return 0;
+      std::cout << kUsage << std::flush;
+      std::exit(0);
     } else if (a == "--task")
       o.task = value();
     else if (a == "--all")
@@ -572,6 +562,22 @@ int main(int argc, char** argv) {
     usage("--proposer must be cem, pivot or vlm");
   if (o.proposer == "vlm" && o.scorer != "vlm") usage("--proposer vlm needs --scorer vlm");
   o.run.goal_proposer = o.proposer == "pivot" ? GoalProposer::kPivot : GoalProposer::kCem;
+  return o;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef CODEX_HAS_MPI
+  // MPI only when started by mpirun (a plain run never touches it).
+  MpiSession mpi(argc, argv);
+  const std::unique_ptr<Communicator> ranks = mpi.communicator();
+  g_ranks_on_this_host = MpiSession::ranks_on_this_host();
+#else
+  const auto ranks = std::make_unique<SingleProcess>();
+#endif
+  g_ranks = ranks.get();
+  const Options o = parse_options(argc, argv);
   std::signal(SIGINT, on_sigint);
   if (!g_ranks->is_root()) {
     try {
