@@ -70,7 +70,7 @@ std::optional<PolicySnapshot<float>> run_training_stage(
   using Env = PrimitiveEnv<Sim, Hand>;
   Env env(primitive, std::move(sims), candidates, ec);
   Ppo<float, Env> ppo(env, primitive_ppo_config(o.seed), &ranks);
-  // Dropped episodes earn a little once o.zero_updates_before_credit updates in a row returned 0
+  // Dropped episodes earn a little once zero_updates_before_credit updates in a row returned 0
   // (every rank decides alike: the returns are every rank's).
   std::optional<CreditDropsWhenReturnsAreZero<Env>> drop_credit;
   if (o.drop_credit > 0) drop_credit.emplace(env, o.drop_credit, o.zero_updates_before_credit);
