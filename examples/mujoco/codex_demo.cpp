@@ -354,23 +354,6 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
   return r;
 }
 
-// How the run was set up, as its reports state it.
-ReportSetup report_setup(const TaskRun& r) {
-  ReportSetup s;
-  s.task_name = r.task.name;
-  s.task_description = r.task.description;
-  s.dir = r.dir;
-  s.seed = r.o.run.seed;
-  s.ranks = g_ranks->size();
-  s.environments_per_rank = r.o.run.environments;
-  s.threads_per_rank = r.training_threads;
-  s.threads = r.threads;
-  s.validation_starts = r.settings.validation_starts;
-  s.zero_updates_before_credit = r.settings.zero_updates_before_credit;
-  s.arm = r.o.robot == SceneRobot::kPanda;
-  return s;
-}
-
 // Ranks other than 0: train each task rank 0 announces (codex/run/training_plan.hpp), until it
 // says the run is over. Nothing is written (rank 0 writes the checkpoint with every rank's part).
 int run_training_worker(const Options& o) {

@@ -24,6 +24,7 @@
 #include <codex/run/run_files.hpp>
 #include <codex/run/run_folder_lock.hpp>
 #include <codex/run/run_observer.hpp>
+#include <codex/run/task_report.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 #include <codex/task/functional_task.hpp>
 #include <codex/task/goal_search.hpp>
@@ -125,7 +126,7 @@ struct TaskRun {
     static RunObserver silent;
     return observer ? *observer : silent;
   }
-  bool is_interrupted() const { return interrupted && interrupted->load(); }
+  int rank_count() const { return ranks ? ranks->size() : 1; }
 };
 
 // The one "reuse the file if present, else compute and write it" rule of --resume: the run file
@@ -216,6 +217,24 @@ void record_run_identity(TaskRun<Sim, Hand>& r, const std::filesystem::path& tas
               {"robot", robot},
               {"synthesis_solver", solver_wanted},
               {"threads", r.threads}};
+}
+
+// How the run was set up, as its reports state it (task_report.hpp).
+template <typename Sim, typename Hand>
+ReportSetup report_setup(const TaskRun<Sim, Hand>& r) {
+  ReportSetup s;
+  s.task_name = r.task.name;
+  s.task_description = r.task.description;
+  s.dir = r.dir;
+  s.seed = r.settings.seed;
+  s.ranks = r.rank_count();
+  s.environments_per_rank = r.settings.environments;
+  s.threads_per_rank = r.training_threads;
+  s.threads = r.threads;
+  s.validation_starts = r.settings.validation_starts;
+  s.zero_updates_before_credit = r.settings.zero_updates_before_credit;
+  s.arm = r.simulation.arm;
+  return s;
 }
 
 }  // namespace codex::run
