@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake ninja-build pkg-config git
+  build-essential cmake ninja-build pkg-config git clang libclang-rt-dev
   libeigen3-dev libfcl-dev libccd-dev libnlopt-dev libnlopt-cxx-dev libqhull-dev libassimp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libmujoco-dev nlohmann-json3-dev libegl-dev libegl-mesa0 libgl1-mesa-dri

@@ -2,7 +2,8 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # codex_add_test(<module> <name> [LIBS ...] [OWN_EXECUTABLE]): tests/<module>/<name>_test.cpp, whose
-# cases are registered with CTest individually (label = module). The files of one module build into
+# cases are registered with CTest individually (label unit; gtest_discover_tests keeps only the first
+# label of a list, so there is one). The files of one module build into
 # one executable, <module>_tests, compiled as unity sources (several test files per translation unit,
 # CODEX_UNIT_TEST_BATCH of them): the headers they share are parsed and their templates instantiated
 # once per batch instead of once per file (the saving is in benchmarks/README.md, "Where the test
@@ -27,12 +28,13 @@ function(codex_add_test module name)
   endif()
   if(NOT TARGET ${target})
     add_executable(${target})
+    set_property(GLOBAL APPEND PROPERTY CODEX_UNIT_TEST_TARGETS ${target})
     target_link_libraries(${target} PRIVATE codex::codex codex_project_warnings GTest::gtest_main)
     if(NOT ARG_OWN_EXECUTABLE)
       set_target_properties(${target} PROPERTIES UNITY_BUILD ON
                             UNITY_BUILD_BATCH_SIZE ${CODEX_UNIT_TEST_BATCH})
     endif()
-    gtest_discover_tests(${target} PROPERTIES LABELS "unit;${module}" DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${target} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
   endif()
   target_sources(${target} PRIVATE ${module}/${name}_test.cpp)
   if(ARG_LIBS)
@@ -210,8 +212,9 @@ endif()
 
 # Every public header compiles on its own, and twice in one translation unit (its include guard
 # works): one generated translation unit per header, built with the tests. Headers that need an
-# optional dependency are built with the target that provides it, when it exists. (The sanitizer
-# build turns this off: it checks compilation only, which the regular build has done.)
+# optional dependency are built with the target that provides it, when it exists. (scripts/test.sh
+# builds them once, with Clang, in the sanitizer tree, and turns them off in its GCC Release tree,
+# which compiles the headers through the examples, benchmarks and Python package.)
 option(CODEX_CHECK_HEADERS "compile every public header on its own" ON)
 if(CODEX_CHECK_HEADERS)
 file(GLOB_RECURSE codex_public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include CONFIGURE_DEPENDS
@@ -282,4 +285,21 @@ if(TARGET codex::qhull)
   add_library(codex_header_units_qhull OBJECT ${codex_header_units_qhull})
   target_link_libraries(codex_header_units_qhull PRIVATE codex::qhull codex_project_warnings)
 endif()
+# codex_header_checks builds them all (scripts/sanitizers.sh names it).
+add_custom_target(codex_header_checks)
+foreach(units codex_header_units codex_header_units_io codex_header_units_assimp
+        codex_header_units_video codex_header_units_mpi codex_header_units_ompl
+        codex_header_units_qhull)
+  if(TARGET ${units})
+    add_dependencies(codex_header_checks ${units})
+  endif()
+endforeach()
+endif()
+
+# codex_unit_tests builds every unit-test executable above and nothing else (scripts/sanitizers.sh
+# builds it in a tree configured with the examples, whose other targets it leaves alone).
+get_property(codex_unit_test_targets GLOBAL PROPERTY CODEX_UNIT_TEST_TARGETS)
+if(codex_unit_test_targets)
+  add_custom_target(codex_unit_tests)
+  add_dependencies(codex_unit_tests ${codex_unit_test_targets})
 endif()

@@ -43,7 +43,8 @@ if(CODEX_BUILD_TESTS)
   add_executable(mujoco_adapter_test ${PROJECT_SOURCE_DIR}/tests/mujoco/mujoco_adapter_test.cpp)
   target_link_libraries(mujoco_adapter_test PRIVATE codex::mujoco codex::synthesis_instances
                         codex_project_warnings GTest::gtest_main)
-  gtest_discover_tests(mujoco_adapter_test PROPERTIES LABELS "unit;mujoco" DISCOVERY_TIMEOUT 60)
+  # Label mujoco, not unit: the sanitized tree, which runs label unit, does not build the adapter.
+  gtest_discover_tests(mujoco_adapter_test PROPERTIES LABELS mujoco DISCOVERY_TIMEOUT 60)
   # The whole pipeline with a tiny budget: goal pose, candidates, baseline, a few PPO updates,
   # evaluation, report.
   add_test(NAME examples.mujoco.demo_smoke

@@ -19,5 +19,6 @@ if(CODEX_BUILD_TESTS)
   include(GoogleTest)
   add_executable(vlm_test ${PROJECT_SOURCE_DIR}/tests/vlm/vlm_test.cpp)
   target_link_libraries(vlm_test PRIVATE codex::vlm codex_project_warnings GTest::gtest_main)
-  gtest_discover_tests(vlm_test PROPERTIES LABELS "unit;vlm" DISCOVERY_TIMEOUT 60)
+  # Label vlm, not unit: the sanitized tree runs only its loopback cases (scripts/sanitizers.sh).
+  gtest_discover_tests(vlm_test PROPERTIES LABELS vlm DISCOVERY_TIMEOUT 60)
 endif()

@@ -47,7 +47,7 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
   codex::FunctionalGraspProblem<Object> problem(hand, object, o, act, codex::LeapFinger::kIndex);
   const int m = problem.num_constraints();
   std::mt19937_64 gen(seed);
-  int compared = 0;
+  int compared = 0, objective_compared = 0;
   for (int trial = 0; trial < 6; ++trial) {
     std::array<double, 22> x = random_configuration(hand, bounds.center(), 0.12, gen);
     problem.set_contact_tangents(x.data());
@@ -75,9 +75,16 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
       const double fp = problem.objective(xp.data(), nullptr),
                    fm = problem.objective(xm.data(), nullptr),
                    f0 = problem.objective(x.data(), nullptr);
-      if (std::abs((fp - f0) - (f0 - fm)) < 1e-3 * std::max(std::abs(fp - f0), 1e-9)) {
-        EXPECT_NEAR(g[k], (fp - fm) / (2 * h), 1e-5 * std::max(1.0, std::abs(g[k])))
-            << "objective variable " << k;
+      // A step J in the value between x and one neighbour moves the central difference by J / 2h
+      // and shows as fp + fm - 2 f0 = J (a smooth value gives f'' h^2, ~1e-14 here). Only a step
+      // below 2h times the tolerance leaves the comparison meaningful; a larger one is a kink at
+      // this scale (the smoothed V's Newton path changes with the LP's basis, which moves V by
+      // ~1e-10) and the point is skipped.
+      const double tolerance = 1e-5 * std::max(1.0, std::abs(g[k]));
+      if (std::abs((fp - f0) - (f0 - fm)) < 2 * h * tolerance) {
+        EXPECT_NEAR(g[k], (fp - fm) / (2 * h), tolerance)
+            << "objective variable " << k << " trial " << trial;
+        ++objective_compared;
       }
     }
     // The SQP's order at an accepted point: a value call, then the gradient call at the same x,
@@ -91,6 +98,7 @@ void check_gradients(const Object& object, const Eigen::AlignedBox3d& bounds, bo
     EXPECT_EQ(jac_again, jac) << "trial " << trial;
   }
   EXPECT_GT(compared, 6 * 22 * m / 2);
+  EXPECT_GT(objective_compared, 6 * 22 / 2);
 }
 
 TEST(FunctionalGraspProblem, GradientsOnABoxWithATable) {
