@@ -126,8 +126,8 @@ struct ValidatedRun {
   PrimitiveCandidate candidate;
   Eigen::VectorXd action;
   std::size_t candidate_index = 0;
-  // The policy's network, when it observes where the object starts (runs since 2026-12-19), and
-  // the base frame it was trained to observe from.
+  // The policy's network, when it observes where the object starts (a policy.json with an
+  // observation of the start), and the base frame it was trained to observe from.
   std::optional<PolicySnapshot<float>> network;
   Pose T_world_robot_base_trained = Pose::Identity();
   // Every candidate and its action, and the grasp choice's order, for the grasp per start.

@@ -62,7 +62,7 @@ if(CODEX_BUILD_TESTS)
               -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
     set_tests_properties(examples.mujoco.demo_mesh_task PROPERTIES LABELS "examples")
   endif()
-  # The RL+PIVOT comparison's goal search (issue 18): goal.json says which proposer found the goal
+  # The RL+PIVOT comparison's goal search: goal.json says which proposer found the goal
   # and whether it achieves the task's function.
   add_test(NAME examples.mujoco.demo_pivot
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=

@@ -131,7 +131,7 @@ constexpr const char* kUsage =
     "                    long the grasp held, in [0, 0.25] (default 0.2; 0: the paper's reward\n"
     "                    throughout, which leaves such a run nothing to learn from)\n"
     "  --cem-covariance-momentum M  weight of the previous covariance in each CEM refit, in\n"
-    "                    [0, 1] (default 0.5; 0 refits it from the elites alone, as before)\n"
+    "                    [0, 1] (default 0.5; 0 refits it from the elites alone)\n"
     "  --scorer vlm      goal poses scored by a vision-language model (see README.md)\n"
     "  --vlm-timeout S   seconds per VLM request attempt (default 60; 3 attempts)\n"
     "\n"

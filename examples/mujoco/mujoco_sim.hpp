@@ -224,7 +224,7 @@ struct MujocoSimOptions {
   MotionLimits arm_limits = MotionLimits::panda(0.5);
   JointImpedance arm_gains = JointImpedance::panda();
   // Whether the arm's free motions are planned (plan_free_motion); off: every palm target goes
-  // through continuous IK, as before planning.
+  // through continuous IK, with no planned path around the table and the tool.
   bool plan_arm_motion = true;
   ArmPlannerOptions arm_planner;
   ArmWorkspace arm_workspace;

@@ -1,4 +1,4 @@
-// The Franka Emika Panda in the MJCF scene (issue 19, --robot panda): the seven links as nested
+// The Franka Emika Panda in the MJCF scene (--robot panda): the seven links as nested
 // bodies whose frames are codex's PandaArm frames (modified DH; they are also MuJoCo Menagerie's
 // franka_emika_panda body frames), each with its joint, its inertia and capsule collision
 // geometry, the flange body "panda_link8", and the seven torque actuators the adapter drives with

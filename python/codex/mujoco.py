@@ -25,7 +25,7 @@ info["final_observation"] the finished ones'.
 synthesis_solver picks the local solver of that synthesis, as codex-demo's --synthesis-solver
 does: "nlopt" (NLopt's SLSQP, the default) or "codex" (codex's SQP in its fast setting,
 codex::use_fast_codex_sqp: about 4x less time per feasible candidate in the synthesis benchmark,
-candidate quality per object no worse than NLopt's under its rule; benchmarks/README.md, issue 22).
+candidate quality per object no worse than NLopt's under its rule; benchmarks/README.md).
 It does not apply to candidates read from a file.
 """
 

@@ -27,14 +27,14 @@ std::vector<std::filesystem::path> json_files_in(const std::filesystem::path& di
   std::sort(out.begin(), out.end());
   return out;
 }
-// The development tasks, and the held-out suite (issue 21), which the tests only check as files
+// The development tasks, and the held-out suite, which the tests only check as files
 // (they load, their scene compiles, their mechanism moves when pushed): nothing here runs the
 // method on them.
 std::vector<std::filesystem::path> task_files() { return json_files_in(CODEX_MUJOCO_TASKS_DIR); }
 std::vector<std::filesystem::path> held_out_task_files() {
   return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out");
 }
-// The second held-out suite (issue 57): checked as files only, like the first, and kept unseen by
+// The second held-out suite: checked as files only, like the first, and kept unseen by
 // the method until its pre-registered run.
 std::vector<std::filesystem::path> held_out_2_task_files() {
   return json_files_in(std::filesystem::path(CODEX_MUJOCO_TASKS_DIR) / "held_out_2");
@@ -87,8 +87,8 @@ std::filesystem::path spray_file() {
 }
 
 // A task file's scene compiles with the hand's 16 actuators, its name is its file's, and it leaves
-// the method's choices (which finger presses, whether the grasp holds without it) to the pipeline
-// (issue 21). Returns the file's JSON for further checks.
+// the method's choices (which finger presses, whether the grasp holds without it) to the
+// pipeline. Returns the file's JSON for further checks.
 nlohmann::json expect_loads_and_leaves_the_grasp_to_the_pipeline(const std::filesystem::path& f,
                                                                   const Scene& s) {
   EXPECT_EQ(s.model->get()->nu, 16);
@@ -113,7 +113,7 @@ TEST(MujocoTasks, SixTaskFilesLoadAndCompile) {
   }
 }
 
-// A held-out file describes the tool and the task, not the method's settings (issue 21): which
+// A held-out file describes the tool and the task, not the method's settings: which
 // fingers act, whether force closure leaves the acting finger out and the reward's weights are the
 // pipeline's to choose.
 TEST(MujocoTasks, HeldOutTaskFilesLoadCompileAndDescribeOnlyTheTool) {
@@ -442,7 +442,7 @@ TEST(MujocoTasks, TheSceneUsesTheTasksImpratio) {
   EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
 }
 
-// One friction coefficient (issue 19): every contact of the hand with the tool has exactly the
+// One friction coefficient: every contact of the hand with the tool has exactly the
 // task's contact_friction, which is also the mu of synthesis's force-closure cones; a task file's
 // object.friction sets both, and the old simulator-only key is refused with the reason.
 TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
@@ -503,7 +503,7 @@ TEST(MujocoTasks, TheHandsContactsUseTheFrictionSynthesisAssumes) {
   EXPECT_THROW(parse_task(json.dump(), "edited"), Error);
 }
 
-// Issue 19's scene: every task's scene with --robot panda has the seven Panda joints (the Panda's
+// The arm's scene: every task's scene with --robot panda has the seven Panda joints (the Panda's
 // limits) and the sixteen LEAP joints, all actuated; the model's base and mount are the ones asked
 // for; and the model's kinematics are the library's: the simulated palm is where PandaArm's forward
 // kinematics puts it, for random arm configurations.
@@ -1256,7 +1256,7 @@ TEST(MujocoTasks, TheLibrarysReaderAndTheAdaptersAgree) {
 }  // namespace
 
 namespace {
-// One contact model (issue 18): synthesis' contact point is a point of the geometry MuJoCo
+// One contact model: synthesis' contact point is a point of the geometry MuJoCo
 // collides with. Each candidate of every task, placed in MuJoCo at its synthesised configuration,
 // touches the object with every fingertip (the least distance between the finger's distal geoms
 // and the object is at most 1 mm) and no fingertip geom presses in deeper than synthesis allows.

@@ -351,14 +351,13 @@ TEST(Sqp, NonmonotoneLineSearchComparesWithTheLastMAcceptedPoints) {
 // on a problem with two local optima every regularised run ends where Kraft's iteration ends from
 // the same start, and with a bounded number of sigma resets the line search rejects fewer trial
 // points in all (it would reject as many if the option were ignored). Resets are counted and
-// bounded by regularisation_resets.
-// The regularised iteration ends where Kraft's does (nearly always), with fewer backtracks under a
-// reset limit.
-// 200 starts: on 30, a 1e-15 relative change of sigma moved the backtrack totals by up to 15 % and
-// turned converged starts into no-descent ones (session 25: rounding decides single runs on this
-// problem), so fewer starts would test the rounding rather than the method. Measured on 200
-// starts: Kraft 3,616 backtracks; one reset 3,212-3,428, none 2,807-2,902; with no limit on
-// resets 8,680-12,217, and up to 9 % of the starts end by no descent or the evaluation limit.
+// bounded by regularisation_resets. The regularised iteration ends where Kraft's does (nearly
+// always), with fewer backtracks under a reset limit. 200 starts: on 30, a 1e-15 relative change of
+// sigma moved the backtrack totals by up to 15 % and turned converged starts into no-descent ones
+// (rounding decides single runs on this problem), so fewer starts would test the rounding rather
+// than the method. Measured on 200 starts: Kraft 3,616 backtracks; one reset 3,212-3,428, none
+// 2,807-2,902; with no limit on resets 8,680-12,217, and up to 9 % of the starts end by no descent
+// or the evaluation limit.
 TEST(Sqp, StepRegularisationEndsAtKraftsOptimaWithFewerBacktracks) {
   constexpr int N = 8;
   const Vec<N> lo = Vec<N>::Constant(-2), hi = Vec<N>::Constant(2);
@@ -504,8 +503,7 @@ TEST(Sqp, FactoredBfgsUpdateMatchesTheDenseFormula) {
 // The update as it was first written, rotating rows of R = L' one entry at a time. The library's
 // rotates columns of R' instead (contiguous, vectorised); the arithmetic per entry is the same, so
 // the factors must agree to the bit (without fused multiply-adds, which a compiler may contract
-// differently in the two forms), and synthesis's candidates with them (benchmarks/README.md,
-// session 29).
+// differently in the two forms), and synthesis's candidates with them (benchmarks/README.md).
 template <int N>
 bool row_rotation_bfgs_update(Eigen::Matrix<double, N, N>& L, const Vec<N>& s, const Vec<N>& y) {
   const Vec<N> Lts = L.transpose() * s;

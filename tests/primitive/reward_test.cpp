@@ -214,7 +214,7 @@ TEST(Reward, SlipAtTheGraspCentreDoesNotDependOnWhereTheObjectFrameHasItsOrigin)
   EXPECT_NEAR(codex::primitive_reward(m).slip_m, 0.005, 1e-12);
 }
 
-// Issue 21's learning signal: with a drop credit, a dropped episode earns a little, graded by how
+// The learning signal: with a drop credit, a dropped episode earns a little, graded by how
 // long the grasp held and how little the closing pushed, and never as much as a held episode.
 TEST(Reward, WithADropCreditEveryHeldEpisodeStillOutranksEveryDroppedOne) {
   codex::RewardParams p;

@@ -68,7 +68,7 @@ TEST(TaskFile, FieldsLandInTheLibrarysStructs) {
 }
 
 // Without fingers or a force-closure option the pipeline tries every finger and both options
-// (issue 21); a file that sets either restricts it.
+// (the pipeline chooses); a file that sets either restricts it.
 TEST(TaskFile, TheMethodsChoicesAreLeftToThePipelineUnlessTheFileRestrictsThem) {
   auto j = minimal_task();
   j["actuation"].erase("fingers");

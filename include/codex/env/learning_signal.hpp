@@ -2,8 +2,8 @@
 // difference to learn from when the paper's reward gives none.
 //
 // The paper's unified reward is 0 for an episode that drops the object. On a tool whose grasps
-// all drop at first (issue 21: a new trigger tool trained 5,952 episodes at a mean return of exactly
-// 0; illuminate_toy under the 4 mm tip sphere), every advantage is 0 and the policy never changes.
+// all drop at first (a new trigger tool trained 5,952 episodes at a mean return of exactly 0;
+// illuminate_toy under the 4 mm tip sphere), every advantage is 0 and the policy never changes.
 // This callback watches the returns of each update's finished episodes (every rank's: the decision
 // is the same on every rank) and, after `patience` updates in a row in which every episode returned
 // exactly 0, sets the environment's RewardParams::drop_credit: from the next update on, a dropped

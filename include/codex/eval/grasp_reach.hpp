@@ -1,15 +1,15 @@
 // The grasp for a start: among the kept candidates, in the pipeline's order of preference, the
 // first whose palm poses the arm can take when the object starts there.
 //
-// A candidate's grasp is fixed in the object's frame, so where the object starts (20 x 20 cm,
-// yaw +-45 degrees in the development tasks) decides where the palm must go: a grasp the arm
-// takes at one yaw can ask for a wrist orientation past the Panda's joint limits at another. On
-// the arm most trials that stopped before the first target did so because no configuration
-// took the pre-grasp pose of the one candidate the policy used (benchmarks/README.md,
-// 2026-12-22). A real pipeline, which perceives the object's pose before it grasps, chooses the
-// grasp for that pose; so does this one: the pipeline's order (the grasp choice's graded order
-// on validation starts, or the screening's) is kept, and a candidate is passed over for a start
-// when the arm cannot take its pre-grasp, its grasp or its palm at the goal pose.
+// A candidate's grasp is fixed in the object's frame, so where the object starts (20 x 20 cm, yaw
+// +-45 degrees in the development tasks) decides where the palm must go: a grasp the arm takes at
+// one yaw can ask for a wrist orientation past the Panda's joint limits at another. On the arm most
+// trials that stopped before the first target did so because no configuration took the pre-grasp
+// pose of the one candidate the policy used (benchmarks/README.md, "Planned free motions on the
+// arm"). A real pipeline, which perceives the object's pose before it grasps, chooses the grasp for
+// that pose; so does this one: the pipeline's order (the grasp choice's graded order on validation
+// starts, or the screening's) is kept, and a candidate is passed over for a start when the arm
+// cannot take its pre-grasp, its grasp or its palm at the goal pose.
 //
 // The check is static: one IK configuration per palm pose, in the workspace and clear of the
 // obstacles (BasicArmPlanner::reaches_palm, given as a PalmReachCheck), with no residual and no

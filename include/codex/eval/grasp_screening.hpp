@@ -1,4 +1,4 @@
-// The pipeline's choice among its grasp candidates: a short physical check (issue 21). A task file
+// The pipeline's choice among its grasp candidates: a short physical check. A task file
 // does not say which fingers may press or whether the grasp must hold without the pressing finger;
 // synthesis makes candidates for every option (task_grasps.hpp), and this keeps the ones that work.
 //

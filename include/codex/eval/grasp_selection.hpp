@@ -1,5 +1,5 @@
 // The pipeline's grasp candidates for a task: synthesis (codex/task/task_grasps.hpp) and the short
-// physical check (codex/eval/grasp_screening.hpp), in rounds until some candidate holds (issue 21).
+// physical check (codex/eval/grasp_screening.hpp), in rounds until some candidate holds.
 //
 // Synthesis proves a grasp in the quasi-static model (force closure with friction μ, the hand's
 // kinematics, no penetration); the simulator then closes the hand on the tool with contact

@@ -6,7 +6,7 @@
 // centres, whose convex hull the simulator takes.
 //
 // Why not HACD: Bullet's HACD (Debian libbullet-extras-dev) was measured on this project's test
-// cup: 0.8 s for 384 triangles and 25 s for 1,024 (2 vCPU, 2026-12-17), which rules it out for the
+// cup: 0.8 s for 384 triangles and 25 s for 1,024 (on 2 vCPUs), which rules it out for the
 // 25k-triangle meshes users bring. This decomposition costs one field query per voxel and is
 // independent of the triangle count.
 //

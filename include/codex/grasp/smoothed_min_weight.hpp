@@ -6,12 +6,13 @@
 //
 // Why. l*(W) is the value of a linear program (min_weight_lp.hpp): piecewise smooth in W, with a
 // gradient that jumps wherever the optimal basis changes, and the optima of grasp synthesis sit on
-// such kinks (in most directions l*'s second differences there scale like a kink's; session 23 in
-// benchmarks/README.md). A quasi-Newton SQP method models l* as smooth and stalls there. The
-// barrier problem is strictly concave in (alpha, l), so its maximiser is unique, lies on the LP's
-// central path, and V is smooth (analytic) in W. Its l, l_tau, is within the central path's duality
-// gap of l*:  l* - m tau = l* - kappa <= l_tau <= l*.  V itself is l_tau + tau sum log(alpha_j -
-// l_tau) (below l_tau when the gaps alpha_j - l_tau are below 1, as they are here).
+// such kinks (in most directions l*'s second differences there scale like a kink's; measured in
+// benchmarks/README.md, "The l* objective smoothed by a barrier"). A quasi-Newton SQP method models
+// l* as smooth and stalls there. The barrier problem is strictly concave in (alpha, l), so its
+// maximiser is unique, lies on the LP's central path, and V is smooth (analytic) in W. Its l,
+// l_tau, is within the central path's duality gap of l*:  l* - m tau = l* - kappa <= l_tau <= l*.
+// V itself is l_tau + tau sum log(alpha_j - l_tau) (below l_tau when the gaps alpha_j - l_tau are
+// below 1, as they are here).
 //
 // Gradient (envelope theorem): dV/dW = y alpha' at the maximiser, y = -lambda with lambda the
 // multiplier of W alpha = 0: the LP's form (dl*/dW = y alpha'), so MinWeightMetric chains it to
@@ -126,7 +127,7 @@ class SmoothedMinWeightSolver {
       // P d and W s column by column, each entry summed in column order as Eigen 3.4's
       // column-major matrix-vector kernel sums it (the synthesis benchmark's candidates were the
       // same to the bit), without that kernel's run-time-sized set-up. With the unrolled loops,
-      // 36 % fewer instructions per solve on 4-contact grasps (benchmarks/README.md, session 29).
+      // 36 % fewer instructions per solve on 4-contact grasps (benchmarks/README.md).
       Eigen::Matrix<double, 28, 1> packed_S = Eigen::Matrix<double, 28, 1>::Zero();
       Vector6 Ws = Vector6::Zero();
       for (Eigen::Index j = 0; j < m; ++j) {
@@ -251,7 +252,7 @@ class SmoothedMinWeightSolver {
 
   // The Cholesky factor of S's lower triangle, in place (S = L L', L in S_'s lower triangle);
   // false unless S is positive definite. Written out for the fixed size: Eigen's LLT spent ~3k
-  // instructions on each 7 x 7 factorisation and its two solves here (session 24). The pragmas
+  // instructions on each 7 x 7 factorisation and its two solves here. The pragmas
   // ask for complete unrolling, which GCC 12 does not do by itself for these triangular loops
   // (the same operations in the same order; clang reads the same pragma).
   bool cholesky7() {

@@ -21,7 +21,7 @@
 // Collision geometry (the project's approximation of the file's boxes 19.6 x 27.5 x L mm): a capsule
 // of radius 11 mm along each finger link's z from its joint to the next; the fingertip's runs from
 // the link's origin to the tip sphere's centre with the sphere's radius, so the contact point lies
-// on its surface (one contact model for synthesis and simulation; issue 18); the thumb's base
+// on its surface (one contact model for synthesis and simulation); the thumb's base
 // (link_12) box as one capsule of radius 17 mm; link_13 has none (the file removes it, as it
 // "frequently causes unnecessary collisions"); the palm box (40.8 x 113 x 95 mm) as three capsules
 // of radius 19.5 mm across it.

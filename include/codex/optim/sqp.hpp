@@ -12,9 +12,9 @@
 //      delta in [0, 1] relaxing the violated rows, c + A d - delta max(c, 0) <= 0, at the cost
 //      rho delta^2 / 2 (rho = 100, times 10 up to five times while delta stays at 1; Kraft's
 //      SLSQP multiplies rho only while the augmented problem is itself inconsistent, and takes
-//      its first solution whatever delta is: a deviation measured in benchmarks/README.md,
-//      session 24, and kept for now; where the active rows pin delta, every larger rho has the
-//      same minimiser, and the last rho's multipliers follow from the first solve by
+//      its first solution whatever delta is: a deviation whose cost is measured in
+//      benchmarks/README.md ("codex's own SQP"); where the active rows pin delta, every larger
+//      rho has the same minimiser, and the last rho's multipliers follow from the first solve by
 //      DualActiveSetQp::raise_diagonal instead of five more solves);
 //   2. an L1 merit function f + sum mu_j max(c_j, 0) with Kraft's penalty update
 //      mu_j = max(lambda_j, (mu_j + lambda_j) / 2) from the QP's multipliers, and his Armijo line
@@ -97,7 +97,7 @@ struct SqpOptions {
   // false is Kraft's iteration. In synthesis, with one reset, it cut the instructions per
   // feasible candidate 45-65 % on four of five objects at about the same restart success, but the
   // candidates' l_bar was lower; with no limit on resets, success rose 62 -> 81 % at Kraft's cost
-  // (benchmarks/README.md, issue 22).
+  // (benchmarks/README.md, "A regularised QP step in codex SQP").
   bool step_regularisation = false;
   // How many times a step made small by sigma is answered by setting sigma to 0 and going on
   // rather than by stopping; -1 for no limit (the run then ends on a small unregularised step or
@@ -140,8 +140,8 @@ namespace detail {
 // sum_{k < j} F(j, k) F.col(k)) / sqrt(pivot) with the rows above j zeroed. Every operation is on
 // a whole fixed-size column, which Eigen vectorises without the set-up cost of variable-length
 // segments: for N = 22, 23k instructions against 34k for the lower triangle of the product plus
-// Eigen's LLT (session 25's microbenchmark). False, with F partly written, when a pivot is not
-// positive (rounding; not for sigma > 0 in exact arithmetic).
+// Eigen's LLT (a microbenchmark in benchmarks/README.md). False, with F partly written, when a
+// pivot is not positive (rounding; not for sigma > 0 in exact arithmetic).
 template <int N>
 bool regularised_cholesky_factor(const Eigen::Matrix<double, N, N>& L, double sigma,
                                  Eigen::Matrix<double, N, N>& F) {

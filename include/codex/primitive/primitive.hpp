@@ -22,13 +22,13 @@
 //                     (PrimitiveTiming::press_start_fraction = 1).
 // The press aims at p_act, not at the synthesised contact: synthesis lets that contact lie within
 // actuation_distance (1 cm) of p_act on any surface, and on a small actuator that is another face
-// (cut_box's slider: the tip on its top face pushed forward and passed over it; issue 21). The
+// (cut_box's slider: the tip on its top face pushed forward and passed over it). The
 // measured transform corrects for the object's shift in the hand during the close.
 // The acting finger is held off the mechanism until the press: the policy's residual does not move
 // its joints before then (it is blended in over the press, so the policy still chooses where the
 // press ends), and the candidate's q_squeeze holds it press_clearance_m back from the mechanism
 // (squeeze.hpp). A press that fired during the close or the carry would trigger the function
-// before the tool is aimed (issue 18).
+// before the tool is aimed.
 // Stage 4 needs that measurement, so plan() gives stages 1-3 and carry() gives stage 4.
 #pragma once
 
@@ -72,7 +72,7 @@ struct PrimitiveTiming {
   // through it). In [0, 1], and below 1 when press_hold_s is 0. The function acts when the mechanism
   // passes its threshold, so a press during the move sprays before the tool is aimed: on
   // spray_plant the best Analytical candidate achieved the function in 0 % of trials with 0 and
-  // 90 % with 0.5 (issue 18).
+  // 90 % with 0.5.
   double press_start_fraction = 1.0;
 };
 

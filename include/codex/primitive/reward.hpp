@@ -4,8 +4,8 @@
 // [success], and R = 0 when a drop (a significant grasp displacement) is detected (the paper), or
 // when the robot itself failed (RobotFault: out of reach, no IK solution, the arm hit the table).
 // With drop_credit > 0 a dropped episode instead earns a little, graded by how long the grasp held
-// (issue 21's learning signal; see drop_credit below). Shaped terms,
-// each in [0, 1]:
+// (the learning signal of env/learning_signal.hpp; see drop_credit below). Shaped terms, each in
+// [0, 1]:
 //   stability  exp(-shift / stability_scale): the in-hand object shift between the end of grasping
 //              and the end of the episode (translation + rotation_length x angle of T_palm_object)
 //   lifting    the object's rise towards lift_height while it stays upright (tilt below max_tilt)
@@ -14,10 +14,10 @@
 // Stage bonuses: grasped (object shift during closing below the drop threshold), lifted, at goal
 // (within tolerance of the searched pose T*), actuated (the mechanism passed its threshold, and not
 // before the press began: an early actuation, the closing hand or a collision pushing the
-// mechanism, completes no stage of the primitive, so it earns no bonus; issue 21 — two runs of
-// the six-task table settled on it while the bonus paid for it).
+// mechanism, completes no stage of the primitive, so it earns no bonus: while the bonus paid for
+// it, two runs of the six-task table settled on it).
 //
-// Success criteria (what evaluation reports; issue 18):
+// Success criteria (what evaluation reports):
 //   correct movement   the task's function is achieved, judged from the task and not from T*: at
 //                      the moment the mechanism first passes its threshold (or at the end, if it
 //                      never does) d_fnc points at p_tgt within aim_tolerance_rad, |p_tgt - p_fnc|
@@ -155,8 +155,8 @@ struct RewardParams {
   // Correct movement by the task's function when function.enabled; otherwise by reaching T*.
   FunctionalSuccess function;
   // What a dropped episode earns. 0 (the paper's reward): nothing. When every episode drops, that
-  // leaves PPO no reward difference to learn from (issue 21: a new tool trained 5,952 episodes at a
-  // mean return of exactly 0). With drop_credit = C in (0, bonus_grasped], a dropped episode earns
+  // leaves PPO no reward difference to learn from (a new tool trained 5,952 episodes at a mean
+  // return of exactly 0). With drop_credit = C in (0, bonus_grasped], a dropped episode earns
   //   C (exp(-s_close / drop_shift_m) + held_fraction) / 2
   // (s_close: the object's shift while the fingers closed): a grasp that held longer, or a closing
   // that pushed the object less, earns more, and, since a held episode earns at least bonus_grasped

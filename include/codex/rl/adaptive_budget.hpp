@@ -1,4 +1,4 @@
-// A training budget that adapts to validation success (issue 21, item 4): training stops when the
+// A training budget that adapts to validation success: training stops when the
 // validation success has reached a plateau, and goes on past the planned budget, up to a limit,
 // while it is still rising. The rule, applied at each validation (after e episodes, success v):
 //

@@ -77,8 +77,8 @@ std::vector<BasicPrimitiveCandidate<Hand>> run_candidate_stage(
                                 {"source", o.candidates_file.string()},
                                 {"rejected_at_goal", rejected}});
   } else {
-    // Synthesis for every force-closure option and the pipeline's choice among the candidates
-    // (issue 21): each executed as the Analytical baseline executes it from a few screening
+    // Synthesis for every force-closure option and the pipeline's choice among the candidates:
+    // each executed as the Analytical baseline executes it from a few screening
     // starts of its own, in rounds until one holds the tool; the best --candidates are kept
     // (codex/eval/grasp_selection.hpp).
     const auto t0 = Clock::now();

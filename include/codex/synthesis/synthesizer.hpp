@@ -45,13 +45,13 @@ namespace codex {
 // held-out seeds of the synthesis benchmark's eight LEAP objects it took 2.8-3.8 ms median per
 // feasible candidate where NLopt took 11.7-15.8 ms in the same runs (median ratio 4.3x), with
 // higher restart success on 7-8 objects per seed and lower on none, and mean l_bar lower beyond
-// the 95 % interval on at most one object per seed (benchmarks/README.md, issue 22, session 29's
-// rule). Much of that mean comes from which restarts end feasible: paired by start (attempt i
-// draws the same initial guess under either solver), its l_bar is NLopt's within noise on most
-// objects, higher on the cylinder and capsule, and about 0.01 lower on the pipeline's grid sphere
-// (session 28). The seven example tasks end to end were measured with the setting before the
-// polish (one reset, no polishing solve): Analytical success NLopt's within noise, grasp stability
-// 0.05 +- 0.06 lower (session 26).
+// the 95 % interval on at most one object per seed (benchmarks/README.md, the rule written before
+// those seeds ran). Much of that mean comes from which restarts end feasible: paired by start
+// (attempt i draws the same initial guess under either solver), its l_bar is NLopt's within noise
+// on most objects, higher on the cylinder and capsule, and about 0.01 lower on the pipeline's grid
+// sphere. The seven example tasks end to end were measured with the setting without the polish
+// (one reset, no polishing solve): Analytical success NLopt's within noise, grasp stability
+// 0.05 +- 0.06 lower.
 enum class SynthesisSolver {
   kNloptSlsqp,  // NLopt's NLOPT_LD_SLSQP (Kraft's code through f2c), as FRoGGeR uses it
   kCodexSqp,    // codex::SqpSolver: Kraft's SLSQP iteration, dual active-set QP, fixed sizes
@@ -83,8 +83,7 @@ struct SynthesisOptions {
   // a polish of 75, on the smoothed l*: the same time per feasible candidate as the one-reset
   // setting without a polish in the same runs, fewer restarts feasible (still more than NLopt's
   // on every object) and higher mean l_bar, mostly because the restarts it no longer makes
-  // feasible had low l_bar (benchmarks/README.md, issue 22, session 28). use_fast_codex_sqp is
-  // that setting since session 29.
+  // feasible had low l_bar (benchmarks/README.md). use_fast_codex_sqp is that setting.
   int sqp_polish_evaluations = 0;
   int sqp_polish_regularisation_resets = 1;
   int candidates_wanted = 5;
@@ -115,12 +114,12 @@ struct SynthesisOptions {
   double exact_check_slack = 2e-4;
 };
 
-// The fastest synthesis setting measured with candidate quality no worse than NLopt's (issue 22;
-// see SynthesisSolver): codex's SQP with step regularisation and no reset (the solve ends at its
+// The fastest synthesis setting measured with candidate quality no worse than NLopt's (see
+// SynthesisSolver): codex's SQP with step regularisation and no reset (the solve ends at its
 // first small step), on l* smoothed by kappa = 3e-3 (the candidates' l* and l_bar are still the
 // exact LP's), and a feasible end polished by a fresh solve of at most 75 evaluations with one
-// reset. Until session 29 it was the same with one reset and no polish, which missed the quality
-// rule on 2 of 5 held-out seeds in session 28 and 3 of 5 in session 29. What a program's
+// reset. The polish is what meets the quality rule: the same setting with one reset and no
+// polish missed it on 2 and 3 of 5 held-out seeds (benchmarks/README.md). What a program's
 // `--synthesis-solver codex` selects.
 // kFastCodexSqpLStarSmoothing is its kappa, which grasp_synthesis_benchmark's smoothed sets also
 // use.

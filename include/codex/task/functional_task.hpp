@@ -39,7 +39,7 @@ inline GeometricScorerParams task_goal_search_defaults() {
 // The press depth for a mechanism whose actuation point travels `full_travel_m` from rest to the
 // end of its range: the primitive's default depth, or that travel where it is longer, so that the
 // press can take the mechanism all the way (cut_box's slider travels 20 mm and needs 10 mm to
-// trigger; the default 12 mm past the actuation point moved it 7-10 mm, issue 21).
+// trigger; the default 12 mm past the actuation point moved it only 7-10 mm).
 inline double press_depth_for_travel(double full_travel_m,
                                      double default_depth_m = PrimitiveGeometry{}.press_depth_m) {
   detail::require_positive("press_depth_for_travel: default_depth_m", default_depth_m);
@@ -74,7 +74,7 @@ struct BasicFunctionalTask {
   // ActuationSpec::exclude_from_force_closure: false, the acting finger is part of the grasp's
   // force closure (the paper's Eq. 1); true, the other fingers hold the tool and the acting finger
   // waits off the mechanism until the press. Both by default, and the candidates that do best in a
-  // short physical check are kept (issue 21: the pipeline chooses, not the task file); a task
+  // short physical check are kept (the pipeline chooses, not the task file); a task
   // file's actuation.exclude_from_force_closure restricts it to one.
   std::vector<bool> force_closure_options = {false, true};
   FunctionalFrame function;  // p_fnc, d_fnc: where and which way the function acts

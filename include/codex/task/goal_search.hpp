@@ -30,7 +30,7 @@ struct GoalSearchSettings {
   // covariance is fitted to ceil(0.1 x 48) = 5 elites, which spans at most 4 dimensions, so after
   // the first round the search cannot move along the other two: over the seven example tasks x 10
   // seeds CEM's goals were functionally valid in 66 % of runs with 0 and 99 % with 0.5, PIVOT's in
-  // 99 % (benchmarks/README.md, goal_proposer_benchmark). Default 0.5 since 2026-12-18.
+  // 99 % (benchmarks/README.md, goal_proposer_benchmark). Hence the default 0.5.
   double cem_covariance_momentum = 0.5;
 };
 
