@@ -200,6 +200,7 @@ codex_add_compile_fail_test(synthesis_field_missing_hessian synthesis_bad_sdf.cp
 if(TARGET codex::io)
   codex_add_test(run run_files LIBS codex::io)
   codex_add_test(run task_run LIBS codex::io)
+  codex_add_test(run hand_list LIBS codex::io)
   codex_add_test(io utf8 LIBS codex::io)
   if(TARGET codex::video)
     codex_add_test(io mp4_video LIBS codex::video)

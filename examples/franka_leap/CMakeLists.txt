@@ -69,7 +69,7 @@ if(nlohmann_json_FOUND)
                   FILE candidates.json JSON_PATH candidates/1/q_motor_order/4 VALUE "7")
     codex_bad_run(zero_quaternion 1 "goal.json': field 'T_world_object_goal.quaternion_wxyz' must be a unit quaternion"
                   FILE goal.json JSON_PATH T_world_object_goal/quaternion_wxyz VALUE "[0,0,0,0]")
-    codex_bad_run(unknown_finger 1 "actuation_finger' names no finger of the hand: 'pinky'"
+    codex_bad_run(unknown_finger 1 "actuation_finger' names no finger of the leap hand: 'pinky'"
                   FILE candidates.json JSON_PATH candidates/1/actuation_finger VALUE "\"pinky\"")
     codex_bad_run(short_action 1 "actions\\[1\\]\\.action' must have 38 values"
                   FILE policy.json JSON_PATH actions/1/action VALUE "[0.5]")

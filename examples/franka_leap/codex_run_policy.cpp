@@ -154,7 +154,7 @@ ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& d
   ValidatedRun out;
   out.T_goal = run::read_goal_file(goal_file).T_world_object_goal;
   const auto candidates = run::read_candidates_file(cand_file, hand).candidates;
-  const auto policy = run::read_policy_file(policy_file, candidates.size());
+  const auto policy = run::read_policy_file<LeapHand>(policy_file, candidates.size());
   if (wanted) {
     if (*wanted < 0 || *wanted >= static_cast<long long>(candidates.size()))
       throw Error("--candidate " + std::to_string(*wanted) + ": the run has " +

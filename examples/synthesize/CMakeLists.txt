@@ -42,7 +42,7 @@ if(CODEX_BUILD_TESTS)
             -P ${PROJECT_SOURCE_DIR}/tests/synthesis/allegro_cli_check.cmake)
   set_tests_properties(examples.synthesize.allegro_sphere PROPERTIES LABELS "examples")
   codex_add_cli_test(NAME examples.synthesize.unknown_hand PROGRAM codex-synthesize
-    ARGS --object sphere:0.04 --hand shadow EXPECT_ERR "--hand must be leap or allegro"
+    ARGS --object sphere:0.04 --hand shadow EXPECT_ERR "--hand must be one of leap, allegro"
     EXPECT_RC 2 NO_STDOUT)
   # Bad input: each refused by name, nothing on stdout.
   codex_add_cli_test(NAME examples.synthesize.help PROGRAM codex-synthesize ARGS --help

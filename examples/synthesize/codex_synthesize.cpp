@@ -45,7 +45,7 @@ constexpr const char* kUsage =
     "every candidate checked on the exact mesh (\"object_model\" in the JSON says what was done).\n"
     "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in the\n"
     "hand's own joint order, and the file's \"hand\" field says which.\n"
-    "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default for now).\n"
+    "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default).\n"
     "--synthesis-solver: nlopt (NLopt's SLSQP, default) or codex (codex's SQP with step\n"
     "regularisation on l* smoothed by 3e-3: about 4x faster per candidate, more restarts\n"
     "feasible, l_bar close to NLopt's: benchmarks/README.md; l* and l_bar are exact either way).\n"
@@ -90,12 +90,7 @@ int main(int argc, char** argv) {
         request.fingers.clear();
         std::stringstream in(value());
         std::string f;
-        while (std::getline(in, f, ',')) {
-          // Both hands name their fingers alike.
-          if (!codex::leap_finger_from_name(f))
-            usage("unknown finger '" + f + "' (index, middle, ring, thumb)");
-          request.fingers.push_back(f);
-        }
+        while (std::getline(in, f, ',')) request.fingers.push_back(f);
         if (request.fingers.empty()) usage("--fingers needs at least one finger");
       } else if (a == "--hold-without-actuation-finger")
         request.hold_without_actuation_finger = true;
@@ -105,8 +100,9 @@ int main(int argc, char** argv) {
         codex::use_synthesis_solver(options, codex::parse_synthesis_solver(value()));
       else if (a == "--hand") {
         request.hand = value();
-        if (request.hand != "leap" && request.hand != "allegro")
-          usage("--hand must be leap or allegro (got '" + request.hand + "')");
+        if (!codex::KnownHands::contains(request.hand))
+          usage("--hand must be one of " + codex::KnownHands::names() + " (got '" + request.hand +
+                "')");
       }
       else if (a == "--count")
         options.candidates_wanted =
@@ -131,6 +127,11 @@ int main(int argc, char** argv) {
   if (p_act.has_value() != d_act.has_value()) usage("--p-act and --d-act go together");
   if (request.hold_without_actuation_finger && !p_act)
     usage("--hold-without-actuation-finger needs --p-act and --d-act");
+  try {
+    codex::run::validate_synthesis_request(request);  // the fingers' names, for the named hand
+  } catch (const codex::Error& e) {
+    usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
+  }
   if (!out_path.empty() && std::filesystem::is_directory(out_path))
     usage("--out '" + out_path + "' is a directory; give a file name");
   codex::ObjectSpec spec;

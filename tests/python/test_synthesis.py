@@ -122,7 +122,7 @@ def test_bad_requests_are_refused_by_name():
         codex.synthesize("box:0.1,0.2")
     with pytest.raises(ValueError, match="Sphere radius"):
         codex.synthesize("sphere:-1")
-    with pytest.raises(ValueError, match="hand must be leap or allegro"):
+    with pytest.raises(ValueError, match="hand must be one of leap, allegro"):
         codex.synthesize("sphere:0.04", hand="shadow")
     with pytest.raises(ValueError, match="unknown finger 'pinky'"):
         codex.synthesize("sphere:0.04", actuation={**TRIGGER, "fingers": ["pinky"]})

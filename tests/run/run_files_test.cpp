@@ -200,7 +200,7 @@ Json valid_policy(std::size_t candidates) {
 }
 
 run::PolicyFile read_policy(const Json& j, std::size_t candidates) {
-  return run::read_policy_file(run::RunFileReader("policy.json", j.dump()), candidates);
+  return run::read_policy_file<LeapHand>(run::RunFileReader("policy.json", j.dump()), candidates);
 }
 
 // A policy network (the primitive's observation and action sizes) with random parameters and a
@@ -393,7 +393,7 @@ TEST(RunFilesFuzz, MutatedFilesAreReadCorrectlyOrRefusedByName) {
           ASSERT_NEAR(c.T_object_palm.linear().determinant(), 1.0, 1e-9);
         }
       } else {
-        const auto file = run::read_policy_file(reader, 2);
+        const auto file = run::read_policy_file<LeapHand>(reader, 2);
         ASSERT_EQ(file.actions.size(), 2u);
         for (const auto& a : file.actions) {
           ASSERT_EQ(a.size(), 38);

@@ -134,7 +134,7 @@ TEST(TaskRun, TrainingWritesItsFilesAndTheDeployedPolicyReadsBack) {
   EXPECT_EQ(trials.size(), starts.size());
   EXPECT_LT(out.chosen_candidate, 2u);
   EXPECT_EQ(out.policy.trials, 3);
-  const auto file = codex::run::read_policy_file(tmp.path / "policy.json", cands.size());
+  const auto file = codex::run::read_policy_file<codex::LeapHand>(tmp.path / "policy.json", cands.size());
   EXPECT_EQ(file.chosen_candidate, std::optional<std::size_t>(out.chosen_candidate));
   EXPECT_EQ(file.network.has_value(), !out.zero_action_tested);
   EXPECT_TRUE(r.report.contains("q3"));

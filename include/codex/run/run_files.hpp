@@ -155,14 +155,21 @@ class RunFileReader {
     const Eigen::Quaterniond quat = Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
     return make_pose<double>(quat.toRotationMatrix(), Vector3(p(0), p(1), p(2)));
   }
-  // "index" | "middle" | "ring" | "thumb", or "none" (allowed only when `allow_none`).
-  std::optional<LeapFinger> finger(const Json& v, const std::string& field, bool allow_none) const {
+  // A finger of Hand by its name (Hand::finger_name), or "none" (allowed only when `allow_none`).
+  template <typename Hand>
+  std::optional<typename Hand::Finger> finger(const Json& v, const std::string& field,
+                                              bool allow_none) const {
     const std::string name = string(v, field);
     if (allow_none && name == "none") return std::nullopt;
-    const auto f = leap_finger_from_name(name);
-    if (!f)
-      fail(field, "names no finger of the hand: '" + name + "' (index, middle, ring, thumb" +
-                      (allow_none ? ", or none)" : ")"));
+    const auto f = Hand::finger_from_name(name);
+    if (!f) {
+      std::string names;
+      for (int i = 0; i < Hand::kNumFingers; ++i)
+        names += (i ? ", " : "") +
+                 std::string(Hand::finger_name(static_cast<typename Hand::Finger>(i)));
+      fail(field, "names no finger of the " + std::string(Hand::kName) + " hand: '" + name +
+                      "' (" + names + (allow_none ? ", or none)" : ")"));
+    }
     return f;
   }
   RunProvenance provenance() const {
@@ -227,10 +234,12 @@ inline Json pose_json(const Pose& T) {
 }
 
 // The fields every program reads of a candidate; writers add their own (l_star, contacts, ...).
-inline Json candidate_json(const PrimitiveCandidate& c) {
+template <typename Hand>
+Json candidate_json(const BasicPrimitiveCandidate<Hand>& c) {
   return {{"T_object_palm", pose_json(c.T_object_palm)},
           {"q_motor_order", std::vector<double>(c.q.data(), c.q.data() + c.q.size())},
-          {"actuation_finger", c.actuation_finger ? leap_finger_name(*c.actuation_finger) : "none"},
+          {"actuation_finger",
+           c.actuation_finger ? std::string(Hand::finger_name(*c.actuation_finger)) : "none"},
           {"holds_without_actuation_finger", c.holds_without_actuation_finger}};
 }
 
@@ -254,9 +263,10 @@ inline GoalFile read_goal_file(const std::filesystem::path& path) {
 
 // One candidate (at `field` in the file) checked against the hand: joint count, finite angles
 // within the joint limits (to 1e-6 rad), a known actuation finger or "none".
-inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
-                                         const std::string& field, const LeapHand& hand) {
-  PrimitiveCandidate pc;
+template <typename Hand>
+BasicPrimitiveCandidate<Hand> read_candidate(const RunFileReader& f, const Json& c,
+                                             const std::string& field, const Hand& hand) {
+  BasicPrimitiveCandidate<Hand> pc;
   pc.T_object_palm = f.pose(f.member(c, field, "T_object_palm"), field + ".T_object_palm");
   const int n = hand.tree().num_dofs();
   pc.q = f.vector(f.member(c, field, "q_motor_order"), field + ".q_motor_order", n);
@@ -268,7 +278,7 @@ inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
              "= " + detail::format_value(pc.q(j)) + " rad is outside the joint's limits [" +
                  detail::format_value(lo(j)) + ", " + detail::format_value(hi(j)) + "]");
   pc.actuation_finger =
-      f.finger(f.member(c, field, "actuation_finger"), field + ".actuation_finger", true);
+      f.finger<Hand>(f.member(c, field, "actuation_finger"), field + ".actuation_finger", true);
   // Absent in files from before the pipeline chose the force-closure option (and in
   // codex-synthesize's without hold_without_actuation_finger): the acting finger is in the grasp.
   if (f.has(c, "holds_without_actuation_finger"))
@@ -277,17 +287,22 @@ inline PrimitiveCandidate read_candidate(const RunFileReader& f, const Json& c,
   return pc;
 }
 
-struct CandidatesFile {
-  std::vector<PrimitiveCandidate> candidates;  // at least one
+template <typename Hand>
+struct BasicCandidatesFile {
+  std::vector<BasicPrimitiveCandidate<Hand>> candidates;  // at least one
   std::optional<RunProvenance> provenance;
 };
+using CandidatesFile = BasicCandidatesFile<LeapHand>;
 
-inline CandidatesFile read_candidates_file(const RunFileReader& f, const LeapHand& hand) {
-  CandidatesFile out;
-  // Files that name their hand (codex-synthesize's) must name this one.
-  if (f.has(f.root(), "hand") && f.string(f.root()["hand"], "hand") != LeapHand::kName)
+// The candidates for `hand`: a file that names its hand (codex-synthesize's does) must name this
+// one (Hand::kName).
+template <typename Hand>
+BasicCandidatesFile<Hand> read_candidates_file(const RunFileReader& f, const Hand& hand) {
+  BasicCandidatesFile<Hand> out;
+  if (f.has(f.root(), "hand") && f.string(f.root()["hand"], "hand") != Hand::kName)
     f.fail("hand", "is '" + f.root()["hand"].get<std::string>() +
-                       "': these candidates are for another hand than the LEAP hand");
+                       "': these candidates are for another hand than this run's (" +
+                       Hand::kName + ")");
   const Json& list = f.member(f.root(), "", "candidates");
   if (!list.is_array()) f.fail("candidates", "must be an array of candidates");
   if (list.empty()) f.fail("candidates", "is empty: the file holds no grasp candidate");
@@ -297,8 +312,9 @@ inline CandidatesFile read_candidates_file(const RunFileReader& f, const LeapHan
   if (f.has(f.root(), "task")) out.provenance = f.provenance();
   return out;
 }
-inline CandidatesFile read_candidates_file(const std::filesystem::path& path,
-                                           const LeapHand& hand) {
+template <typename Hand>
+BasicCandidatesFile<Hand> read_candidates_file(const std::filesystem::path& path,
+                                               const Hand& hand) {
   return read_candidates_file(RunFileReader(path), hand);
 }
 
@@ -382,7 +398,9 @@ struct PolicyFile {
 };
 
 // `candidates`: how many candidates the run has; the file must hold one action for each, in order.
-inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidates) {
+// Hand: the run's hand, whose joint count sizes the network's observation.
+template <typename Hand>
+PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidates) {
   PolicyFile out;
   const Json& list = f.member(f.root(), "", "actions");
   if (!list.is_array()) f.fail("actions", "must be an array");
@@ -428,14 +446,15 @@ inline PolicyFile read_policy_file(const RunFileReader& f, std::size_t candidate
   if (f.has(f.root(), "network") && !f.root()["network"].is_null()) {
     out.network =
         read_policy_network<float>(f, f.root()["network"], "network",
-                                   policy_observation_size<LeapHand>, PrimitiveActionLayout::kSize);
+                                   policy_observation_size<Hand>, PrimitiveActionLayout::kSize);
     out.T_world_robot_base = f.pose(f.member(f.root(), "", "robot_base"), "robot_base");
   }
   if (f.has(f.root(), "task")) out.provenance = f.provenance();
   return out;
 }
-inline PolicyFile read_policy_file(const std::filesystem::path& path, std::size_t candidates) {
-  return read_policy_file(RunFileReader(path), candidates);
+template <typename Hand>
+PolicyFile read_policy_file(const std::filesystem::path& path, std::size_t candidates) {
+  return read_policy_file<Hand>(RunFileReader(path), candidates);
 }
 
 struct TrainingRecord {

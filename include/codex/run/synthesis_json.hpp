@@ -19,6 +19,7 @@
 
 #include <codex/io/utf8.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
+#include <codex/kinematics/hand_list.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/run/run_files.hpp>
 #include <codex/synthesis/object_spec.hpp>
@@ -27,12 +28,13 @@
 
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace codex::run {
 
 struct SynthesisRequest {
-  std::string hand = "leap";  // leap | allegro
+  std::string hand = LeapHand::kName;  // a hand of KnownHands (kinematics/hand_list.hpp), by name
   // With an actuation point: the candidates press p_act along d_act (the inward surface normal,
   // object frame) with one of `fingers`; hold_without_actuation_finger takes force closure (and
   // l*, l_bar) over the other fingertips.
@@ -43,19 +45,30 @@ struct SynthesisRequest {
   MeshObjectOptions mesh;  // how a mesh object is prepared (threads 0: options.num_threads)
 };
 
-// Checks what does not depend on the object: the hand's name, p_act and d_act together, the
-// fingers' names. Throws codex::Error naming the field.
-inline void validate_synthesis_request(const SynthesisRequest& r) {
-  if (r.hand != "leap" && r.hand != "allegro")
-    throw Error("hand must be leap or allegro (got '" + io::sanitize_utf8(r.hand) + "')");
+// Checks what does not depend on the object: the hand's name (one of Hands), p_act and d_act
+// together, the fingers' names (the named hand's). Throws codex::Error naming the field.
+template <typename Hands = KnownHands>
+void validate_synthesis_request(const SynthesisRequest& r) {
+  if (!Hands::contains(r.hand))
+    throw Error("hand must be one of " + Hands::names() + " (got '" + io::sanitize_utf8(r.hand) +
+                "')");
   if (r.p_act.has_value() != r.d_act.has_value())
     throw Error("p_act and d_act go together: give both or neither");
   if (r.hold_without_actuation_finger && !r.p_act)
     throw Error("hold_without_actuation_finger needs p_act and d_act");
   if (r.p_act && r.fingers.empty()) throw Error("fingers: give at least one finger");
-  for (const auto& f : r.fingers)
-    if (!leap_finger_from_name(f))  // both hands name their fingers alike
-      throw Error("unknown finger '" + io::sanitize_utf8(f) + "' (index, middle, ring, thumb)");
+  Hands::with_hand_named(r.hand, [&](const auto& hand) {
+    using Hand = std::decay_t<decltype(hand)>;
+    for (const auto& f : r.fingers) {
+      if (Hand::finger_from_name(f)) continue;
+      std::string names;
+      for (int i = 0; i < Hand::kNumFingers; ++i)
+        names += (i ? ", " : "") +
+                 std::string(Hand::finger_name(static_cast<typename Hand::Finger>(i)));
+      throw Error("unknown finger '" + io::sanitize_utf8(f) + "' of the " +
+                  std::string(Hand::kName) + " hand (" + names + ")");
+    }
+  });
 }
 
 template <HandModel Hand>
@@ -156,15 +169,16 @@ Json synthesize_json(const Object& object, const Eigen::AlignedBox3d& bounds,
                                object_text, std::forward<Callbacks>(callbacks)...);
 }
 
-// The same with the hand chosen by request.hand.
+// The same with the hand of KnownHands that request.hand names.
 template <typename Object, typename... Callbacks>
 Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& bounds,
                               const MeshSdf* exact, const SynthesisRequest& request,
                               const std::string& object_text, Callbacks&&... callbacks) {
   validate_synthesis_request(request);
-  if (request.hand == "allegro")
-    return synthesize_json<AllegroHand>(object, bounds, exact, request, object_text, callbacks...);
-  return synthesize_json<LeapHand>(object, bounds, exact, request, object_text, callbacks...);
+  return KnownHands::with_hand_named(request.hand, [&](const auto& hand) {
+    using Hand = std::decay_t<decltype(hand)>;
+    return synthesize_json<Hand>(object, bounds, exact, request, object_text, callbacks...);
+  });
 }
 template <typename Object, typename... Callbacks>
 Json synthesize_json_for_hand(const Object& object, const Eigen::AlignedBox3d& bounds,

@@ -182,7 +182,7 @@ std::optional<PolicySnapshot<float>> run_training_stage(
     // The best validation so far: a resumed run's from its file, a new run's before training.
     if (resume_training && std::filesystem::exists(best_file)) {
       const RunFileReader f(best_file);
-      const auto saved = read_policy_file(f, candidates.size());
+      const auto saved = read_policy_file<Hand>(f, candidates.size());
       if (!saved.network)
         f.fail("network",
                "is missing: the file is from a codex that saved actions only; start "
