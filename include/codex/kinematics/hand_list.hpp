@@ -54,6 +54,16 @@ struct HandList {
   }
 };
 
+// A hand's finger names in finger order, comma separated ("index, middle, ring, thumb"), for
+// messages that list what a name may be.
+template <typename Hand>
+std::string finger_names() {
+  std::string out;
+  for (int i = 0; i < Hand::kNumFingers; ++i)
+    out += (i ? ", " : "") + std::string(Hand::finger_name(static_cast<typename Hand::Finger>(i)));
+  return out;
+}
+
 // The hands of codex's programs: the LEAP hand (the paper's, the default) and the Allegro hand.
 using KnownHands = HandList<LeapHand, AllegroHand>;
 

@@ -23,6 +23,7 @@
 #include <codex/atomic_file.hpp>
 #include <codex/error.hpp>
 #include <codex/geometry/se3.hpp>
+#include <codex/kinematics/hand_list.hpp>
 #include <codex/kinematics/leap_hand.hpp>
 #include <codex/primitive/action.hpp>
 #include <codex/primitive/primitive.hpp>
@@ -162,14 +163,9 @@ class RunFileReader {
     const std::string name = string(v, field);
     if (allow_none && name == "none") return std::nullopt;
     const auto f = Hand::finger_from_name(name);
-    if (!f) {
-      std::string names;
-      for (int i = 0; i < Hand::kNumFingers; ++i)
-        names += (i ? ", " : "") +
-                 std::string(Hand::finger_name(static_cast<typename Hand::Finger>(i)));
+    if (!f)
       fail(field, "names no finger of the " + std::string(Hand::kName) + " hand: '" + name +
-                      "' (" + names + (allow_none ? ", or none)" : ")"));
-    }
+                      "' (" + finger_names<Hand>() + (allow_none ? ", or none)" : ")"));
     return f;
   }
   RunProvenance provenance() const {

@@ -59,15 +59,10 @@ void validate_synthesis_request(const SynthesisRequest& r) {
   if (r.p_act && r.fingers.empty()) throw Error("fingers: give at least one finger");
   Hands::with_hand_named(r.hand, [&](const auto& hand) {
     using Hand = std::decay_t<decltype(hand)>;
-    for (const auto& f : r.fingers) {
-      if (Hand::finger_from_name(f)) continue;
-      std::string names;
-      for (int i = 0; i < Hand::kNumFingers; ++i)
-        names += (i ? ", " : "") +
-                 std::string(Hand::finger_name(static_cast<typename Hand::Finger>(i)));
-      throw Error("unknown finger '" + io::sanitize_utf8(f) + "' of the " +
-                  std::string(Hand::kName) + " hand (" + names + ")");
-    }
+    for (const auto& f : r.fingers)
+      if (!Hand::finger_from_name(f))
+        throw Error("unknown finger '" + io::sanitize_utf8(f) + "' of the " +
+                    std::string(Hand::kName) + " hand (" + finger_names<Hand>() + ")");
   });
 }
 
