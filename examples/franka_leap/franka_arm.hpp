@@ -1,6 +1,7 @@
 // The Panda over libfranka 0.9.x (>= 0.9.1, < 0.10: the Panda; 0.10+ is for FR3): joint impedance
 // torque control at 1 kHz towards a target that JointMotionShaper moves within the velocity,
-// acceleration and jerk limits, started at the measured state with zero velocity.
+// acceleration and jerk limits, started at the measured state with zero velocity; each target is
+// one of a stream, due when the next one is sent (its speed fed forward).
 //
 //   tau = k (q_d - q) - d dq + coriolis      (JointImpedance::panda(), codex/kinematics/arm_motion.hpp)
 // then franka::limitRate on the torque rate (the robot compensates gravity itself). A
@@ -51,9 +52,10 @@ class FrankaArm {
     if (finished_) return {false, "the control loop has ended"};
     return {true, ""};
   }
-  void set_target(const Vector7& q) {
+  // The next target of the stream, due in arrive_in_s (JointMotionShaper::follow).
+  void set_target(const Vector7& q, double arrive_in_s) {
     std::lock_guard lock(mutex_);
-    shaper_.set_target(q);
+    shaper_.follow(q, arrive_in_s);
   }
   Vector7 joint_positions() const {
     std::lock_guard lock(mutex_);

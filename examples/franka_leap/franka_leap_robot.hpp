@@ -11,9 +11,12 @@
 //                             the plan's joint targets, each still checked as above; a motion that
 //                             cannot be planned throws before anything is sent
 //   advance(dt)               the palm's move to the new target over dt must keep under the
-//                             workspace's palm speed; then the arm's target is sent and dt passes:
-//                             the arm follows on its own 1 kHz loop; the hand is sent its (clipped,
-//                             rate-limited) target and read back every hand period
+//                             workspace's palm speed; then the arm's target is sent, due when dt
+//                             has passed (the arm's motion shaper follows the stream, its speed
+//                             fed forward, on the arm's own 1 kHz loop), and dt passes: the hand is
+//                             sent its (clipped, rate-limited) target and read back every hand
+//                             period. A planned motion's command takes its plan's time_scale times
+//                             dt, as long as the arm needs for it (the same rule as the simulator)
 //   palm_pose()               forward kinematics of the measured arm joints
 //   joint_positions()         the hand's measured joints
 //   object_pose(), mechanism_displacement(), fingertip_force()
@@ -47,8 +50,8 @@ class DryRunArm {
     shaper_.reset(q_start);
   }
   ReadyStatus ready() const { return {true, ""}; }
-  void set_target(const Vector7& q) {
-    shaper_.set_target(q);
+  void set_target(const Vector7& q, double arrive_in_s) {
+    shaper_.follow(q, arrive_in_s);
     if (log_) *log_ << "arm target " << q.transpose() << "\n";
   }
   void wait(double dt) {
@@ -144,9 +147,11 @@ class FrankaLeapRobot {
     // target the arm cannot meet is refused with the reason and nothing is sent.
     PalmIkSolution arm;
     Pose palm = T_world_palm;
+    double time_scale = 1.0;
     if (planned_next_ < planned_.size()) {  // a planned free motion's target
       arm.q = planned_[planned_next_++];
       palm = ik_.palm_pose(arm.q);
+      time_scale = planned_time_scale_;
     } else {
       arm = ik_.solve(T_world_palm, pending_arm_target_.value_or(q_arm_target_));
     }
@@ -160,6 +165,7 @@ class FrankaLeapRobot {
     if (!inside.ok()) throw HardwareError("workspace", inside.why);
     pending_palm_target_ = palm;
     pending_arm_target_ = arm.q;
+    pending_time_scale_ = time_scale;
     q_hand_target_ = q_hand;
   }
 
@@ -176,12 +182,14 @@ class FrankaLeapRobot {
       throw HardwareError("planner", std::string(arm_plan_failure_name(plan.failure)) + ": " +
                                          plan.why);
     planned_ = plan.joint_targets;
+    planned_time_scale_ = plan.time_scale;
   }
 #endif
 
   void advance(double dt) {
     if (!(dt >= 0)) detail::throw_bad_argument("dt", detail::format_value(dt), "must be >= 0");
     if (pending_arm_target_) {
+      dt *= pending_time_scale_;
       const WorkspaceCheck speed =
           check_palm_speed(options_.workspace, palm_target_, pending_palm_target_, dt);
       if (!speed.ok()) {
@@ -195,7 +203,7 @@ class FrankaLeapRobot {
       q_arm_target_ = *pending_arm_target_;
       palm_target_ = pending_palm_target_;
       pending_arm_target_.reset();
-      arm_->set_target(q_arm_target_);
+      arm_->set_target(q_arm_target_, dt);
     }
     const auto start = std::chrono::steady_clock::now();
     double done = 0;
@@ -243,6 +251,7 @@ class FrankaLeapRobot {
   // A target command() accepted, sent by the next advance() once the palm's speed to it is known.
   std::optional<Vector7> pending_arm_target_;
   Pose pending_palm_target_ = Pose::Identity();
+  double pending_time_scale_ = 1.0, planned_time_scale_ = 1.0;
   double peak_palm_speed_m_s_ = 0;
   Eigen::VectorXd q_hand_target_;
   Pose object_pose_ = Pose::Identity();

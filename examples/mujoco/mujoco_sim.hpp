@@ -13,7 +13,8 @@
 //   Panda          the palm target goes through the arm's motion path, as on the real arm
 //                  (codex/kinematics/arm_motion.hpp): PalmIk (continuous IK from the previous
 //                  solution) -> JointMotionShaper (the Panda's velocity, acceleration and jerk
-//                  limits, x0.5) -> JointImpedance (libfranka's example gains) plus the gravity and
+//                  limits, x0.5; each target one of a stream, due when the next advance() ends,
+//                  its speed fed forward) -> JointImpedance (libfranka's example gains) plus the gravity and
 //                  Coriolis compensation the robot does itself, computed every physics step (the
 //                  real loop runs at 1 kHz, this one at the physics rate). A target the arm cannot
 //                  meet, or an arm link touching the table or the scenery, is a RobotFault: the arm
@@ -23,10 +24,11 @@
 //                  chosen so that continuous IK takes the targets after it, the path by OMPL among
 //                  the table and the task's scenery (the carried tool as its part boxes, lifted
 //                  kCarryLiftM first), and its joint targets replace IK of the primitive's straight
-//                  palm interpolation for those commands. A motion that cannot be planned is a
-//                  fault before the arm moves: no configuration, or none reached in the motion's
-//                  time within the palm's speed bound (ik), out of reach (unreachable), no
-//                  collision-free path (collision).
+//                  palm interpolation for those commands, each command taking the plan's
+//                  time_scale times its time when the arm needs longer. A motion that cannot be
+//                  planned is a fault before the arm moves: no configuration, or none reached in
+//                  the motion's time within the palm's speed bound (ik), out of reach
+//                  (unreachable), no collision-free path (collision).
 #pragma once
 
 #include "mjcf_scene.hpp"
@@ -41,6 +43,7 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 
 namespace codex::mujoco {
@@ -223,6 +226,10 @@ struct MujocoSimOptions {
   // The Panda (scenes that have one): how its joints move and are held.
   MotionLimits arm_limits = MotionLimits::panda(0.5);
   JointImpedance arm_gains = JointImpedance::panda();
+  // Whether the arm's motion shaper takes each palm target as a target of a stream, due when the
+  // next advance() ends, its speed fed forward (JointMotionShaper::follow), as codex-run-policy
+  // drives the real arm; off: each target point-to-point (set_target), which lags the stream.
+  bool arm_streamed_targets = true;
   // Whether the arm's free motions are planned (plan_free_motion); off: every palm target goes
   // through continuous IK, with no planned path around the table and the tool.
   bool plan_arm_motion = true;
@@ -346,12 +353,15 @@ class MujocoSim {
     palm_to_ = T_world_palm;
     q_to_ = q_target.cwiseMax(lower()).cwiseMin(upper());
     if (model_->has_arm && !fault_.any() && planned_next_ < planned_.size()) {
-      shaper_.set_target(planned_[planned_next_++]);  // a planned free motion's target
+      arm_pending_ = planned_[planned_next_++];  // a planned free motion's target
+      pending_time_scale_ = planned_time_scale_;
     } else if (model_->has_arm && !fault_.any()) {
-      const PalmIkSolution arm = ik_.solve(T_world_palm, shaper_.target());
+      pending_time_scale_ = 1.0;
+      const PalmIkSolution arm = ik_.solve(T_world_palm, arm_pending_.value_or(shaper_.target()));
       if (arm.ok()) {
-        shaper_.set_target(arm.q);
+        arm_pending_ = arm.q;
       } else {
+        arm_pending_.reset();
         fault_ = {arm.failure == ArmTargetFailure::kUnreachable ? RobotFault::kUnreachable
                                                                 : RobotFault::kIk,
                   std::string(arm_target_failure_name(arm.failure)) + ": " + arm.message};
@@ -375,13 +385,24 @@ class MujocoSim {
       return;
     }
     planned_ = plan.joint_targets;
+    planned_time_scale_ = plan.time_scale;
   }
 
   void advance(double dt) {
     if (!(dt >= 0) || !std::isfinite(dt))
       codex::detail::throw_bad_argument("dt", codex::detail::format_value(dt), "must be >= 0");
-    const int steps = static_cast<int>(std::lround(dt / model_->timestep()));
+    // A planned motion's command takes as long as the arm needs (FreeMotionPlan::time_scale).
+    const double scale = arm_pending_ ? pending_time_scale_ : 1.0;
+    const int steps = static_cast<int>(std::lround(scale * dt / model_->timestep()));
     mjData* d = data_.get();
+    // The arm's target commanded since the last advance, due when this one ends.
+    if (arm_pending_) {
+      if (options_.arm_streamed_targets)
+        shaper_.follow(*arm_pending_, steps * model_->timestep());
+      else
+        shaper_.set_target(*arm_pending_);
+      arm_pending_.reset();
+    }
     for (int s = 1; s <= steps; ++s) {
       const double u = static_cast<double>(s) / steps;
       set_targets(interpolate(palm_from_, palm_to_, u), q_from_ + u * (q_to_ - q_from_));
@@ -538,6 +559,7 @@ class MujocoSim {
       data_->qvel[model_->arm_dof[i]] = 0;
     }
     shaper_.reset(q);
+    arm_pending_.reset();
   }
   // Joint impedance towards the shaped motion, plus the gravity and Coriolis compensation (the
   // Panda compensates gravity itself; libfranka's example adds the Coriolis torque).
@@ -570,6 +592,7 @@ class MujocoSim {
                     (what ? what : "the scenery") + " at t = " +
                     codex::detail::format_value(time_) + " s"};
       shaper_.set_target(shaper_.position());
+      arm_pending_.reset();
       return;
     }
   }
@@ -619,6 +642,8 @@ class MujocoSim {
   PalmIk ik_;
   JointMotionShaper shaper_;
   Vector7 q_arm_home_ = Vector7::Zero();
+  std::optional<Vector7> arm_pending_;  // commanded, sent to the shaper by the next advance()
+  double pending_time_scale_ = 1.0, planned_time_scale_ = 1.0;
   std::vector<Vector7> planned_;  // the joint targets of the planned free motion under way
   std::size_t planned_next_ = 0;
   RobotFaultReport fault_;

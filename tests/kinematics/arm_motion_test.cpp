@@ -44,6 +44,78 @@ TEST(JointMotionShaper, StaysWithinVelocityAccelerationAndJerkLimits) {
   EXPECT_LT(shaper.velocity().cwiseAbs().maxCoeff(), 1e-2);
 }
 
+// A stream of targets along a straight joint-space line at constant speed (within the limits),
+// one every 50 ms as the primitive sends them: followed as a stream, the shaper is on the line's
+// schedule within a few milliradians once the start's transient is over; taken point-to-point it
+// trails by speed / position_gain (the proportional loop's steady lag), about 0.1 rad here.
+TEST(JointMotionShaper, AStreamedTargetIsReachedOnTimeAPointToPointOneLags) {
+  const MotionLimits limits = MotionLimits::panda(0.5);
+  const Vector7 speed = Vector7::Constant(0.6);  // rad/s, under every joint's limit
+  JointMotionShaper streamed(limits), point_to_point(limits);
+  streamed.reset(ready_pose());
+  point_to_point.reset(ready_pose());
+  const double dt = 1e-3, period = 0.05;
+  double worst_streamed = 0, worst_point_to_point = 0;
+  for (int k = 1; k <= 30; ++k) {  // 1.5 s
+    const Vector7 target = ready_pose() + k * period * speed;
+    streamed.follow(target, period);
+    point_to_point.set_target(target);
+    for (int i = 0; i < 50; ++i) {
+      streamed.step(dt);
+      point_to_point.step(dt);
+      const Vector7 v = streamed.velocity();
+      for (int j = 0; j < 7; ++j) ASSERT_LE(std::abs(v(j)), limits.velocity(j) + 1e-9);
+    }
+    // On schedule: at the end of each period the target is due.
+    if (k * period >= 0.5) {
+      const double streamed_error = (target - streamed.position()).cwiseAbs().maxCoeff();
+      const double p2p_error = (target - point_to_point.position()).cwiseAbs().maxCoeff();
+      worst_streamed = std::max(worst_streamed, streamed_error);
+      worst_point_to_point = std::max(worst_point_to_point, p2p_error);
+    }
+  }
+  EXPECT_LT(worst_streamed, 5e-3);
+  EXPECT_GT(worst_point_to_point, 0.08);  // ~0.6 / 6 behind
+  // The last target, then nothing more: the streamed shaper comes to rest on it.
+  for (int i = 0; i < 2000; ++i) streamed.step(dt);
+  EXPECT_TRUE(streamed.settled());
+  EXPECT_EQ(streamed.reference_velocity(), Vector7::Zero());
+}
+
+// A stream faster than the limits is held to them (it then lags, as it must); a target due now is
+// a point-to-point one; bad input is refused by name.
+TEST(JointMotionShaper, AStreamKeepsToTheLimitsAndBadInputIsRefused) {
+  const MotionLimits limits = MotionLimits::panda(0.5);
+  JointMotionShaper shaper(limits);
+  shaper.reset(ready_pose());
+  Vector7 a_prev = Vector7::Zero();
+  for (int k = 1; k <= 20; ++k) {
+    shaper.follow(ready_pose() + Vector7::Constant(0.2 * k), 0.05);  // 4 rad/s asked
+    for (int i = 0; i < 50; ++i) {
+      shaper.step(1e-3);
+      for (int j = 0; j < 7; ++j) {
+        ASSERT_LE(std::abs(shaper.velocity()(j)), limits.velocity(j) + 1e-9);
+        ASSERT_LE(std::abs(shaper.acceleration()(j)), limits.acceleration(j) + 1e-9);
+        ASSERT_LE(std::abs(shaper.acceleration()(j) - a_prev(j)) / 1e-3, limits.jerk(j) + 1e-6);
+      }
+      a_prev = shaper.acceleration();
+    }
+  }
+  shaper.follow(ready_pose(), 0.0);
+  EXPECT_EQ(shaper.reference(), ready_pose());
+  EXPECT_EQ(shaper.reference_velocity(), Vector7::Zero());
+  try {
+    shaper.follow(ready_pose(), -0.1);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("arrive_in_s"), std::string::npos) << e.what();
+  }
+  Vector7 bad = ready_pose();
+  bad(2) = std::nan("");
+  EXPECT_THROW(shaper.follow(bad, 0.05), Error);
+  EXPECT_THROW(shaper.set_target(bad), Error);
+}
+
 TEST(PalmIk, FollowsAPalmPathContinuously) {
   const PalmIk ik;
   const Vector7 q0 = ready_pose();

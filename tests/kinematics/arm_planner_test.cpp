@@ -334,6 +334,32 @@ TEST(ArmPlanner, AFreeMotionWithALiftRaisesThePalmStraightUpFirst) {
             1e-3);
 }
 
+// A free motion given less time than its planned transit takes at the planner's limits: the plan
+// says how much longer its commands must take (time_scale, the timing margin included), and a
+// motion given ample time is not slowed.
+TEST(ArmPlanner, AFreeMotionTooShortForTheArmsLimitsSaysHowMuchLongerItNeeds) {
+  ArmPlanningScene scene;
+  ArmPlannerOptions options;
+  const ArmPlanner planner(PalmIk{}, scene, options);
+  const PalmIk& ik = planner.ik();
+  FreeMotionRequest r;
+  for (int k = 1; k <= 10; ++k) r.times_s.push_back(0.05 * k);  // 0.5 s for a 1.2 rad swing
+  r.T_world_palm_end = ik.palm_pose(swung(1.2));
+  const FreeMotionPlan fast = planner.plan_free_motion(ready_pose(), r);
+  ASSERT_TRUE(fast.ok()) << fast.why;
+  ASSERT_GT(fast.transit_duration_s, fast.transit_time_s);
+  EXPECT_NEAR(fast.time_scale,
+              options.timing_margin * fast.transit_duration_s / fast.transit_time_s, 1e-9);
+  r.times_s.clear();
+  for (int k = 1; k <= 100; ++k) r.times_s.push_back(0.05 * k);  // 5 s
+  const FreeMotionPlan slow = planner.plan_free_motion(ready_pose(), r);
+  ASSERT_TRUE(slow.ok()) << slow.why;
+  EXPECT_LT(options.timing_margin * slow.transit_duration_s, slow.transit_time_s);
+  EXPECT_EQ(slow.time_scale, 1.0);
+  options.timing_margin = 0.9;
+  EXPECT_THROW(ArmPlanner(PalmIk{}, scene, options), Error);
+}
+
 TEST(ArmPlanner, AFreeMotionToAPoseNoConfigurationTakesIsRefusedWithItsReason) {
   const ArmPlanner planner(PalmIk{}, ArmPlanningScene{});
   FreeMotionRequest r;

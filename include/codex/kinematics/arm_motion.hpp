@@ -6,7 +6,8 @@
 //                      a branch switch) and never sent
 //   JointMotionShaper  a 1 kHz joint motion that follows those targets within the Panda's
 //                      velocity, acceleration and jerk limits (times a safety factor), starting at
-//                      the measured state at rest
+//                      the measured state at rest; a streamed target (follow) is reached on time,
+//                      its reference moving there at constant speed with that speed fed forward
 //   JointImpedance     the joint torque that tracks the shaped motion: tau = K (q_d - q) - D dq,
 //                      at the gains of libfranka's joint impedance example; the robot adds its own
 //                      gravity (and the caller the Coriolis) compensation
@@ -41,10 +42,17 @@ struct MotionLimits {
   }
 };
 
-// Per joint, three nested saturated loops: the wanted velocity (proportional to the error near the
-// target, and never more than lets the joint stop in time with half its acceleration limit), the
-// acceleration that reaches it (gain velocity_gain), and the jerk that reaches that acceleration
-// within one tick; each clipped to its limit. No allocation: fixed-size state.
+// Per joint, three nested saturated loops towards a reference: the wanted velocity (the reference's
+// own velocity, plus a correction proportional to the error near the reference and never more than
+// lets the joint stop in time with half its acceleration limit), the acceleration that reaches it
+// (gain velocity_gain), and the jerk that reaches that acceleration within one tick; each clipped
+// to its limit. No allocation: fixed-size state.
+// The reference: set_target(q) puts it at q at once, at rest (a point-to-point motion, which the
+// correction alone drives: it arrives late by design, as a first-order lag of 1 / position_gain
+// seconds). follow(q, t) is a target of a stream, due in t seconds: the reference moves from
+// where it is to q at constant speed over t and that speed is fed forward, so that a stream whose
+// speed the limits allow is tracked on time. Without the feed-forward every streamed target lags
+// by its speed / position_gain.
 class JointMotionShaper {
  public:
   explicit JointMotionShaper(MotionLimits limits = MotionLimits::panda(),
@@ -53,19 +61,50 @@ class JointMotionShaper {
 
   // Starts at the measured position with zero velocity and acceleration (libfranka's rule).
   void reset(const Vector7& q_measured) {
-    q_ = target_ = q_measured;
+    q_ = target_ = reference_ = q_measured;
     dq_.setZero();
     ddq_.setZero();
+    reference_velocity_.setZero();
+    reference_remaining_s_ = 0.0;
   }
-  void set_target(const Vector7& target) { target_ = target; }
+  // A point-to-point target: the reference jumps there, at rest.
+  void set_target(const Vector7& target) {
+    detail::require_finite("JointMotionShaper::set_target: target", target);
+    target_ = reference_ = target;
+    reference_velocity_.setZero();
+    reference_remaining_s_ = 0.0;
+  }
+  // A streamed target due in arrive_in_s seconds (>= 0; 0 is set_target): the reference moves from
+  // where it is now to `target` at constant speed over that time, the speed fed forward.
+  void follow(const Vector7& target, double arrive_in_s) {
+    detail::require_finite("JointMotionShaper::follow: target", target);
+    if (!(std::isfinite(arrive_in_s) && arrive_in_s >= 0.0))
+      detail::throw_bad_argument("JointMotionShaper::follow: arrive_in_s",
+                                 detail::format_value(arrive_in_s), "must be finite and >= 0");
+    if (arrive_in_s == 0.0) return set_target(target);
+    target_ = target;
+    reference_velocity_ = (target - reference_) / arrive_in_s;
+    reference_remaining_s_ = arrive_in_s;
+  }
 
   // One control tick of dt seconds; returns the commanded position.
   const Vector7& step(double dt) {
+    if (reference_remaining_s_ > 0.0) {
+      const double h = std::min(dt, reference_remaining_s_);
+      reference_ += h * reference_velocity_;
+      reference_remaining_s_ -= h;
+      if (reference_remaining_s_ <= 1e-12) {
+        reference_ = target_;
+        reference_velocity_.setZero();
+        reference_remaining_s_ = 0.0;
+      }
+    }
     for (int i = 0; i < 7; ++i) {
-      const double e = target_(i) - q_(i);
+      const double e = reference_(i) - q_(i);
       const double v = limits_.velocity(i), a = limits_.acceleration(i), j = limits_.jerk(i);
-      const double speed = std::min({v, kp_ * std::abs(e), std::sqrt(a * std::abs(e))});
-      const double v_want = std::copysign(speed, e);
+      const double correction = std::min({v, kp_ * std::abs(e), std::sqrt(a * std::abs(e))});
+      const double v_want =
+          std::clamp(reference_velocity_(i) + std::copysign(correction, e), -v, v);
       const double a_want = std::clamp(kv_ * (v_want - dq_(i)), -a, a);
       const double jerk = std::clamp((a_want - ddq_(i)) / dt, -j, j);
       ddq_(i) = std::clamp(ddq_(i) + jerk * dt, -a, a);
@@ -79,6 +118,9 @@ class JointMotionShaper {
   const Vector7& velocity() const { return dq_; }
   const Vector7& acceleration() const { return ddq_; }
   const Vector7& target() const { return target_; }
+  // Where the reference is now, and its fed-forward velocity (zero once it has arrived).
+  const Vector7& reference() const { return reference_; }
+  const Vector7& reference_velocity() const { return reference_velocity_; }
   const MotionLimits& limits() const { return limits_; }
   // Whether the shaped motion has arrived: within `tolerance_rad` of the target and at rest.
   bool settled(double tolerance_rad = 1e-3) const {
@@ -90,7 +132,9 @@ class JointMotionShaper {
   MotionLimits limits_;
   double kp_, kv_;
   Vector7 q_ = Vector7::Zero(), dq_ = Vector7::Zero(), ddq_ = Vector7::Zero(),
-          target_ = Vector7::Zero();
+          target_ = Vector7::Zero(), reference_ = Vector7::Zero(),
+          reference_velocity_ = Vector7::Zero();
+  double reference_remaining_s_ = 0.0;
 };
 
 // Joint impedance: tau = K (q_d - q) - D dq, clipped to the Panda's torque limits.

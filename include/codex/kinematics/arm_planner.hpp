@@ -107,6 +107,10 @@ struct ArmPlannerOptions {
   int ik_seeds = 48;  // plan_to_palm, plan_free_motion: random IK seeds after the start itself
   std::uint64_t ik_seed = 1;                       // their generator's seed
   MotionLimits limits = MotionLimits::panda(0.5);  // for the trajectory's timing
+  // plan_free_motion: a motion is given at least this times its planned transit's duration at
+  // `limits` (FreeMotionPlan::time_scale), so that the arm's motion shaper, at the same limits,
+  // has the margin to track it on time; >= 1.
+  double timing_margin = 1.25;
 };
 
 inline void validate(const ArmPlannerOptions& o) {
@@ -115,6 +119,9 @@ inline void validate(const ArmPlannerOptions& o) {
   if (o.ik_seeds < 0)
     detail::throw_bad_argument("ArmPlannerOptions::ik_seeds", std::to_string(o.ik_seeds),
                                "must be >= 0");
+  if (!(std::isfinite(o.timing_margin) && o.timing_margin >= 1.0))
+    detail::throw_bad_argument("ArmPlannerOptions::timing_margin",
+                               detail::format_value(o.timing_margin), "must be finite and >= 1");
   for (int i = 0; i < 7; ++i)
     if (!(o.limits.velocity(i) > 0 && o.limits.acceleration(i) > 0))
       detail::throw_bad_argument("ArmPlannerOptions::limits", "joint " + std::to_string(i + 1),
@@ -233,8 +240,11 @@ struct FreeMotionRequest {
 
 // The joint targets of a free motion, one per target of FreeMotionRequest::times_s: the lift's by
 // continuous IK, then the planned transit's, its timed path stretched over the rest of the motion's
-// time (when its timing at the planner's limits needs longer, the targets come faster and the
-// arm's own limits, JointMotionShaper's, hold the motion back).
+// time. When its timing at the planner's limits (times ArmPlannerOptions::timing_margin) needs
+// longer than the motion gives, time_scale > 1 says by how much: the backend then takes each of
+// the motion's commands time_scale times as long as the primitive's schedule says (its targets
+// are unchanged). Without it the targets came faster than the arm's limits let it follow, and the
+// arm arrived at the pre-grasp pose up to 15 cm late, still moving as the fingers closed.
 struct FreeMotionPlan {
   ArmPlanFailure failure = ArmPlanFailure::kNone;
   std::string why;
@@ -242,6 +252,7 @@ struct FreeMotionPlan {
   Vector7 q_end = Vector7::Zero();  // the chosen end configuration
   double transit_duration_s = 0.0;  // the planned transit's duration at the planner's limits
   double transit_time_s = 0.0;      // the time the motion gives it
+  double time_scale = 1.0;          // >= 1: how much longer than scheduled each command takes
   bool planned = false;             // false: the straight joint segment was free, no search
   bool ok() const { return failure == ArmPlanFailure::kNone; }
 };
@@ -536,12 +547,16 @@ class BasicArmPlanner {
         targets.push_back(plan.position(u * plan.duration_s()));
       }
       targets.back() = plan.waypoints.back();
+      const double scale =
+          out.transit_time_s > 0
+              ? std::max(1.0, options_.timing_margin * plan.duration_s() / out.transit_time_s)
+              : 1.0;
       Pose previous = ik_.palm_pose(q_start);
       WorkspaceCheck speed;
       for (std::size_t k = 0; k < targets.size() && speed.ok(); ++k) {
         const Pose palm = ik_.palm_pose(targets[k]);
         speed = check_palm_speed(scene_.workspace, previous, palm,
-                                 r.times_s[k] - (k > 0 ? r.times_s[k - 1] : 0.0));
+                                 scale * (r.times_s[k] - (k > 0 ? r.times_s[k - 1] : 0.0)));
         previous = palm;
       }
       if (!speed.ok()) {
@@ -554,6 +569,7 @@ class BasicArmPlanner {
       out.q_end = plan.waypoints.back();
       out.planned = plan.waypoints.size() > 2;
       out.transit_duration_s = plan.duration_s();
+      out.time_scale = scale;
       return true;
     };
     // First where continuous IK along the motion's own path ends (what following the primitive's
