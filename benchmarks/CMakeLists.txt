@@ -66,5 +66,7 @@ if(TARGET codex::mujoco)
     add_executable(arm_reach_diagnosis arm_reach_diagnosis.cpp)
     target_link_libraries(arm_reach_diagnosis PRIVATE codex::mujoco codex::ompl
                           codex_project_warnings)
+    add_executable(drop_diagnosis drop_diagnosis.cpp)
+    target_link_libraries(drop_diagnosis PRIVATE codex::mujoco codex::ompl codex_project_warnings)
   endif()
 endif()

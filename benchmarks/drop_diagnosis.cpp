@@ -1,0 +1,235 @@
+// Where and why the tool drops: runs the Analytical execution (zero residual) of every candidate of
+// a codex-demo run folder from randomised starts (drawn as the evaluation draws them, physics
+// randomisation included), once with the hand on the simulated Panda and once with the floating
+// hand, the same starts and physics draws for both, and records for every trial:
+//   - where the grasp was lost: during the close (the object moved in the hand past the drop
+//     threshold before the carry), or in the carry, by when (the lift at its start, the transit,
+//     the press at the goal), from the in-hand shift measured at every physics step;
+//   - how the palm moved: how far it moved while the fingers closed (it should stand still), and
+//     the palm's largest speed and acceleration in the carry before the drop (finite differences
+//     over 10 ms), which the floating hand's mocap and the arm's impedance give differently.
+// Not a timing benchmark; it is how issue 56's drops are measured before they are fixed.
+//
+//   drop_diagnosis TASK_FILE RUN_DIR [TRIALS] [--arm-only] [--point-to-point]
+// --squeeze-depth=M: the close squeezes M past the surface (SqueezeOptions::depth_m, 0.01).
+// --point-to-point: the arm's motion shaper takes each palm target point-to-point, as before the
+// stream's speed was fed forward (MujocoSimOptions::arm_streamed_targets off; the planned motions'
+// time scale stays).
+#include "pipeline.hpp"
+
+#include <codex/run/run_files.hpp>
+#include <codex/task/task_squeeze.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <iostream>
+#include <map>
+
+using namespace codex;
+using namespace codex::mujoco;
+
+namespace {
+
+struct TrialRecord {
+  bool success = false, dropped = false, fault = false, actuated = false;
+  std::string lost;  // "", "close", "lift", "transit", "press"
+  double palm_move_in_close_m = 0, close_shift_m = 0, approach_shift_m = 0;
+  double peak_speed = 0, peak_accel = 0, shift_at_end_m = 0;
+  // How far the palm was from its commanded pose: the largest in the approach, and when the close
+  // began (the arm lags its targets; the mocap does not).
+  double approach_lag_m = 0, lag_at_close_m = 0;
+};
+
+struct Tally {
+  int n = 0, success = 0, dropped = 0, fault = 0, actuated = 0;
+  std::map<std::string, int> lost;
+  double palm_move_in_close_m = 0, close_shift_m = 0, approach_shift_m = 0, peak_accel = 0,
+         peak_speed = 0, approach_lag_m = 0, lag_at_close_m = 0;
+  void add(const TrialRecord& r) {
+    ++n;
+    success += r.success, dropped += r.dropped, fault += r.fault, actuated += r.actuated;
+    if (!r.lost.empty()) ++lost[r.lost];
+    palm_move_in_close_m += r.palm_move_in_close_m, close_shift_m += r.close_shift_m;
+    approach_shift_m += r.approach_shift_m, peak_accel += r.peak_accel;
+    peak_speed += r.peak_speed;
+    approach_lag_m += r.approach_lag_m, lag_at_close_m += r.lag_at_close_m;
+  }
+  void print(const char* robot) const {
+    const double k = n > 0 ? 1.0 / n : 0.0;
+    std::printf("  %-8s success %2d/%d, dropped %2d, arm faults %2d, actuated %2d | lost:", robot,
+                success, n, dropped, fault, actuated);
+    for (const char* where : {"close", "lift", "transit", "press"})
+      std::printf(" %s %d", where, lost.count(where) ? lost.at(where) : 0);
+    std::printf(" | mean: palm lag in approach %.1f mm, at close %.1f mm, palm moved in close "
+                "%.1f mm, object shift in close %.1f mm, approach push %.1f mm, carry peak speed "
+                "%.2f m/s, peak accel %.1f m/s^2\n",
+                1e3 * k * approach_lag_m, 1e3 * k * lag_at_close_m,
+                1e3 * k * palm_move_in_close_m, 1e3 * k * close_shift_m,
+                1e3 * k * approach_shift_m, k * peak_speed, k * peak_accel);
+  }
+};
+
+template <typename Candidate>
+TrialRecord run_trial(MujocoSim& sim, const GraspMoveActuatePrimitive& primitive,
+                      const Candidate& candidate, const PrimitiveTask& ptask,
+                      const RewardParams& reward, const Pose& start, std::uint64_t seed) {
+  sim.reset(start, seed);
+  TrialRecord rec;
+  PrimitiveStage stage = PrimitiveStage::kPreContact;
+  Pose palm_at_close = Pose::Identity(), T_palm_object_carry = Pose::Identity();
+  bool closing = false, carrying = false, lost = false;
+  double carry_start_s = 0;
+  const double move_s = primitive.timing().move_s;
+  std::deque<std::pair<double, Vector3>> palm_history;  // (time, position), the last 10 ms
+  Vector3 last_velocity = Vector3::Zero();
+  double last_velocity_t = -1;
+  sim.set_step_observer([&](double t) {
+    const Pose palm = sim.palm_pose();
+    if (stage == PrimitiveStage::kClose) {
+      if (!closing) closing = true, palm_at_close = palm;
+      rec.palm_move_in_close_m = std::max(
+          rec.palm_move_in_close_m, (palm.translation() - palm_at_close.translation()).norm());
+    }
+    if (stage != PrimitiveStage::kMoveAndActuate || lost) return;
+    const Pose o = sim.object_pose();
+    if (!carrying) {
+      carrying = true;
+      carry_start_s = t;
+      T_palm_object_carry = inverse(palm) * o;
+    }
+    palm_history.emplace_back(t, palm.translation());
+    while (palm_history.size() > 1 && t - palm_history.front().first > 0.0101)
+      palm_history.pop_front();
+    if (palm_history.size() > 1 && t - palm_history.front().first > 0.0099) {
+      const Vector3 v = (palm_history.back().second - palm_history.front().second) /
+                        (t - palm_history.front().first);
+      rec.peak_speed = std::max(rec.peak_speed, v.norm());
+      if (last_velocity_t >= 0 && t - last_velocity_t >= 0.0099) {
+        rec.peak_accel =
+            std::max(rec.peak_accel, (v - last_velocity).norm() / (t - last_velocity_t));
+        last_velocity = v, last_velocity_t = t;
+      } else if (last_velocity_t < 0) {
+        last_velocity = v, last_velocity_t = t;
+      }
+    }
+    const double shift =
+        in_hand_shift(T_palm_object_carry, inverse(palm) * o, reward.rotation_length_m);
+    if (shift > reward.drop_shift_m) {
+      lost = true;
+      const double f = (t - carry_start_s) / move_s;
+      rec.lost = f < 0.25 ? "lift" : f <= 1.0 ? "transit" : "press";
+    }
+  });
+  // Called before the backend advances to t: the palm is where the previous target left it.
+  Pose commanded = Pose::Identity();
+  bool have_commanded = false;
+  const auto on_target = [&](const PrimitiveTarget& t) {
+    if (have_commanded && !sim.robot_fault().any()) {
+      const double lag = (sim.palm_pose().translation() - commanded.translation()).norm();
+      if (t.stage == PrimitiveStage::kApproach || (stage == PrimitiveStage::kApproach &&
+                                                   t.stage == PrimitiveStage::kClose))
+        rec.approach_lag_m = std::max(rec.approach_lag_m, lag);
+      if (stage == PrimitiveStage::kApproach && t.stage == PrimitiveStage::kClose)
+        rec.lag_at_close_m = lag;
+    }
+    if (std::getenv("CODEX_DIAGNOSIS_TRACE"))
+      std::printf("      t %.2f stage %d palm lag %.1f mm, joint error %.3f rad, palm z %.3f\n",
+                  t.time_s, static_cast<int>(t.stage),
+                  1e3 * (sim.palm_pose().translation() - commanded.translation()).norm(),
+                  (sim.arm_target() - sim.arm_joint_positions()).cwiseAbs().maxCoeff(),
+                  sim.palm_pose().translation().z());
+    stage = t.stage;
+    commanded = t.T_world_palm;
+    have_commanded = true;
+  };
+  const auto r = execute_primitive(sim, primitive, candidate, BasicPrimitiveParameters<LeapHand>{},
+                                   ptask, reward, on_target);
+  sim.set_step_observer({});
+  rec.success = r.reward.success;
+  rec.dropped = r.reward.dropped;
+  rec.fault = sim.robot_fault().any();
+  rec.actuated = r.reward.actuated;
+  rec.close_shift_m = r.measurements.grasp_shift_during_close_m;
+  rec.approach_shift_m = r.measurements.approach_shift_m;
+  if (rec.close_shift_m > reward.drop_shift_m) rec.lost = "close";
+  return rec;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3 || std::string(argv[1]) == "--help") {
+    std::cout << "usage: drop_diagnosis TASK_FILE RUN_DIR [TRIALS] [--arm-only] "
+                 "[--point-to-point] [--squeeze-depth=M]\n"
+                 "Runs every candidate of RUN_DIR (goal.json, candidates.json) with the zero\n"
+                 "residual from TRIALS randomised starts (default 20), on the simulated Panda and\n"
+                 "on the floating hand, and tells where each trial lost the tool (close, lift,\n"
+                 "transit, press) and how the palm moved. --point-to-point: the arm takes each\n"
+                 "palm target point-to-point instead of as a stream.\n";
+    return argc < 3 ? 1 : 0;
+  }
+  try {
+    const TaskSpec task = load_task(argv[1]);
+    const std::filesystem::path dir = argv[2];
+    const int trials = argc > 3 ? std::stoi(argv[3]) : 20;
+    bool arm_only = false, point_to_point = false;
+    SqueezeOptions squeeze;
+    for (int a = 4; a < argc; ++a) {
+      const std::string flag = argv[a];
+      if (flag == "--arm-only")
+        arm_only = true;
+      else if (flag == "--point-to-point")
+        point_to_point = true;
+      else if (flag.rfind("--squeeze-depth=", 0) == 0)
+        squeeze.depth_m = std::stod(flag.substr(16));
+      else
+        throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
+    }
+    const LeapHand hand;
+    const Pose T_goal = run::read_goal_file(dir / "goal.json").T_world_object_goal;
+    const GraspMoveActuatePrimitive primitive = make_primitive(hand, task);
+    const auto candidates = with_squeeze(
+        task, primitive, run::read_candidates_file(dir / "candidates.json", hand).candidates,
+        squeeze);
+    const PrimitiveTask ptask = make_primitive_task(task, T_goal);
+    const RewardParams reward = make_reward_params(task, T_goal);
+    const auto starts = trial_start_poses(task, trials, 20261222);
+    std::vector<SceneRobot> robots{SceneRobot::kPanda};
+    if (!arm_only) robots.push_back(SceneRobot::kFloatingHand);
+    std::map<SceneRobot, Tally> totals;
+    std::map<SceneRobot, std::unique_ptr<MujocoSim>> sims;
+    for (SceneRobot robot : robots) {
+      const auto model = MujocoModel::from_string(scene_mjcf(hand, task, robot),
+                                                  task.mechanism.joint_name);
+      MujocoSimOptions options = make_sim_options(task);
+      options.arm_streamed_targets = !point_to_point;
+      sims[robot] = std::make_unique<MujocoSim>(model, options);
+    }
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      std::printf("candidate %zu\n", c);
+      for (SceneRobot robot : robots) {
+        Tally tally;
+        for (int k = 0; k < trials; ++k) {
+          const TrialRecord r =
+              run_trial(*sims[robot], primitive, candidates[c], ptask, reward,
+                        starts[static_cast<std::size_t>(k)], 1000 + static_cast<std::uint64_t>(k));
+          if (std::getenv("CODEX_DIAGNOSIS_VERBOSE"))
+            std::printf("    [%s %d] lost %s, palm in close %.1f mm, shift in close %.1f mm, "
+                        "peak accel %.1f\n",
+                        scene_robot_name(robot), k, r.lost.empty() ? "-" : r.lost.c_str(),
+                        1e3 * r.palm_move_in_close_m, 1e3 * r.close_shift_m, r.peak_accel);
+          tally.add(r);
+          totals[robot].add(r);
+        }
+        tally.print(scene_robot_name(robot));
+      }
+    }
+    std::printf("all candidates\n");
+    for (SceneRobot robot : robots) totals[robot].print(scene_robot_name(robot));
+  } catch (const std::exception& e) {
+    std::cerr << "drop_diagnosis: " << e.what() << "\n";
+    return 1;
+  }
+}
