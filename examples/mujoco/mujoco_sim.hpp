@@ -14,11 +14,12 @@
 //                  (codex/kinematics/arm_motion.hpp): PalmIk (continuous IK from the previous
 //                  solution) -> JointMotionShaper (the Panda's velocity, acceleration and jerk
 //                  limits, x0.5; each target one of a stream, due when the next advance() ends,
-//                  its speed fed forward) -> JointImpedance (libfranka's example gains) plus the gravity and
-//                  Coriolis compensation the robot does itself, computed every physics step (the
-//                  real loop runs at 1 kHz, this one at the physics rate). A target the arm cannot
-//                  meet, or an arm link touching the table or the scenery, is a RobotFault: the arm
-//                  stops, robot_fault() reports it, and the executor ends the episode there.
+//                  its speed fed forward) -> JointImpedance (libfranka's example gains) plus the
+//                  gravity and Coriolis compensation the robot does itself, computed every physics
+//                  step (the real loop runs at 1 kHz, this one at the physics rate). A target the
+//                  arm cannot meet, or an arm link touching the table or the scenery, is a
+//                  RobotFault: the arm stops, robot_fault() reports it, and the executor ends the
+//                  episode there.
 //                  The primitive's free motions (stage 1 to the pre-grasp pose; the carry's move to
 //                  the goal) are planned (plan_free_motion, PlansArmMotion): the end configuration
 //                  chosen so that continuous IK takes the targets after it, the path by OMPL among
