@@ -36,7 +36,7 @@ struct TrialRecord {
   bool success = false, dropped = false, fault = false, actuated = false;
   std::string lost;  // "", "close", "lift", "transit", "press"
   double palm_move_in_close_m = 0, close_shift_m = 0, approach_shift_m = 0;
-  double peak_speed = 0, peak_accel = 0, shift_at_end_m = 0;
+  double peak_speed = 0, peak_accel = 0;
   // How far the palm was from its commanded pose: the largest in the approach, and when the close
   // began (the arm lags its targets; the mocap does not).
   double approach_lag_m = 0, lag_at_close_m = 0;
@@ -173,7 +173,15 @@ int main(int argc, char** argv) {
   try {
     const TaskSpec task = load_task(argv[1]);
     const std::filesystem::path dir = argv[2];
-    const int trials = argc > 3 ? std::stoi(argv[3]) : 20;
+    int trials = 20;
+    if (argc > 3) {
+      char* end = nullptr;
+      const long n = std::strtol(argv[3], &end, 10);
+      if (*argv[3] == '\0' || *end != '\0' || n < 1 || n > 100000)
+        throw std::invalid_argument(std::string("TRIALS '") + argv[3] +
+                                    "': give a whole number of starts from 1 to 100000");
+      trials = static_cast<int>(n);
+    }
     bool arm_only = false, point_to_point = false;
     SqueezeOptions squeeze;
     for (int a = 4; a < argc; ++a) {
@@ -182,8 +190,14 @@ int main(int argc, char** argv) {
         arm_only = true;
       else if (flag == "--point-to-point")
         point_to_point = true;
-      else if (flag.rfind("--squeeze-depth=", 0) == 0)
-        squeeze.depth_m = std::stod(flag.substr(16));
+      else if (flag.rfind("--squeeze-depth=", 0) == 0) {
+        const std::string value = flag.substr(16);
+        char* end = nullptr;
+        squeeze.depth_m = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end != '\0' || !(squeeze.depth_m >= 0.0 && squeeze.depth_m < 0.1))
+          throw std::invalid_argument("--squeeze-depth='" + value +
+                                      "': give metres in [0, 0.1), e.g. --squeeze-depth=0.02");
+      }
       else
         throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
     }
