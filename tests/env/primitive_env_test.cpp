@@ -1,3 +1,4 @@
+#include <codex/eval/evaluation.hpp>
 #include <codex/env/primitive_env.hpp>
 #include <codex/rl/ppo.hpp>
 
@@ -341,6 +342,42 @@ struct LetsGoAt : codex::testing::KinematicSim {
     return p;
   }
 };
+
+// A backend whose arm faults (no IK solution) once its command count reaches `fault_after`.
+struct FaultsAfter : codex::testing::KinematicSim {
+  using BasicKinematicSim::BasicKinematicSim;
+  int fault_after = 1 << 30;
+  codex::RobotFaultReport robot_fault() const {
+    if (commands < fault_after) return {};
+    return {codex::RobotFault::kIk, "ik branch switch: joint 4 jumps 0.9 rad"};
+  }
+};
+
+// The stage a fault ends the episode in is recorded, and the evaluation counts the failure by
+// that stage and the head of the fault's detail.
+TEST(Executor, RecordsTheStageInWhichTheRobotFaulted) {
+  Fixture f;
+  FaultsAfter sim(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);
+  sim.reset(f.config.T_world_object_start, 1);
+  const auto clean = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+  EXPECT_TRUE(clean.measurements.robot_fault_stage.empty());
+  // The stage of each target, in the order commanded: fault after the k-th.
+  for (std::size_t k : {std::size_t{1}, clean.targets.size() / 2, clean.targets.size() - 1}) {
+    sim.reset(f.config.T_world_object_start, 1);
+    sim.fault_after = sim.commands + static_cast<int>(k);  // the count runs on across resets
+    const auto r = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+    EXPECT_EQ(r.targets.size(), k) << "commanded no further than the fault";
+    EXPECT_EQ(r.measurements.robot_fault_stage,
+              codex::primitive_stage_name(clean.targets[k - 1].stage))
+        << k;
+    EXPECT_EQ(r.reward.robot_fault, codex::RobotFault::kIk);
+    const auto s = codex::summarise({r, clean});
+    ASSERT_EQ(s.robot_fault_causes.size(), 1u);
+    EXPECT_EQ(s.robot_fault_causes.begin()->first,
+              r.measurements.robot_fault_stage + ": ik branch switch");
+    EXPECT_EQ(s.robot_fault_causes.begin()->second, 1);
+  }
+}
 
 TEST(Executor, MeasuresHowMuchOfTheMoveAndPressTheGraspHeld) {
   Fixture f;

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <string>
+
 #include "../support/kinematic_sim.hpp"
 
 namespace {
@@ -144,6 +147,29 @@ TEST(Evaluation, ARobotFaultIsAFailureThatEarnsNothing) {
   EXPECT_FALSE(faulted.success);
   EXPECT_EQ(faulted.robot_fault, codex::RobotFault::kCollision);
   EXPECT_EQ(codex::trial_failure(faulted), codex::TrialFailure::kCollision);
+}
+
+// Only trials that failed by a robot fault are counted by cause; the cause is the stage and the
+// detail up to its first ':', or the fault's name when the backend gave no detail.
+TEST(Evaluation, CountsRobotFaultFailuresByStageAndKind) {
+  std::vector<codex::EpisodeResult> e(5);
+  const auto fault = [&](std::size_t i, codex::RobotFault kind, const char* stage,
+                         const char* detail) {
+    e[i].measurements.robot_fault = {kind, detail};
+    e[i].measurements.robot_fault_stage = stage;
+    e[i].reward.robot_fault = kind;
+  };
+  fault(0, codex::RobotFault::kIk, "pre-contact", "planned motion, ik: no configuration at (1, 2)");
+  fault(1, codex::RobotFault::kIk, "pre-contact", "planned motion, ik: no configuration at (3, 4)");
+  fault(2, codex::RobotFault::kCollision, "approach", "");
+  fault(3, codex::RobotFault::kUnreachable, "", "unreachable: 0.95 m from the shoulder");
+  e[4].reward.grasped = e[4].reward.dropped = true;  // a drop: not a robot fault
+  const auto s = codex::summarise(e);
+  const std::map<std::string, int> expected{{"pre-contact: planned motion, ik", 2},
+                                            {"approach: collision", 1},
+                                            {"?: unreachable", 1}};
+  EXPECT_EQ(s.robot_fault_causes, expected);
+  EXPECT_EQ(s.failed(codex::TrialFailure::kDrop), 1);
 }
 
 // A trial the arm stopped before lifting (an IK failure) slipped nothing, so it is stable; it is

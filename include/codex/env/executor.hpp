@@ -93,7 +93,12 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
   const auto follow = [&](const std::vector<PrimitiveTarget>& targets, double& clock,
                           auto&& after_step) {
     for (const auto& t : targets) {
-      if (faulted()) return;
+      if (faulted()) {
+        // A fault found before this target was commanded (a planned motion refused) belongs to
+        // its stage.
+        if (m.robot_fault_stage.empty()) m.robot_fault_stage = primitive_stage_name(t.stage);
+        return;
+      }
       Eigen::VectorXd q = t.q_target;
       if constexpr (Hardware<B, Hand>)
         q = q.cwiseMax(backend.joint_lower_limits()).cwiseMin(backend.joint_upper_limits());
@@ -102,6 +107,8 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       backend.advance(t.time_s - clock);
       clock = t.time_s;
       result.targets.push_back(t);
+      if (faulted() && m.robot_fault_stage.empty())
+        m.robot_fault_stage = primitive_stage_name(t.stage);
       after_step(t);
     }
   };
@@ -224,7 +231,12 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
           backend.fingertip_force(*candidate.actuation_finger).dot(m.d_act_world);
     }
     m.mechanism_displacement = backend.mechanism_displacement();
-    if constexpr (backend_requirements::ReportsRobotFault<B>) m.robot_fault = backend.robot_fault();
+    if constexpr (backend_requirements::ReportsRobotFault<B>) {
+      m.robot_fault = backend.robot_fault();
+      // A fault after the last target (or one raised before any): the stage it ended in.
+      if (m.robot_fault.any() && m.robot_fault_stage.empty() && !result.targets.empty())
+        m.robot_fault_stage = primitive_stage_name(result.targets.back().stage);
+    }
     result.reward = primitive_reward(m, reward_params);
   };
   if constexpr (Hardware<B, Hand>) {

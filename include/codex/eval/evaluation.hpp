@@ -22,8 +22,10 @@
 #include <concepts>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <random>
+#include <string>
 #include <tuple>
 #include <type_traits>
 #include <vector>
@@ -123,6 +125,10 @@ struct EvaluationSummary {
   // Trials by their failure (trial_failure), indexed by TrialFailure; [kNone] counts successes.
   std::array<int, kTrialFailureKinds> failures{};
   int failed(TrialFailure f) const { return failures[static_cast<std::size_t>(f)]; }
+  // The trials that failed by a robot fault (unreachable, ik, collision) by where and why:
+  // "<stage>: <fault>", the primitive's stage and the head of the backend's fault detail (e.g.
+  // "move and actuate: planned motion, too fast"; robot_fault_cause).
+  std::map<std::string, int> robot_fault_causes;
   double success = 0, correct_movement = 0, correct_actuation = 0, grasp_stability = 0;
   double reached_goal_pose = 0;  // within tolerance of T* at the end (secondary)
   // Movement only / actuation only: the paper's partial successes.
@@ -142,6 +148,15 @@ struct EvaluationSummary {
   Interval success_ci, correct_movement_ci, correct_actuation_ci, grasp_stability_ci;
 };
 
+// One trial's robot fault as robot_fault_causes counts it: its stage, and its detail up to the
+// first ':' (what kind of refusal; the rest names poses and joints, which differ every trial).
+inline std::string robot_fault_cause(const EpisodeMeasurements& m) {
+  const std::string& d = m.robot_fault.detail;
+  const std::string head = d.empty() ? std::string(robot_fault_name(m.robot_fault.kind))
+                                     : d.substr(0, d.find(':'));
+  return (m.robot_fault_stage.empty() ? std::string("?") : m.robot_fault_stage) + ": " + head;
+}
+
 inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   EvaluationSummary s;
   s.trials = static_cast<int>(episodes.size());
@@ -149,7 +164,11 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
   std::vector<double> slip_m, slip_rad, approach;
   for (const auto& e : episodes) {
     const RewardBreakdown& r = e.reward;
-    ++s.failures[static_cast<std::size_t>(trial_failure(r))];
+    const TrialFailure failure = trial_failure(r);
+    ++s.failures[static_cast<std::size_t>(failure)];
+    if (failure == TrialFailure::kUnreachable || failure == TrialFailure::kIk ||
+        failure == TrialFailure::kCollision)
+      ++s.robot_fault_causes[robot_fault_cause(e.measurements)];
     s.success += r.success;
     s.correct_movement += r.correct_movement;
     s.correct_actuation += r.correct_actuation;

@@ -46,6 +46,19 @@
 namespace codex {
 
 enum class PrimitiveStage { kPreContact = 1, kApproach = 2, kClose = 3, kMoveAndActuate = 4 };
+inline const char* primitive_stage_name(PrimitiveStage s) {
+  switch (s) {
+    case PrimitiveStage::kPreContact:
+      return "pre-contact";
+    case PrimitiveStage::kApproach:
+      return "approach";
+    case PrimitiveStage::kClose:
+      return "close";
+    case PrimitiveStage::kMoveAndActuate:
+      return "move and actuate";
+  }
+  return "?";
+}
 
 struct PrimitiveTarget {
   double time_s = 0;  // since the primitive's start

@@ -73,6 +73,8 @@ struct RobotFaultReport {
 struct EpisodeMeasurements {
   // The robot's fault that ended the episode early, if any (the rest is measured where it stopped).
   RobotFaultReport robot_fault;
+  // The primitive's stage in which it occurred (primitive_stage_name; empty without a fault).
+  std::string robot_fault_stage;
   Pose T_world_object_start = Pose::Identity();
   Pose T_world_object_end = Pose::Identity();
   Pose T_palm_object_after_grasp = Pose::Identity();  // end of stage 3

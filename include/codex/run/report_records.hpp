@@ -35,6 +35,13 @@ inline Json failures_json(const EvaluationSummary& s) {
   return j;
 }
 
+// The robot-fault failures by stage and kind (EvaluationSummary::robot_fault_causes).
+inline Json robot_fault_causes_json(const EvaluationSummary& s) {
+  Json j = Json::object();
+  for (const auto& [cause, n] : s.robot_fault_causes) j[cause] = n;
+  return j;
+}
+
 // One evaluation (a row of report.json): the rates with their Wilson 95 % intervals, slip, the
 // stages reached and the failures by reason.
 inline Json summary_json(const EvaluationSummary& s) {
@@ -63,7 +70,8 @@ inline Json summary_json(const EvaluationSummary& s) {
           {"grasped", s.grasped},
           {"lifted", s.lifted},
           {"dropped", s.dropped},
-          {"failures", failures_json(s)}};
+          {"failures", failures_json(s)},
+          {"robot_fault_causes", robot_fault_causes_json(s)}};
 }
 
 // The paper's Q3 comparison: the policy's grasp stability and actuation success minus the average

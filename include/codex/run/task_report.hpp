@@ -290,7 +290,8 @@ inline std::string grasp_sentence(const Json& candidates) {
 }
 
 // The robot and why test trials failed: "The hand is carried by ... Failed test trials by reason:
-// CoDex policy 3 drop, 1 collision; Analytical best ...".
+// CoDex policy 3 drop, 1 collision; Analytical best ... The policy's robot faults by stage: 1 in
+// move and actuate: planned motion, ik.".
 inline std::string failures_sentence(const ReportSetup& setup, const TaskReport& out) {
   std::string s = setup.arm
                       ? "Robot: the LEAP hand on a Franka Panda (the arm's IK, motion limits and "
@@ -308,6 +309,11 @@ inline std::string failures_sentence(const ReportSetup& setup, const TaskReport&
   };
   s += " CoDex policy" + list(out.policy) + "; Analytical, best candidate" +
        list(out.analytic_oracle) + ".";
+  // Where and why the policy's robot faults happened (the stage, the kind of refusal).
+  std::string causes;
+  for (const auto& [cause, n] : out.policy.robot_fault_causes)
+    causes += (causes.empty() ? " " : "; ") + std::to_string(n) + " in " + cause;
+  if (!causes.empty()) s += " The policy's robot faults by stage:" + causes + ".";
   return s;
 }
 
