@@ -379,6 +379,42 @@ TEST(Executor, RecordsTheStageInWhichTheRobotFaulted) {
   }
 }
 
+// A backend that plans its arm's motion: records the free motions it is asked to plan.
+struct RecordsFreeMotions : codex::testing::KinematicSim {
+  using BasicKinematicSim::BasicKinematicSim;
+  std::vector<codex::ArmFreeMotion> motions;
+  void plan_free_motion(const codex::ArmFreeMotion& m) { motions.push_back(m); }
+};
+static_assert(codex::backend_requirements::PlansArmMotion<RecordsFreeMotions>);
+
+// The motion to the pre-grasp is given the object where it stands, as obstacles; the carry, which
+// holds the object, is not.
+TEST(Executor, GivesTheMotionToThePreGraspTheObjectAsObstacles) {
+  Fixture f;
+  const codex::Matrix3 I = codex::Matrix3::Identity();
+  f.config.task.object_boxes = {
+      {codex::make_pose<double>(I, Vector3(0, 0, 0.05)), Vector3(0.02, 0.03, 0.05)},
+      {codex::make_pose<double>(I, Vector3(0.04, 0, 0.1)), Vector3(0.01, 0.01, 0.01)}};
+  RecordsFreeMotions sim(f.hand, f.candidate.q, f.candidate.actuation_finger,
+                         f.config.task.d_act_object);
+  const Pose start = codex::make_pose<double>(
+      codex::Matrix3(Eigen::AngleAxisd(0.3, Vector3::UnitZ())), Vector3(0.45, -0.05, 0.1));
+  sim.reset(start, 1);
+  codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+  ASSERT_EQ(sim.motions.size(), 2u);
+  const auto& to_pregrasp = sim.motions[0].obstacles_world;
+  ASSERT_EQ(to_pregrasp.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(to_pregrasp[k].T_frame_box.isApprox(
+        start * f.config.task.object_boxes[k].T_frame_box, 1e-12))
+        << k;
+    EXPECT_EQ(to_pregrasp[k].half_extents_m, f.config.task.object_boxes[k].half_extents_m);
+  }
+  EXPECT_TRUE(sim.motions[0].carried_palm.empty());
+  EXPECT_TRUE(sim.motions[1].obstacles_world.empty());
+  EXPECT_EQ(sim.motions[1].carried_palm.size(), 2u);
+}
+
 TEST(Executor, MeasuresHowMuchOfTheMoveAndPressTheGraspHeld) {
   Fixture f;
   LetsGoAt sim(f.hand, f.candidate.q, f.candidate.actuation_finger, f.config.task.d_act_object);

@@ -2,6 +2,7 @@
 // straight joint-space move would hit, every state of it checked again here with FCL distances;
 // goals refused with their reason before anything moves; the trajectory's timing in closed form
 // and within the joint limits.
+#include <codex/env/planned_arm_motion.hpp>
 #include <codex/kinematics/arm_planner.hpp>
 #include <codex/task/scenery_shapes.hpp>
 
@@ -436,6 +437,46 @@ TEST(ArmPlanner, TheScenerysPartsAreObstaclesAsTheirOwnShapes) {
   EXPECT_GT(valid, 10);
   EXPECT_GT(invalid, 10);
   EXPECT_GT(box_stricter, 0);  // the boxes refuse configurations the shapes allow
+}
+
+// A backend's free motion with obstacles of its own (the object before the grasp): planned around
+// them, every target clear of them, where the straight move would pass through; and planned
+// without them when its end is inside one (a pre-grasp next to the object), as if none were given.
+TEST(PlannedArmMotion, KeepsClearOfTheMotionsOwnObstaclesUnlessItsEndIsAmongThem) {
+  const PalmIk ik;
+  const ArmPlanningScene block = scene_with_a_block();
+  ArmFreeMotion motion;
+  for (int k = 1; k <= 60; ++k) motion.times_s.push_back(0.05 * k);
+  motion.T_world_palm_end = ik.palm_pose(swung(1.2));
+  motion.q_hand = block.q_hand;
+  ArmWorkspace workspace;
+  const ArmPlannerOptions options;
+  const Vector7 start = swung(-1.2);
+  // Without obstacles the transit is the straight joint-space move, through the block.
+  const FreeMotionPlan straight =
+      plan_arm_free_motion(ik, motion, start, workspace, {}, options);
+  ASSERT_TRUE(straight.ok()) << straight.why;
+  const ArmPlanner with_block(ik, block);
+  int through = 0;
+  for (const Vector7& q : straight.joint_targets) through += !with_block.is_valid(q);
+  ASSERT_GT(through, 0) << "the test's premise: the straight move passes through the block";
+
+  motion.obstacles_world = block.obstacles;
+  const FreeMotionPlan around = plan_arm_free_motion(ik, motion, start, workspace, {}, options);
+  ASSERT_TRUE(around.ok()) << around.why;
+  EXPECT_TRUE(around.planned);
+  for (const Vector7& q : around.joint_targets) expect_clear(with_block, q);
+  const Pose reached = ik.palm_pose(around.q_end);
+  EXPECT_LT((reached.translation() - motion.T_world_palm_end.translation()).norm(), 1e-3);
+
+  // The end inside an obstacle of the motion: planned as without it.
+  const Vector3 end = motion.T_world_palm_end.translation();
+  motion.obstacles_world = {{at(end.x(), end.y(), end.z()), Vector3(0.05, 0.05, 0.05)}};
+  const FreeMotionPlan fallback = plan_arm_free_motion(ik, motion, start, workspace, {}, options);
+  ASSERT_TRUE(fallback.ok()) << fallback.why;
+  ASSERT_EQ(fallback.joint_targets.size(), straight.joint_targets.size());
+  for (std::size_t k = 0; k < straight.joint_targets.size(); ++k)
+    EXPECT_EQ(fallback.joint_targets[k], straight.joint_targets[k]) << k;
 }
 
 }  // namespace

@@ -41,6 +41,11 @@ struct ArmFreeMotion {
   double lift_m = 0.0;          // the palm first rises straight up by this (the carry)
   std::vector<SceneBox> carried_palm;  // the tool in the hand (palm frame); empty: none
   Eigen::VectorXd q_hand;              // the hand's joints during the motion
+  // More obstacles of this motion alone (world frame): the object on the table, for the motion to
+  // the pre-grasp, which must not sweep it over before the hand reaches it. A backend plans
+  // around them where the motion's end is clear of them, and without them where it is not (the
+  // pre-grasp close to the object).
+  std::vector<SceneBox> obstacles_world;
 };
 
 struct ReadyStatus {

@@ -122,7 +122,8 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     // stages 2-3 (the approach and the close), and the carry's move to one at the goal.
     const auto plan_free_motion = [&](const std::vector<PrimitiveTarget>& targets,
                                       std::size_t free_count, double start_s, double lift_m,
-                                      std::vector<SceneBox> carried_palm) {
+                                      std::vector<SceneBox> carried_palm,
+                                      std::vector<SceneBox> obstacles_world) {
       if constexpr (backend_requirements::PlansArmMotion<B>) {
         if (free_count == 0) return;
         ArmFreeMotion motion;
@@ -135,18 +136,27 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
           motion.then_palm.push_back(targets[k].T_world_palm);
         motion.lift_m = lift_m;
         motion.carried_palm = std::move(carried_palm);
+        motion.obstacles_world = std::move(obstacles_world);
         motion.q_hand = targets[free_count - 1].q_target;
         backend.plan_free_motion(motion);
       } else {
-        (void)targets, (void)free_count, (void)start_s, (void)lift_m, (void)carried_palm;
+        (void)targets, (void)free_count, (void)start_s, (void)lift_m, (void)carried_palm,
+            (void)obstacles_world;
       }
     };
     const auto pre_contact = [](const PrimitiveTarget& t) {
       return t.stage == PrimitiveStage::kPreContact;
     };
+    // The motion to the pre-grasp keeps clear of the object where it is, so that the arm does not
+    // knock it over on the way (on spray_plant a fifth of the arm's trials did, before the close).
+    std::vector<SceneBox> object_on_table;
+    for (SceneBox b : task.object_boxes) {
+      b.T_frame_box = m.T_world_object_start * b.T_frame_box;
+      object_on_table.push_back(b);
+    }
     plan_free_motion(
         stages, static_cast<std::size_t>(std::count_if(stages.begin(), stages.end(), pre_contact)),
-        0.0, 0.0, {});
+        0.0, 0.0, {}, std::move(object_on_table));
     Pose object_at_close_start = m.T_world_object_start;
     bool closing = false;
     // The first time the mechanism passes its threshold, in any stage: where the object was.
@@ -196,7 +206,7 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       const auto in_move = [&](const PrimitiveTarget& t) { return t.time_s <= move_end_s; };
       plan_free_motion(
           carry, static_cast<std::size_t>(std::count_if(carry.begin(), carry.end(), in_move)),
-          carry_start_s, kCarryLiftM, std::move(carried));
+          carry_start_s, kCarryLiftM, std::move(carried), {});
       follow(carry, clock, [&](const PrimitiveTarget& t) {
         watch_threshold(t);
         const Pose o = backend.object_pose();
