@@ -206,6 +206,9 @@ if(TARGET codex::io)
     codex_add_test(io mp4_video LIBS codex::video)
   endif()
   codex_add_test(task task_file LIBS codex::io)
+  # The shipped task files, for the check that they use only known keys.
+  set_source_files_properties(task/task_file_test.cpp PROPERTIES COMPILE_DEFINITIONS
+                              CODEX_TASKS_DIR="${PROJECT_SOURCE_DIR}/examples/mujoco/tasks")
   if(TARGET codex::assimp AND TARGET task_tests)
     target_link_libraries(task_tests PRIVATE codex::assimp)
   endif()

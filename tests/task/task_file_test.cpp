@@ -151,6 +151,55 @@ TEST(TaskFile, BadFilesAreRefusedNamingTheField) {
   EXPECT_THROW(codex::io::load_functional_task("/nonexistent/task.json"), codex::Error);
 }
 
+// A key the format does not have is refused, with the nearest known key when one is close: a
+// misspelt optional field would otherwise be left at its default without a word.
+TEST(TaskFile, UnknownKeysAreRefusedWithTheNearestKnownOne) {
+  auto j = minimal_task();
+  j["actuation"]["treshold"] = 0.004;
+  expect_refused(j, "field 'actuation.treshold' is not a field of 'actuation' (did you mean "
+                    "'threshold'?)");
+  j = minimal_task();
+  j["start"]["yaw_range"] = 45;
+  expect_refused(j, "'start.yaw_range' is not a field of 'start' (did you mean 'yaw_range_deg'?)");
+  j = minimal_task();
+  j["object"]["parts"][0]["rpy"] = {0, 0, 90};
+  expect_refused(j, "'object.parts[0].rpy' is not a field of 'object.parts[]'");
+  j = minimal_task();
+  j["object"]["mechanism"]["stifness"] = 50;
+  expect_refused(j, "did you mean 'stiffness'?");
+  j = minimal_task();
+  j["simulation"] = {{"timestep", 0.002}};
+  expect_refused(j, "'simulation.timestep' is not a field of 'simulation' (did you mean "
+                    "'timestep_s'?)");
+  // Nothing near: the object's fields are listed.
+  j = minimal_task();
+  j["notes"] = "hand-made";
+  expect_refused(j, "'notes' is not a field of a task file (its fields: actuation, ");
+  // A misspelt required field is named as unknown, not only as missing.
+  j = minimal_task();
+  j["function"]["d_fnc_"] = j["function"]["d_fnc"];
+  j["function"].erase("d_fnc");
+  expect_refused(j, "'function.d_fnc_' is not a field of 'function' (did you mean 'd_fnc'?)");
+  EXPECT_EQ(codex::io::nearest_key("w_forse", {"w_force", "w_lifting"}), "w_force");
+  EXPECT_EQ(codex::io::nearest_key("tihs", {"this"}), "this");  // two neighbours swapped
+  EXPECT_EQ(codex::io::nearest_key("zzzzzz", {"w_force", "w_lifting"}), "");
+}
+
+// Every task file the project ships reads without an unknown key.
+TEST(TaskFile, EveryShippedTaskFileUsesOnlyKnownKeys) {
+  int files = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(CODEX_TASKS_DIR)) {
+    if (e.path().extension() != ".json") continue;
+    std::ifstream in(e.path());
+    const auto j = nlohmann::json::parse(in);
+    if (!j.contains("object")) continue;  // not a task (e.g. a suite's index)
+    ++files;
+    EXPECT_NO_THROW(codex::io::refuse_unknown_keys(j, codex::io::TaskFileReader(e.path().string())))
+        << e.path();
+  }
+  EXPECT_GE(files, 18);
+}
+
 TEST(TaskFile, TheFingerprintFollowsTheContentNotItsLayout) {
   const auto j = minimal_task();
   const auto a = codex::io::parse_functional_task(j.dump(), "a.json");

@@ -49,6 +49,13 @@
 //              alignment_scale_m (how far from p_act the alignment term still pays),
 //              required_force_n (the force along d_act that earns the whole force term)
 // The object must rest on the table (z = 0) at its start pose.
+//
+// A simulator's fields (task_file_keys() lists them with the rest; the MuJoCo adapter reads them):
+//   object.mass_kg; object.mechanism: joint, type, pos, axis, range, stiffness or actuation.force_n,
+//   damping, mass_kg; simulation (optional): timestep_s, kp, kv, max_torque, object_friction,
+//   table_friction, torsional_friction, impratio, weld_time_constant_s.
+// Any other key is refused, with the nearest known one when one is close ("did you mean ...?"):
+// a misspelt optional field would otherwise be silently left at its default.
 #pragma once
 
 #include <codex/task/functional_task.hpp>
@@ -58,12 +65,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -264,6 +274,101 @@ class TaskFileReader {
 };
 
 
+// The keys a task file's objects may hold, by the object's path ("" the root, "object.parts[]"
+// every element of that array): the fields above, the library's and a simulator's.
+inline const std::map<std::string, std::set<std::string>>& task_file_keys() {
+  static const std::set<std::string> part = {"shape", "size", "pos",  "rpy_deg",
+                                             "rgba",  "file", "scale", "up_axis"};
+  static const std::map<std::string, std::set<std::string>> keys = {
+      {"",
+       {"name", "description", "object", "actuation", "function", "target", "start", "success",
+        "randomisation", "goal_search", "reward", "simulation"}},
+      {"object", {"parts", "mechanism", "friction", "mass_kg"}},
+      {"object.parts[]", part},
+      {"object.mechanism",
+       {"parts", "joint", "type", "pos", "axis", "range", "stiffness", "damping", "mass_kg"}},
+      {"object.mechanism.parts[]", part},
+      {"actuation",
+       {"p_act", "d_act", "threshold", "force_n", "fingers", "exclude_from_force_closure",
+        "press_depth_m", "press_start_fraction", "press_hold_s"}},
+      {"function", {"p_fnc", "d_fnc"}},
+      {"target", {"name", "p_tgt", "parts"}},
+      {"target.parts[]", part},
+      {"start",
+       {"pos", "yaw_deg", "position_noise_m", "yaw_noise_deg", "region_m", "yaw_range_deg"}},
+      {"success", {"goal_position_tolerance_m", "goal_angle_tolerance_deg", "max_tilt_deg"}},
+      {"randomisation", {"object_mass", "friction", "mechanism_stiffness", "servo_gains"}},
+      {"goal_search", {"standoff_min_m", "standoff_max_m", "min_height_m"}},
+      {"reward",
+       {"w_stability", "w_lifting", "w_alignment", "w_force", "alignment_scale_m",
+        "required_force_n"}},
+      // fingertip_friction is known so that the adapter can say why it is no longer read.
+      {"simulation",
+       {"timestep_s", "kp", "kv", "max_torque", "object_friction", "table_friction",
+        "torsional_friction", "impratio", "weld_time_constant_s", "fingertip_friction"}}};
+  return keys;
+}
+
+// The known key nearest `key`: one that is `key` with a unit suffix added or dropped ("yaw_range"
+// for yaw_range_deg), else the nearest by edit distance (insertions, deletions, substitutions,
+// and two neighbours swapped) when within a third of the key's length (at least 2); else empty.
+inline std::string nearest_key(const std::string& key, const std::set<std::string>& known) {
+  for (const std::string& k : known)
+    if (k.starts_with(key + "_") || key.starts_with(k + "_")) return k;
+  const auto distance = [](const std::string& a, const std::string& b) {
+    const std::size_t n = a.size(), m = b.size();
+    std::vector<std::vector<std::size_t>> d(n + 1, std::vector<std::size_t>(m + 1));
+    for (std::size_t i = 0; i <= n; ++i) d[i][0] = i;
+    for (std::size_t j = 0; j <= m; ++j) d[0][j] = j;
+    for (std::size_t i = 1; i <= n; ++i)
+      for (std::size_t j = 1; j <= m; ++j) {
+        d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                            d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0u : 1u)});
+        if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+          d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    return d[n][m];
+  };
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(2, key.size() / 3) + 1;
+  for (const std::string& k : known)
+    if (const std::size_t dk = distance(key, k); dk < best_d) best = k, best_d = dk;
+  return best;
+}
+
+// Refuses a key task_file_keys() does not list for its object, naming the field and the nearest
+// known key, or the object's keys when none is near. Arrays of parts are checked element-wise;
+// a value of the wrong type is the typed readers' to refuse.
+inline void refuse_unknown_keys(const nlohmann::json& root, const TaskFileReader& r) {
+  const auto& keys = task_file_keys();
+  const auto check = [&](const auto& self, const nlohmann::json& j, const std::string& path,
+                         const std::string& field) -> void {
+    if (!j.is_object()) return;
+    const auto known = keys.find(path);
+    if (known == keys.end()) return;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string name = field.empty() ? it.key() : field + "." + it.key();
+      if (!known->second.contains(it.key())) {
+        const std::string near = nearest_key(it.key(), known->second);
+        std::string listed;
+        for (const std::string& k : known->second) listed += (listed.empty() ? "" : ", ") + k;
+        const std::string where = path.empty() ? std::string("a task file") : "'" + path + "'";
+        r.fail(name, "is not a field of " + where +
+                         (near.empty() ? " (its fields: " + listed + ")"
+                                       : " (did you mean '" + near + "'?)"));
+      }
+      const std::string child = path.empty() ? it.key() : path + "." + it.key();
+      if (it->is_array()) {
+        for (std::size_t i = 0; i < it->size(); ++i)
+          self(self, (*it)[i], child + "[]", name + "[" + std::to_string(i) + "]");
+      } else {
+        self(self, *it, child, name);
+      }
+    }
+  };
+  check(check, root, "", "");
+}
+
 // The parsed JSON of a task file; `source` names it in error messages.
 inline nlohmann::json parse_task_json(const std::string& json_text, const std::string& source) {
   try {
@@ -285,6 +390,8 @@ inline std::string read_text_file(const std::filesystem::path& path, const std::
 template <HandModel Hand>
 void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
                           BasicFunctionalTask<Hand>& t) {
+  // First, so that a misspelt field is named as such rather than as a missing one.
+  refuse_unknown_keys(root, r);
   t.fingerprint = task_fingerprint(root);
   t.name = r.text(root, "", "name");
   // The name becomes a folder under --out: one word of letters, digits, '_', '-' and '.', and
