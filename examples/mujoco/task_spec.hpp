@@ -108,6 +108,9 @@ inline double mechanism_force_at_threshold(const TaskSpec& t) {
 // spring is up to 20 % stiffer (DomainRandomisation), and the mechanism's damping and the
 // finger's own friction take some of the force.
 inline constexpr double kPressForceMargin = 1.5;
+// The smallest actuation threshold, as a fraction of the mechanism's upper travel (the shipped
+// tasks use 0.3-0.67).
+inline constexpr double kMinThresholdFraction = 0.1;
 
 // Parses a task from JSON text; `source` names it in error messages.
 inline TaskSpec parse_task(const std::string& json_text, const std::string& source) {
@@ -146,6 +149,14 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
   if (t.reward.actuation_threshold >= t.mechanism.upper)
     r.fail("actuation.threshold", "must be below the mechanism's upper travel " +
                                       codex::detail::format_value(t.mechanism.upper));
+  // A threshold far inside the travel counts a touch (or the solver's contact give) as a press.
+  if (t.reward.actuation_threshold < kMinThresholdFraction * t.mechanism.upper)
+    r.fail("actuation.threshold",
+           "must be at least " + std::to_string(std::lround(100 * kMinThresholdFraction)) +
+               " % of the mechanism's upper travel " +
+               codex::detail::format_value(t.mechanism.upper, 4) + " (got " +
+               codex::detail::format_value(t.reward.actuation_threshold, 4) +
+               "): a smaller one counts a touch as a press");
   if (!by_stiffness) {
     try {
       t.mechanism.stiffness =

@@ -292,6 +292,15 @@ TEST(TaskFile, TheStartRegionAndTheRandomisationAreReadAndChecked) {
   j = base;
   j["randomisation"] = {{"friction", 0}};
   EXPECT_EQ(parse_task(j.dump(), "t").randomisation.friction, 0.0);
+  // A threshold far inside the mechanism's travel (a touch would count as a press).
+  j = base;
+  j["actuation"]["threshold"] = 1e-300;
+  EXPECT_NE(task_error(j).find("'actuation.threshold' must be at least 10 % of the mechanism's "
+                               "upper travel 0.4 (got 1e-300)"),
+            std::string::npos)
+      << task_error(j);
+  j["actuation"]["threshold"] = 0.1 * base["object"]["mechanism"]["range"][1].get<double>();
+  EXPECT_NO_THROW(parse_task(j.dump(), "t"));
 }
 
 // Each reset draws the episode's physics from its seed: the tool's mass and inertia, the hand's
