@@ -67,9 +67,9 @@ int main(int argc, char** argv) {
       const PalmReachCheck check = sim.palm_reach_check();
       std::size_t checks = 0;
       double check_s = 0;
-      const PalmReachCheck timed = [&](const Pose& T, std::string* why) {
+      const PalmReachCheck timed = [&](std::span<const Pose> path, std::string* why) {
         const auto t0 = std::chrono::steady_clock::now();
-        const bool ok = check(T, why);
+        const bool ok = check(path, why);
         check_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         ++checks;
         return ok;

@@ -197,8 +197,8 @@ std::size_t grasp_for_start(const FunctionalTask& task, const franka_leap::Robot
   scene.workspace = options.workspace;
   scene.obstacle_shapes = options.obstacles;
   const BasicArmPlanner<LeapHand> planner(PalmIk(options.ik), std::move(scene), options.planner);
-  const PalmReachCheck reaches = [&](const Pose& T, std::string* why) {
-    return planner.reaches_palm(q_ready, T, why);
+  const PalmReachCheck reaches = [&](std::span<const Pose> palm_path, std::string* why) {
+    return planner.reaches_palm_path(q_ready, palm_path, why);
   };
   const PerStartChoice choice = choose_per_start(
       primitive, with_squeeze(task, primitive, run.candidates), run.candidate_order, {T_object},

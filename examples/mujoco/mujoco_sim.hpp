@@ -446,19 +446,19 @@ class MujocoSim {
   const RobotFaultReport& robot_fault() const { return fault_; }
   const PalmIk& arm_ik() const { return ik_; }
   // The reach check of the per-start grasp choice (codex/eval/grasp_reach.hpp) in this scene:
-  // some arm configuration takes the palm pose, in the arm's workspace and clear of the task's
-  // scenery (the planner's own check, searched from the arm's home configuration); every pose
-  // without an arm. The check owns its planner, so it outlives the simulator and may be called
-  // from several threads at once.
+  // some arm configuration takes the path's first palm pose, in the arm's workspace and clear of
+  // the task's scenery, and the rest of it by continuous IK (the planner's own check, searched from
+  // the arm's home configuration); every path without an arm. The check owns its planner, so it
+  // outlives the simulator and may be called from several threads at once.
   PalmReachCheck palm_reach_check() const {
-    if (!model_->has_arm) return [](const Pose&, std::string*) { return true; };
+    if (!model_->has_arm) return [](std::span<const Pose>, std::string*) { return true; };
     ArmPlanningScene scene;
     scene.workspace = options_.arm_workspace;
     scene.obstacle_shapes = options_.arm_obstacles;
     const auto planner = std::make_shared<const BasicArmPlanner<LeapHand>>(ik_, std::move(scene),
                                                                           options_.arm_planner);
-    return [planner, home = q_arm_home_](const Pose& T_world_palm, std::string* why) {
-      return planner->reaches_palm(home, T_world_palm, why);
+    return [planner, home = q_arm_home_](std::span<const Pose> palm_path, std::string* why) {
+      return planner->reaches_palm_path(home, palm_path, why);
     };
   }
   Pose object_pose() const { return free_pose(model_->object_qpos); }

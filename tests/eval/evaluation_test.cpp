@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <string>
 
@@ -390,7 +391,10 @@ TEST(GraspScreening, WithAReachCheckScoresTheShareOfTheStartRegionTheArmReaches)
   settings.T_world_palm_home =
       codex::make_pose<double>(codex::Matrix3::Identity(), Vector3(0.5, 0, 0.4));
   const double x_max = 0.55;
-  settings.reach = [x_max](const Pose& T, std::string*) { return T.translation().x() <= x_max; };
+  settings.reach = [x_max](std::span<const Pose> path, std::string*) {
+    return std::all_of(path.begin(), path.end(),
+                       [&](const Pose& T) { return T.translation().x() <= x_max; });
+  };
   const auto out = codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), settings);
   ASSERT_EQ(out.reach_fraction.size(), 2u);
   // The fractions by brute force over the same reach starts (the screening's seed).
@@ -416,7 +420,7 @@ TEST(GraspScreening, WithAReachCheckScoresTheShareOfTheStartRegionTheArmReaches)
   for (std::size_t c = 0; c < 2; ++c)
     EXPECT_EQ(blind.score[c], blind.per_candidate[c].mean_reward);
   // An arm that reaches nothing: every score 0, and synthesis order.
-  settings.reach = [](const Pose&, std::string*) { return false; };
+  settings.reach = [](std::span<const Pose>, std::string*) { return false; };
   const auto none = codex::screen_grasps(s.factory(), s.task, s.primitive, two, s.goal(), settings);
   EXPECT_EQ(none.score, (std::vector<double>{0.0, 0.0}));
   EXPECT_EQ(none.kept, (std::vector<std::size_t>{0, 1}));

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <string>
 #include <vector>
@@ -45,19 +46,27 @@ struct Fixture {
   }
 };
 
-// A reach check that takes every palm pose with x below a bound, and counts its calls.
+// A reach check that takes every palm path with x below a bound, and counts its calls.
 struct ReachBelowX {
   double x_max;
   std::shared_ptr<std::atomic<int>> calls = std::make_shared<std::atomic<int>>(0);
   codex::PalmReachCheck check() const {
-    return [x = x_max, calls = calls](const Pose& T, std::string* why) {
+    return [x = x_max, calls = calls](std::span<const Pose> path, std::string* why) {
       ++*calls;
-      if (T.translation().x() <= x) return true;
-      if (why) *why = "x = " + std::to_string(T.translation().x()) + " past the bound";
-      return false;
+      for (const Pose& T : path)
+        if (T.translation().x() > x) {
+          if (why) *why = "x = " + std::to_string(T.translation().x()) + " past the bound";
+          return false;
+        }
+      return true;
     };
   }
 };
+
+bool all_below(const std::vector<Pose>& poses, double x_max) {
+  return std::all_of(poses.begin(), poses.end(),
+                     [&](const Pose& T) { return T.translation().x() <= x_max; });
+}
 
 TEST(GraspPalmPoses, AreTheCandidatesGraspAtTheStartBackedOffAndAtTheGoal) {
   Fixture f;
@@ -71,6 +80,20 @@ TEST(GraspPalmPoses, AreTheCandidatesGraspAtTheStartBackedOffAndAtTheGoal) {
   EXPECT_TRUE(p.pre_grasp.linear().isApprox(p.grasp.linear(), 1e-12));
   EXPECT_NEAR((p.pre_grasp.translation() - p.grasp.translation()).norm(),
               codex::PrimitiveGeometry{}.backoff_m, 1e-9);
+  // The approach is the plan's palm targets after the pre-grasp, in order: they close in on the
+  // grasp and pass through it.
+  std::vector<Pose> after;
+  for (const codex::PrimitiveTarget& t :
+       f.primitive.plan(c, {}, s, f.T_home, Eigen::VectorXd::Zero(codex::LeapHand::kNumJoints)))
+    if (t.stage != codex::PrimitiveStage::kPreContact) after.push_back(t.T_world_palm);
+  ASSERT_EQ(p.approach.size(), after.size());
+  ASSERT_GE(p.approach.size(), 2u);
+  for (std::size_t k = 0; k < after.size(); ++k)
+    EXPECT_TRUE(p.approach[k].isApprox(after[k], 1e-12)) << k;
+  EXPECT_TRUE(std::any_of(p.approach.begin(), p.approach.end(),
+                          [&](const Pose& T) { return T.isApprox(p.grasp, 1e-12); }));
+  EXPECT_LT((p.approach.front().translation() - p.grasp.translation()).norm(),
+            (p.pre_grasp.translation() - p.grasp.translation()).norm());
 }
 
 TEST(GraspPalmPoses, MoveWithTheStartAndNotWithTheHome) {
@@ -92,21 +115,30 @@ TEST(GraspPalmPoses, MoveWithTheStartAndNotWithTheHome) {
   EXPECT_TRUE(h.grasp.isApprox(a.grasp, 1e-12));
 }
 
-TEST(GraspReach, ChecksThePosesInTheirOrderAndStopsAtTheFirstRefused) {
+TEST(GraspReach, ChecksThePreGraspWithItsApproachThenTheGoalAndStopsAtTheFirstRefused) {
   codex::GraspPalmPoses p;
   p.pre_grasp = codex::make_pose<double>(Matrix3::Identity(), Vector3(0.1, 0, 0));
-  p.grasp = codex::make_pose<double>(Matrix3::Identity(), Vector3(0.3, 0, 0));
+  p.approach = {codex::make_pose<double>(Matrix3::Identity(), Vector3(0.2, 0, 0)),
+                codex::make_pose<double>(Matrix3::Identity(), Vector3(0.3, 0, 0))};
+  p.grasp = p.approach.back();
   p.at_goal = codex::make_pose<double>(Matrix3::Identity(), Vector3(0.5, 0, 0));
-  ReachBelowX all{1.0}, two{0.4}, none{0.0};
+  ReachBelowX all{1.0}, two{0.4}, first{0.15}, none{0.0};
   EXPECT_TRUE(codex::check_grasp_reach(p, all.check()).ok());
-  EXPECT_EQ(*all.calls, 3);
+  EXPECT_EQ(*all.calls, 2);
   const auto r = codex::check_grasp_reach(p, two.check());
-  EXPECT_TRUE(r.pre_grasp && r.grasp && !r.at_goal && !r.ok());
+  EXPECT_TRUE(r.approach && !r.at_goal && !r.ok());
   EXPECT_NE(r.why.find("the palm at the goal: x = 0.5"), std::string::npos) << r.why;
+  // The pre-grasp alone is taken; the approach from it is not, so the candidate is refused there.
+  const auto a = codex::check_grasp_reach(p, first.check());
+  EXPECT_FALSE(a.approach || a.at_goal);
+  EXPECT_EQ(*first.calls, 1);
+  EXPECT_NE(a.why.find("the pre-grasp and the approach from it: x = 0.2"), std::string::npos)
+      << a.why;
   const auto n = codex::check_grasp_reach(p, none.check());
-  EXPECT_FALSE(n.pre_grasp || n.grasp || n.at_goal);
+  EXPECT_FALSE(n.approach || n.at_goal);
   EXPECT_EQ(*none.calls, 1);
-  EXPECT_NE(n.why.find("the pre-grasp: "), std::string::npos) << n.why;
+  EXPECT_NE(n.why.find("the pre-grasp and the approach from it: x = 0.1"), std::string::npos)
+      << n.why;
   EXPECT_THROW(codex::check_grasp_reach(p, codex::PalmReachCheck{}), codex::Error);
 }
 
@@ -145,7 +177,7 @@ TEST(PerStartChoice, TakesTheFirstCandidateInTheOrderTheArmReachesFromEachStart)
     for (std::size_t c : order) {
       const auto p =
           codex::grasp_palm_poses(f.primitive, f.candidates[c], starts[i], f.T_goal, f.T_home);
-      if (p.pre_grasp.translation().x() <= 0.665 && p.grasp.translation().x() <= 0.665 &&
+      if (p.pre_grasp.translation().x() <= 0.665 && all_below(p.approach, 0.665) &&
           p.at_goal.translation().x() <= 0.665) {
         want = c;
         break;

@@ -234,6 +234,35 @@ TEST(ArmPlanner, AReachCheckAgreesWithThePlannersOwnSearchAndSaysWhyNot) {
   EXPECT_NE(why.find("no valid IK solution"), std::string::npos) << why;
 }
 
+TEST(ArmPlanner, APathCheckAsksThatContinuousIkTakesTheRestOfThePathFromTheFirstPose) {
+  const ArmPlanner planner(PalmIk{}, scene_with_a_block());
+  const Vector7 start = swung(-1.2);
+  const Pose first = planner.ik().palm_pose(swung(1.2));
+  // Five 1 cm steps straight down from a reachable pose: taken, as a path of one is reaches_palm.
+  std::vector<Pose> path = {first};
+  for (int k = 1; k <= 5; ++k) {
+    Pose p = first;
+    p.translation().z() -= 0.01 * k;
+    path.push_back(p);
+  }
+  std::string why;
+  EXPECT_TRUE(planner.reaches_palm_path(start, path, &why)) << why;
+  EXPECT_EQ(planner.reaches_palm_path(start, std::span<const Pose>(&first, 1)),
+            planner.reaches_palm(start, first));
+  // The same first pose, but a later pose past the arm's reach: every configuration at the first
+  // is refused, although the first alone is taken.
+  path[2] = at(1.5, 0, 0.3);
+  EXPECT_TRUE(planner.reaches_palm(start, first));
+  EXPECT_FALSE(planner.reaches_palm_path(start, path, &why));
+  EXPECT_NE(why.find("that takes the 5 poses after it"), std::string::npos) << why;
+  EXPECT_NE(why.find("did not take pose "), std::string::npos) << why;
+  EXPECT_THROW(planner.reaches_palm_path(start, std::span<const Pose>{}), Error);
+  Pose skewed = first;
+  skewed.linear()(0, 0) = 2.0;
+  path[2] = skewed;
+  EXPECT_THROW(planner.reaches_palm_path(start, path), Error);
+}
+
 TEST(ArmPlanner, BadSettingsAreRefusedByName) {
   ArmPlanningScene scene = scene_with_a_block();
   scene.clearance_m = -1;

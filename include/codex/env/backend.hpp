@@ -19,15 +19,18 @@
 #include <concepts>
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
 namespace codex {
 
-// Whether the backend's arm can take a palm pose (world frame); `why`, when given, gets the reason
-// it cannot. A backend with an arm offers one for the per-start grasp choice
-// (codex/eval/grasp_reach.hpp); an arm-free one (the floating hand) takes every pose.
-using PalmReachCheck = std::function<bool(const Pose& T_world_palm, std::string* why)>;
+// Whether the backend's arm can take the palm along a path of poses (world frame): some
+// configuration at the first from which continuous IK, as the arm follows commanded targets, takes
+// each of the others in turn (one pose: whether the arm takes it at all); `why`, when given, gets
+// the reason it cannot. A backend with an arm offers one for the per-start grasp choice
+// (codex/eval/grasp_reach.hpp); an arm-free one (the floating hand) takes every path.
+using PalmReachCheck = std::function<bool(std::span<const Pose> palm_path, std::string* why)>;
 
 // A free motion of the primitive, for a backend that plans its arm's motion (PlansArmMotion): stage
 // 1's approach to the pre-grasp pose, or stage 4's move to the goal. The next times_s.size()

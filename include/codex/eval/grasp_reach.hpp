@@ -9,12 +9,14 @@
 // arm"). A real pipeline, which perceives the object's pose before it grasps, chooses the grasp for
 // that pose; so does this one: the pipeline's order (the grasp choice's graded order on validation
 // starts, or the screening's) is kept, and a candidate is passed over for a start when the arm
-// cannot take its pre-grasp, its grasp or its palm at the goal pose.
+// cannot take its pre-grasp and the approach from it, or its palm at the goal pose.
 //
-// The check is static: one IK configuration per palm pose, in the workspace and clear of the
-// obstacles (BasicArmPlanner::reaches_palm, given as a PalmReachCheck), with no residual and no
-// path between them. It is necessary for the trial, not sufficient: the planner may still find
-// no path, and the residual moves the palm by up to its bounds.
+// The check asks what the arm's planned motion needs (BasicArmPlanner::reaches_palm_path, given as
+// a PalmReachCheck): a configuration at the pre-grasp, in the workspace and clear of the obstacles,
+// from which continuous IK takes every palm target of the approach and the close, as the motion to
+// the pre-grasp must end in; and one at the palm's goal pose. It is necessary for the trial, not
+// sufficient: the planner may still find no path to that configuration, and the residual moves
+// the palm by up to its bounds.
 #pragma once
 
 #include <codex/eval/evaluation.hpp>
@@ -25,6 +27,7 @@
 #include <functional>
 #include <numeric>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -33,8 +36,11 @@ namespace codex {
 // The palm poses a candidate's grasp asks of the arm from one start, with no residual.
 struct GraspPalmPoses {
   Pose pre_grasp = Pose::Identity();  // the end of stage 1 (behind the grasp)
-  Pose grasp = Pose::Identity();      // the end of stage 2 (where the hand closes)
-  Pose at_goal = Pose::Identity();    // the palm with the object at the goal pose
+  // The palm targets of stages 2-3 (the approach and the close), in order: the path the arm
+  // follows from the pre-grasp.
+  std::vector<Pose> approach;
+  Pose grasp = Pose::Identity();    // the end of stage 2 (where the hand closes)
+  Pose at_goal = Pose::Identity();  // the palm with the object at the goal pose
 };
 
 template <HandModel Hand>
@@ -48,7 +54,11 @@ GraspPalmPoses grasp_palm_poses(const BasicGraspMoveActuatePrimitive<Hand>& prim
   for (const PrimitiveTarget& t :
        primitive.plan(candidate, {}, T_world_object_start, T_world_palm_home,
                       Eigen::VectorXd::Zero(Hand::kNumJoints))) {
-    if (t.stage == PrimitiveStage::kPreContact) out.pre_grasp = t.T_world_palm, pre = true;
+    if (t.stage == PrimitiveStage::kPreContact) {
+      out.pre_grasp = t.T_world_palm, pre = true;
+      continue;
+    }
+    out.approach.push_back(t.T_world_palm);
     if (t.stage == PrimitiveStage::kApproach) out.grasp = t.T_world_palm, grasp = true;
   }
   if (!pre || !grasp)
@@ -57,27 +67,29 @@ GraspPalmPoses grasp_palm_poses(const BasicGraspMoveActuatePrimitive<Hand>& prim
   return out;
 }
 
-// Which of a candidate's palm poses the arm takes from a start.
+// Which of a candidate's palm paths the arm takes from a start.
 struct GraspReach {
-  bool pre_grasp = false, grasp = false, at_goal = false;
-  std::string why;  // the first pose refused and its reason, when !ok()
-  bool ok() const { return pre_grasp && grasp && at_goal; }
+  bool approach = false;  // the pre-grasp, and the approach and the close from it
+  bool at_goal = false;   // the palm at the goal pose
+  std::string why;        // the first path refused and its reason, when !ok()
+  bool ok() const { return approach && at_goal; }
 };
 
-// Checks the three poses in the order the trial reaches them and stops at the first refused.
+// Checks the two paths in the order the trial reaches them and stops at the first refused.
 inline GraspReach check_grasp_reach(const GraspPalmPoses& poses, const PalmReachCheck& reaches) {
   if (!reaches) throw Error("check_grasp_reach: no reach check");
   GraspReach out;
   std::string why;
-  if (!(out.pre_grasp = reaches(poses.pre_grasp, &why))) {
-    out.why = "the pre-grasp: " + why;
+  std::vector<Pose> path;
+  path.reserve(1 + poses.approach.size());
+  path.push_back(poses.pre_grasp);
+  path.insert(path.end(), poses.approach.begin(), poses.approach.end());
+  if (!(out.approach = reaches(path, &why))) {
+    out.why = "the pre-grasp and the approach from it: " + why;
     return out;
   }
-  if (!(out.grasp = reaches(poses.grasp, &why))) {
-    out.why = "the grasp: " + why;
-    return out;
-  }
-  if (!(out.at_goal = reaches(poses.at_goal, &why))) out.why = "the palm at the goal: " + why;
+  if (!(out.at_goal = reaches(std::span<const Pose>(&poses.at_goal, 1), &why)))
+    out.why = "the palm at the goal: " + why;
   return out;
 }
 
@@ -98,15 +110,15 @@ struct PerStartChoice {
   // Per start: whether the candidate chosen is one the arm reaches (false: no candidate is, and
   // the first in the order is used, so the trial is expected to stop on the arm).
   std::vector<bool> reachable;
-  // How many reach checks ran (three poses per candidate tried, fewer when one is refused).
+  // How many reach checks ran (two paths per candidate tried, one when the first is refused).
   std::size_t checks = 0;
   std::size_t unreachable_starts() const {
     return static_cast<std::size_t>(std::count(reachable.begin(), reachable.end(), false));
   }
 };
 
-// For every start, the first candidate in `order` whose pre-grasp, grasp and palm at the goal the
-// arm takes; the first in the order when none does. `order` holds each candidate index at most
+// For every start, the first candidate in `order` whose approach and palm at the goal the arm
+// takes; the first in the order when none does. `order` holds each candidate index at most
 // once (a subset is allowed: the candidates left out are never chosen).
 template <HandModel Hand>
 PerStartChoice choose_per_start(const BasicGraspMoveActuatePrimitive<Hand>& primitive,
@@ -132,9 +144,9 @@ PerStartChoice choose_per_start(const BasicGraspMoveActuatePrimitive<Hand>& prim
     std::optional<std::size_t> chosen;
     for (std::size_t c : order) {
       std::size_t checks = 0;
-      const PalmReachCheck counted = [&](const Pose& T, std::string* why) {
+      const PalmReachCheck counted = [&](std::span<const Pose> path, std::string* why) {
         ++checks;
-        return reaches(T, why);
+        return reaches(path, why);
       };
       const GraspReach r = check_grasp_reach(
           grasp_palm_poses(primitive, candidates[c], start, T_world_object_goal, T_world_palm_home),
@@ -151,8 +163,8 @@ PerStartChoice choose_per_start(const BasicGraspMoveActuatePrimitive<Hand>& prim
   return out;
 }
 
-// PrimitiveEnvConfig::candidate_reachable for these candidates: candidate c's three palm poses
-// from a start pass the check. The primitive must outlive the predicate; the candidates are copied.
+// PrimitiveEnvConfig::candidate_reachable for these candidates: candidate c's palm paths from a
+// start pass the check. The primitive must outlive the predicate; the candidates are copied.
 template <HandModel Hand>
 std::function<bool(std::size_t, const Pose&)> reach_predicate(
     const BasicGraspMoveActuatePrimitive<Hand>& primitive,

@@ -40,6 +40,7 @@
 #include <memory>
 #include <optional>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -644,16 +645,35 @@ class BasicArmPlanner {
   // (if given) gets the reason.
   bool reaches_palm(const Vector7& q_start, const Pose& T_world_palm,
                     std::string* why = nullptr) const {
+    return reaches_palm_path(q_start, std::span<const Pose>(&T_world_palm, 1), why);
+  }
+
+  // Whether the arm takes the palm along a path of poses as plan_free_motion's end configuration
+  // must: some configuration at the first pose, in the workspace and clear of the obstacles, from
+  // which continuous IK takes each of the others in turn (the approach and the close after a
+  // pre-grasp). A path of one pose is reaches_palm. The search is reaches_palm's, a solution that
+  // does not take the rest of the path counting as refused.
+  bool reaches_palm_path(const Vector7& q_start, std::span<const Pose> palm_path,
+                         std::string* why = nullptr) const {
+    if (palm_path.empty())
+      detail::throw_bad_argument("reaches_palm_path: palm_path", "empty",
+                                 "must hold the poses to reach, the first where the search ends");
+    for (std::size_t k = 0; k < palm_path.size(); ++k)
+      require_rigid("reaches_palm_path: palm_path[" + std::to_string(k) + "]", palm_path[k]);
     ArmPlan failed;
-    const bool ok = search_palm_configuration(q_start, T_world_palm, &failed, true).has_value();
+    const bool ok = search_palm_configuration(q_start, palm_path.front(), &failed, true,
+                                              palm_path.subspan(1))
+                        .has_value();
     if (!ok && why) *why = failed.why;
     return ok;
   }
 
  private:
+  // `then`: poses continuous IK must take from a solution, in turn, for it to count.
   std::optional<Vector7> search_palm_configuration(const Vector7& q_start,
                                                    const Pose& T_world_palm, ArmPlan* failed,
-                                                   bool first_valid) const {
+                                                   bool first_valid,
+                                                   std::span<const Pose> then = {}) const {
     const Pose target = inverse(ik_.options().T_world_base) * T_world_palm;
     const Vector3 shoulder(0, 0, 0.333);
     const double distance = (target.translation() - shoulder).norm();
@@ -670,6 +690,7 @@ class BasicArmPlanner {
     o.restarts = 0;
     std::optional<Vector7> best;
     std::string last_why = "no IK solution met the pose";
+    std::string path_why;  // why the last valid solution did not take the path
     int solutions = 0;
     for (int k = 0; k <= options_.ik_seeds; ++k) {
       Vector7 seed = q_start;
@@ -688,15 +709,35 @@ class BasicArmPlanner {
         last_why = why;
         continue;
       }
+      if (!then.empty()) {
+        Vector7 qq = q;
+        bool follows = true;
+        for (std::size_t j = 0; j < then.size() && follows; ++j) {
+          const PalmIkSolution next = ik_.solve(then[j], qq);
+          if (!next.ok())
+            follows = false, path_why = "pose " + std::to_string(j + 2) + " of the path from it: " +
+                                        next.message;
+          else
+            qq = next.q;
+        }
+        if (!follows) continue;
+      }
       if (!best || (q - q_start).cwiseAbs().maxCoeff() < (*best - q_start).cwiseAbs().maxCoeff())
         best = q;
       if (first_valid) break;
     }
     if (!best)
       refused(*failed, ArmPlanFailure::kNoIkSolution,
-              "no valid IK solution for the palm at " + at + " from " +
+              "no valid IK solution for the palm at " + at +
+                  (then.empty() ? std::string()
+                                : " that takes the " + std::to_string(then.size()) +
+                                      " poses after it") +
+                  " from " +
                   std::to_string(options_.ik_seeds + 1) + " seeds (" + std::to_string(solutions) +
-                  " met the pose; the last was refused: " + last_why + ")");
+                  " met the pose; " +
+                  (path_why.empty() ? "the last was refused: " + last_why
+                                    : "the last valid one did not take " + path_why) +
+                  ")");
     return best;
   }
 
