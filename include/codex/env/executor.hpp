@@ -150,10 +150,11 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     // The motion to the pre-grasp keeps clear of the object where it is, so that the arm does not
     // knock it over on the way (on spray_plant a fifth of the arm's trials did, before the close).
     std::vector<SceneBox> object_on_table;
-    for (SceneBox b : task.object_boxes) {
-      b.T_frame_box = m.T_world_object_start * b.T_frame_box;
-      object_on_table.push_back(b);
-    }
+    if constexpr (backend_requirements::PlansArmMotion<B>)
+      for (SceneBox b : task.object_boxes) {
+        b.T_frame_box = m.T_world_object_start * b.T_frame_box;
+        object_on_table.push_back(b);
+      }
     plan_free_motion(
         stages, static_cast<std::size_t>(std::count_if(stages.begin(), stages.end(), pre_contact)),
         0.0, 0.0, {}, std::move(object_on_table));
@@ -198,10 +199,11 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     const bool carried_by_planning_backend = backend_requirements::PlansArmMotion<B>;
     if (!(carried_by_planning_backend && dropped_at_s)) {
       std::vector<SceneBox> carried;
-      for (SceneBox b : task.object_boxes) {
-        b.T_frame_box = m.T_palm_object_after_grasp * b.T_frame_box;
-        carried.push_back(b);
-      }
+      if constexpr (backend_requirements::PlansArmMotion<B>)
+        for (SceneBox b : task.object_boxes) {
+          b.T_frame_box = m.T_palm_object_after_grasp * b.T_frame_box;
+          carried.push_back(b);
+        }
       const double move_end_s = carry_start_s + primitive.timing().move_s + 1e-9;
       const auto in_move = [&](const PrimitiveTarget& t) { return t.time_s <= move_end_s; };
       plan_free_motion(

@@ -508,12 +508,6 @@ void read_functional_task(const nlohmann::json& root, const TaskFileReader& r,
         r.fail(std::string("randomisation.") + key,
                "must be a fraction below 1 (0.2: +-20 % of nominal)");
     }
-    for (auto it = j.begin(); it != j.end(); ++it)
-      if (it.key() != "object_mass" && it.key() != "friction" &&
-          it.key() != "mechanism_stiffness" && it.key() != "servo_gains")
-        r.fail("randomisation." + it.key(),
-               "is not a randomised quantity (object_mass, friction, mechanism_stiffness, "
-               "servo_gains)");
   }
   if (r.has(root, "goal_search")) {
     const auto& g = root["goal_search"];
