@@ -1,14 +1,15 @@
 // Q2 of the paper (is the searched goal pose functionally valid?): VLM-CEM's Gaussian CEM against
 // RL+PIVOT's proposer, both with the geometric scorer, the same rounds, proposals and scorer calls,
 // on every task file of a folder over several seeds. A goal is valid when the task's function is
-// achieved there by the criterion evaluation uses (check_function of functional_success(task): d_fnc
-// aimed at p_tgt within the task's angle tolerance, the distance within its range, upright where
-// the task asks), which is computed from the task and not from the search's own score. Per task and
-// proposer: the valid fraction with its Wilson 95 % interval, the median aim error, the median
-// score; then the pooled figures.
+// achieved there by the criterion evaluation uses (check_function of functional_success(task):
+// d_fnc aimed at p_tgt within the task's angle tolerance, the distance within its range, upright
+// where the task asks), which is computed from the task and not from the search's own score. Per
+// task and proposer: the valid fraction with its Wilson 95 % interval, the median aim error, the
+// median score; then the pooled figures.
 //   goal_proposer_benchmark [--tasks-dir DIR] [--seeds N] [--rounds R] [--proposals P]
 //                           [--cem-covariance-momentum M]
 #include <codex/eval/evaluation.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/task/goal_search.hpp>
 #include <codex/task/task_file.hpp>
 
@@ -33,20 +34,9 @@ struct Tally {
 
 void print_row(const std::string& task, const char* proposer, const Tally& t) {
   const codex::Interval ci = codex::wilson_interval(t.valid, t.runs);
-  std::printf("| %s | %s | %d / %d = %.0f %% [%.0f, %.0f] | %.1f | %.3f |\n", task.c_str(), proposer,
-              t.valid, t.runs, 100.0 * t.valid / std::max(1, t.runs), 100 * ci.low, 100 * ci.high,
-              codex::quantile(t.aim_deg, 0.5), codex::quantile(t.score, 0.5));
-}
-
-int parse_positive(const char* flag, const char* text) {
-  char* end = nullptr;
-  const long v = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || v < 1 || v > 100000) {
-    std::fprintf(stderr, "goal_proposer_benchmark: %s must be a positive integer (got '%s')\n",
-                 flag, text);
-    std::exit(2);
-  }
-  return static_cast<int>(v);
+  std::printf("| %s | %s | %d / %d = %.0f %% [%.0f, %.0f] | %.1f | %.3f |\n", task.c_str(),
+              proposer, t.valid, t.runs, 100.0 * t.valid / std::max(1, t.runs), 100 * ci.low,
+              100 * ci.high, codex::quantile(t.aim_deg, 0.5), codex::quantile(t.score, 0.5));
 }
 
 }  // namespace
@@ -55,46 +45,23 @@ int main(int argc, char** argv) {
   std::filesystem::path dir = CODEX_BENCHMARK_TASKS_DIR;
   int seeds = 10;
   codex::GoalSearchSettings base;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has_value = i + 1 < argc;
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: goal_proposer_benchmark [--tasks-dir DIR] [--seeds N] [--rounds R] "
-          "[--proposals P]\n"
-          "                               [--cem-covariance-momentum M]\n\n"
-          "The paper's Q2: how often the goal pose searched by Gaussian CEM (VLM-CEM's proposer)\n"
-          "and by PIVOT (RL+PIVOT's) is functionally valid by the task's own criterion, with the\n"
-          "geometric scorer, over seeds 1..N (default 10) of every task file in DIR (default\n"
-          "%s); rounds (8) and proposals per round (48) as the pipeline's. M in [0, 1]\n"
-          "(default 0.5, the pipeline's): CEM's covariance blended with the previous round's.\n",
-          CODEX_BENCHMARK_TASKS_DIR);
-      return 0;
-    } else if (a == "--tasks-dir" && has_value) {
-      dir = argv[++i];
-    } else if (a == "--seeds" && has_value) {
-      seeds = parse_positive("--seeds", argv[++i]);
-    } else if (a == "--rounds" && has_value) {
-      base.rounds = parse_positive("--rounds", argv[++i]);
-    } else if (a == "--cem-covariance-momentum" && has_value) {
-      char* end = nullptr;
-      const double m = std::strtod(argv[++i], &end);
-      if (end == argv[i] || *end != '\0' || !(m >= 0.0 && m <= 1.0)) {
-        std::fprintf(stderr,
-                     "goal_proposer_benchmark: --cem-covariance-momentum must be in [0, 1] (got "
-                     "'%s')\n",
-                     argv[i]);
-        return 2;
-      }
-      base.cem_covariance_momentum = m;
-    } else if (a == "--proposals" && has_value) {
-      base.proposals_per_round = parse_positive("--proposals", argv[++i]);
-    } else {
-      std::fprintf(stderr, "goal_proposer_benchmark: unknown or incomplete option '%s' (see --help)\n",
-                   a.c_str());
-      return 2;
-    }
-  }
+  const std::string usage =
+      "usage: goal_proposer_benchmark [--tasks-dir DIR] [--seeds N] [--rounds R] "
+      "[--proposals P]\n"
+      "                               [--cem-covariance-momentum M]\n\n"
+      "The paper's Q2: how often the goal pose searched by Gaussian CEM (VLM-CEM's proposer)\n"
+      "and by PIVOT (RL+PIVOT's) is functionally valid by the task's own criterion, with the\n"
+      "geometric scorer, over seeds 1..N (default 10) of every task file in DIR (default\n" +
+      std::string(CODEX_BENCHMARK_TASKS_DIR) +
+      "); rounds (8) and proposals per round (48) as the pipeline's. M in [0, 1]\n"
+      "(default 0.5, the pipeline's): CEM's covariance blended with the previous round's.\n";
+  codex::io::CommandLine cli;
+  cli.path("--tasks-dir", dir)
+      .integer("--seeds", seeds, 1, 100000)
+      .integer("--rounds", base.rounds, 1, 100000)
+      .integer("--proposals", base.proposals_per_round, 1, 100000)
+      .number("--cem-covariance-momentum", base.cem_covariance_momentum, 0.0, 1.0);
+  codex::io::parse_or_exit(cli, argc, argv, "goal_proposer_benchmark", usage);
   std::vector<std::filesystem::path> files;
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec))
@@ -105,8 +72,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::sort(files.begin(), files.end());
-  std::printf("seeds 1..%d, %d rounds x %d proposals, geometric scorer, CEM covariance momentum %g\n\n",
-              seeds, base.rounds, base.proposals_per_round, base.cem_covariance_momentum);
+  std::printf(
+      "seeds 1..%d, %d rounds x %d proposals, geometric scorer, CEM covariance momentum %g\n\n",
+      seeds, base.rounds, base.proposals_per_round, base.cem_covariance_momentum);
   std::printf("| task | proposer | functionally valid | median aim error (deg) | median score |\n");
   std::printf("|---|---|---|---|---|\n");
   Tally pooled[2];

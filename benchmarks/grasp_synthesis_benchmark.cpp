@@ -12,6 +12,7 @@
 // line search, M = 5, was measured in session 21 and is recorded in benchmarks/README.md.)
 #include <codex/geometry/mesh_object.hpp>
 #include <codex/geometry/mesh_sdf.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/kinematics/allegro_hand.hpp>
 #include <codex/synthesis/synthesizer.hpp>
 #include <codex/synthesis/synthesizer_instances.hpp>
@@ -226,37 +227,16 @@ std::vector<Row> leap_rows() {
 
 int main(int argc, char** argv) {
   using codex::Vector3;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::printf(
-          "usage: grasp_synthesis_benchmark [--seed S]\n\n"
-          "Functional grasp synthesis over the benchmark's objects with the LEAP hand under each\n"
-          "local solver set (and the Allegro hand under NLopt's): time per feasible candidate on\n"
-          "one core (200 restarts), restart success, l_bar, and object-by-object quality\n"
-          "comparisons, as markdown on stdout. S (default 1) seeds the one-core restarts; the\n"
-          "two-core measurement uses S + 1.\n");
-      return 0;
-    } else if (a == "--seed" && i + 1 < argc) {
-      const char* text = argv[++i];
-      char* end = nullptr;
-      errno = 0;
-      const unsigned long long v = std::strtoull(text, &end, 10);
-      if (end == text || *end != '\0' || text[0] == '-' || errno == ERANGE) {
-        std::fprintf(stderr,
-                     "grasp_synthesis_benchmark: --seed must be a non-negative integer (got "
-                     "'%s')\n",
-                     text);
-        return 2;
-      }
-      g_seed = v;
-    } else {
-      std::fprintf(stderr,
-                   "grasp_synthesis_benchmark: unknown or incomplete option '%s' (see --help)\n",
-                   a.c_str());
-      return 2;
-    }
-  }
+  codex::io::CommandLine cli;
+  cli.integer("--seed", g_seed, 0, std::numeric_limits<long long>::max());
+  codex::io::parse_or_exit(
+      cli, argc, argv, "grasp_synthesis_benchmark",
+      "usage: grasp_synthesis_benchmark [--seed S]\n\n"
+      "Functional grasp synthesis over the benchmark's objects with the LEAP hand under each\n"
+      "local solver set (and the Allegro hand under NLopt's): time per feasible candidate on\n"
+      "one core (200 restarts), restart success, l_bar, and object-by-object quality\n"
+      "comparisons, as markdown on stdout. S (default 1) seeds the one-core restarts; the\n"
+      "two-core measurement uses S + 1.\n");
   std::printf("restart seed %llu (one core), %llu (two cores)\n\n",
               static_cast<unsigned long long>(g_seed), static_cast<unsigned long long>(g_seed + 1));
   std::vector<Row> rows = leap_rows();
@@ -295,9 +275,9 @@ int main(int argc, char** argv) {
                                          std::nullopt));
   allegro.push_back(measure<AllegroHand>("box 6x8x12cm", box,
                                          {-box.half_extents(), box.half_extents()}, std::nullopt));
-  allegro.push_back(measure<AllegroHand>(
-      "cylinder r3 h16cm", codex::Cylinder(0.03, 0.08),
-      {Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)}, std::nullopt));
+  allegro.push_back(measure<AllegroHand>("cylinder r3 h16cm", codex::Cylinder(0.03, 0.08),
+                                         {Vector3(-0.03, -0.03, -0.08), Vector3(0.03, 0.03, 0.08)},
+                                         std::nullopt));
   allegro.push_back(measure<AllegroHand>(
       "capsule r2.5 l10cm", codex::Capsule(0.025, 0.05),
       {Vector3(-0.025, -0.025, -0.075), Vector3(0.025, 0.025, 0.075)}, std::nullopt));
@@ -348,10 +328,11 @@ int main(int argc, char** argv) {
       for (double x : v) var += (x - mean) * (x - mean) / std::max<std::size_t>(1, v.size() - 1);
       return std::pair{mean, var};
     };
-    std::printf("\nl_bar and restart success object by object, %s against %s (difference, 95 %% "
-                "interval):\n\n| object | mean l_bar, %s | mean l_bar, %s | difference | "
-                "success, %s | success, %s | difference |\n|---|---|---|---|---|---|---|\n",
-                what, anchor_name, anchor_name, what, anchor_name, what);
+    std::printf(
+        "\nl_bar and restart success object by object, %s against %s (difference, 95 %% "
+        "interval):\n\n| object | mean l_bar, %s | mean l_bar, %s | difference | "
+        "success, %s | success, %s | difference |\n|---|---|---|---|---|---|---|\n",
+        what, anchor_name, anchor_name, what, anchor_name, what);
     double balanced_set = 0, balanced_anchor = 0;
     int lower = 0, higher = 0, success_lower = 0, success_higher = 0;
     for (std::size_t k = 0; k < set.size() && k < anchor.size(); ++k) {
@@ -371,16 +352,18 @@ int main(int argc, char** argv) {
       higher += dl > hl;
       success_lower += ds < -hs;
       success_higher += ds > hs;
-      std::printf("| %s | %.3f (n = %zu) | %.3f (n = %zu) | %+.3f ± %.3f | %.0f %% | %.0f %% | "
-                  "%+.0f ± %.0f %% |\n",
-                  a.name.c_str(), ma, a.l_bars.size(), mb, b.l_bars.size(), dl, hl, 100 * pa,
-                  100 * pb, 100 * ds, 100 * hs);
+      std::printf(
+          "| %s | %.3f (n = %zu) | %.3f (n = %zu) | %+.3f ± %.3f | %.0f %% | %.0f %% | "
+          "%+.0f ± %.0f %% |\n",
+          a.name.c_str(), ma, a.l_bars.size(), mb, b.l_bars.size(), dl, hl, 100 * pa, 100 * pb,
+          100 * ds, 100 * hs);
     }
-    std::printf("\nObject-balanced mean l_bar: %s %.3f, %s %.3f; mean l_bar lower beyond the "
-                "interval on %d objects, higher on %d; restart success lower on %d, higher on %d "
-                "(of %zu)\n",
-                anchor_name, balanced_anchor, what, balanced_set, lower, higher, success_lower,
-                success_higher, set.size());
+    std::printf(
+        "\nObject-balanced mean l_bar: %s %.3f, %s %.3f; mean l_bar lower beyond the "
+        "interval on %d objects, higher on %d; restart success lower on %d, higher on %d "
+        "(of %zu)\n",
+        anchor_name, balanced_anchor, what, balanced_set, lower, higher, success_lower,
+        success_higher, set.size());
   };
   double success_nlopt = 0;
   for (const auto& r : rows) success_nlopt += r.success_rate / rows.size();
@@ -390,8 +373,8 @@ int main(int argc, char** argv) {
       all_l.insert(all_l.end(), r.l_bars.begin(), r.l_bars.end());
     }
     std::printf("| %s | %s | %s | %.1f ms | %.0f %% | %.0f | %s | %.2f / %.2f / %.2f |\n",
-                r.hand.c_str(), r.solver.c_str(), r.name.c_str(),
-                1e3 * r.per_candidate_1core_s, 100 * r.success_rate, r.candidates_per_s_2core,
+                r.hand.c_str(), r.solver.c_str(), r.name.c_str(), 1e3 * r.per_candidate_1core_s,
+                100 * r.success_rate, r.candidates_per_s_2core,
                 r.found_2core >= 5
                     ? (std::to_string(int(1e3 * r.time_to_5_2core_s)) + " ms").c_str()
                     : (std::to_string(r.found_2core) + " found").c_str(),
@@ -403,10 +386,11 @@ int main(int argc, char** argv) {
       "\nLEAP over objects: median %.1f ms, 90th percentile %.1f ms per feasible candidate on one "
       "core\n",
       1e3 * percentile(per, 0.5), 1e3 * percentile(per, 0.9));
-  std::printf("l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart "
-              "success %.0f %%\n",
-              percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size(),
-              100 * success_nlopt);
+  std::printf(
+      "l_bar over all candidates: 10th %.2f, median %.2f, 90th %.2f (n = %zu); mean restart "
+      "success %.0f %%\n",
+      percentile(all_l, 0.1), percentile(all_l, 0.5), percentile(all_l, 0.9), all_l.size(),
+      100 * success_nlopt);
   summarise("codex_sqp (Kraft's iteration)", sqp_rows);
   summarise("codex_sqp, step regularisation, 1 reset", reg_rows);
   summarise("codex_sqp, step regularisation, resets without limit", reg_unlimited_rows);

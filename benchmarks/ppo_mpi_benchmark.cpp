@@ -1,13 +1,14 @@
-// Data-parallel PPO over MPI: Pendulum-v1 with ppo_pendulum_benchmark's settings (rl-baselines3-zoo:
-// 4 environments x 1024 steps, minibatches of 64, 10 epochs), the 4 environments split over the
-// ranks, so that every rank count runs the same algorithm on the same union batch. Per seed: the
-// mean return of the last 20 episodes, the steps and wall time at which it first reached -200,
-// steps/s, and the communication of one update (collective calls, bytes sent by a rank, seconds
-// inside MPI, rank 0's and the slowest rank's). Then MPI_Allreduce's time for messages of the
-// sizes PPO sends (the gradient of a network), to predict larger jobs.
+// Data-parallel PPO over MPI: Pendulum-v1 with ppo_pendulum_benchmark's settings
+// (rl-baselines3-zoo: 4 environments x 1024 steps, minibatches of 64, 10 epochs), the 4
+// environments split over the ranks, so that every rank count runs the same algorithm on the same
+// union batch. Per seed: the mean return of the last 20 episodes, the steps and wall time at which
+// it first reached -200, steps/s, and the communication of one update (collective calls, bytes sent
+// by a rank, seconds inside MPI, rank 0's and the slowest rank's). Then MPI_Allreduce's time for
+// messages of the sizes PPO sends (the gradient of a network), to predict larger jobs.
 //   mpirun -np K ppo_mpi_benchmark [--seeds S] [--steps N] [--envs E]   (K divides E; E = 4)
 //   ppo_mpi_benchmark ...                                              (one process)
 #include <codex/distributed/mpi_communicator.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/rl/envs/pendulum.hpp>
 #include <codex/rl/ppo.hpp>
 
@@ -36,20 +37,21 @@ int main(int argc, char** argv) {
   const auto comm = mpi.communicator();
   int seeds = 3, envs = 4;
   long steps = 196608;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
-      seeds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
-      steps = std::atol(argv[++i]);
-    else if (!std::strcmp(argv[i], "--envs") && i + 1 < argc)
-      envs = std::atoi(argv[++i]);
-    else {
-      if (comm->is_root())
-        std::fprintf(stderr,
-                     "usage: [mpirun -np K] ppo_mpi_benchmark [--seeds S] [--steps N] [--envs E]\n"
-                     "  Pendulum PPO with E environments (default 4) split over the K ranks\n");
-      return std::strcmp(argv[i], "--help") == 0 ? 0 : 2;
+  constexpr const char* kUsage =
+      "usage: [mpirun -np K] ppo_mpi_benchmark [--seeds S] [--steps N] [--envs E]\n"
+      "  Pendulum PPO with E environments (default 4) split over the K ranks\n";
+  codex::io::CommandLine cli;
+  cli.integer("--seeds", seeds, 1, 1000)
+      .integer("--steps", steps, 1, 1L << 40)
+      .integer("--envs", envs, 1, 4096);
+  try {
+    if (!cli.parse(argc, argv)) {
+      if (comm->is_root()) std::fputs(kUsage, stdout);
+      return 0;
     }
+  } catch (const codex::Error& e) {
+    if (comm->is_root()) std::fprintf(stderr, "ppo_mpi_benchmark: %s\n%s", e.what() + 7, kUsage);
+    return 2;
   }
   const int K = comm->size();
   if (envs % K != 0) {

@@ -3,6 +3,7 @@
 // return of the last 20 episodes, the steps at which it first reached -200 and the wall time;
 // target: >= -200 for at least 4 of 5 seeds.
 //   ppo_pendulum_benchmark [--steps N] [--seeds K] [--threads T] [--float]
+#include <codex/io/command_line.hpp>
 #include <codex/rl/envs/pendulum.hpp>
 #include <codex/rl/ppo.hpp>
 
@@ -20,9 +21,9 @@ namespace {
 using PendulumVec = codex::ParallelVectorEnv<codex::PendulumEnv>;
 
 // PpoConfig::rl_zoo_pendulum() (rl-baselines3-zoo's Pendulum-v1 settings: 4 envs x 1024 steps,
-// gamma 0.9, lambda 0.95, lr 1e-3 annealed, 10 epochs, minibatch 64, no value clipping, return-based
-// reward scaling; no observation normalisation: it slowed learning here, 1 of 4 seeds vs 4 of 4;
-// no gSDE), with flags for the variants below (their defaults are the preset's).
+// gamma 0.9, lambda 0.95, lr 1e-3 annealed, 10 epochs, minibatch 64, no value clipping,
+// return-based reward scaling; no observation normalisation: it slowed learning here, 1 of 4 seeds
+// vs 4 of 4; no gSDE), with flags for the variants below (their defaults are the preset's).
 struct Variant {
   bool value_clip = false, obs_norm = false, reward_scale = true, anneal = true;
   double lr = 1e-3;
@@ -79,32 +80,27 @@ int main(int argc, char** argv) {
   long steps = 200000;
   int seeds = 5, threads = 2;
   bool use_float = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--steps") && i + 1 < argc)
-      steps = std::atol(argv[++i]);
-    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc)
-      seeds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc)
-      threads = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--float"))
-      use_float = true;
-    else if (!std::strcmp(argv[i], "--value-clip"))
-      g_variant.value_clip = true;
-    else if (!std::strcmp(argv[i], "--obs-norm"))
-      g_variant.obs_norm = true;
-    else if (!std::strcmp(argv[i], "--no-reward-scale"))
-      g_variant.reward_scale = false;
-    else if (!std::strcmp(argv[i], "--no-anneal"))
-      g_variant.anneal = false;
-    else if (!std::strcmp(argv[i], "--lr") && i + 1 < argc)
-      g_variant.lr = std::atof(argv[++i]);
-    else {
-      std::fprintf(
-          stderr,
-          "usage: ppo_pendulum_benchmark [--steps N] [--seeds K] [--threads T] [--float]\n");
-      return 2;
-    }
-  }
+  bool no_reward_scale = false, no_anneal = false;
+  codex::io::CommandLine cli;
+  cli.integer("--steps", steps, 1, 1L << 40)
+      .integer("--seeds", seeds, 1, 1000)
+      .integer("--threads", threads, 1, 1024)
+      .flag("--float", use_float)
+      .flag("--value-clip", g_variant.value_clip)
+      .flag("--obs-norm", g_variant.obs_norm)
+      .flag("--no-reward-scale", no_reward_scale)
+      .flag("--no-anneal", no_anneal)
+      .number("--lr", g_variant.lr, 1e-8, 1.0);
+  codex::io::parse_or_exit(
+      cli, argc, argv, "ppo_pendulum_benchmark",
+      "usage: ppo_pendulum_benchmark [--steps N] [--seeds K] [--threads T] [--float]\n"
+      "                              [--value-clip] [--obs-norm] [--no-reward-scale]\n"
+      "                              [--no-anneal] [--lr LR]\n"
+      "  PPO on the pendulum over K seeds (default 5), N steps each (200000), in double (or\n"
+      "  --float); the other flags change one setting each: value-loss clipping, observation\n"
+      "  normalisation, reward scaling, learning-rate annealing, the learning rate (1e-3)\n");
+  if (no_reward_scale) g_variant.reward_scale = false;
+  if (no_anneal) g_variant.anneal = false;
   std::vector<SeedResult> results(static_cast<std::size_t>(seeds));
   const auto t0 = std::chrono::steady_clock::now();
   codex::parallel_for_chunks(results.size(), threads, [&](std::size_t b, std::size_t e, int) {

@@ -23,6 +23,7 @@
 #include <codex/atomic_file.hpp>
 #include <codex/env/executor.hpp>
 #include <codex/io/arguments.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/run/run_files.hpp>
 #include <codex/task/task_file.hpp>
 #include <codex/task/task_squeeze.hpp>
@@ -64,8 +65,7 @@ constexpr const char* kUsage =
     "  --log FILE        where the commands are logged (default: standard output)\n";
 
 [[noreturn]] void usage(const std::string& m) {
-  std::cerr << "codex-run-policy: " << m << "\n" << kUsage;
-  std::exit(2);
+  io::exit_with_usage("codex-run-policy", m, kUsage);
 }
 
 template <typename Robot>
@@ -222,45 +222,21 @@ int main(int argc, char** argv) {
   bool dry_run = false;
   std::optional<Vector3> base;
   std::optional<std::vector<double>> object;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) usage(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else if (a == "--task")
-        task_file = value();
-      else if (a == "--run")
-        run_dir = value();
-      else if (a == "--candidate")
-        candidate_index = io::parse_integer_argument(a, value(), 0, 1 << 20);
-      else if (a == "--dry-run")
-        dry_run = true;
-      else if (a == "--hand-device")
-        device = value();
-      else if (a == "--baud")
-        baud = static_cast<int>(io::parse_integer_argument(a, value(), 9600, 10'500'000));
-      else if (a == "--goal-current")
-        goal_current = static_cast<int>(io::parse_integer_argument(a, value(), 1, 550));
-      else if (a == "--robot-ip")
-        robot_ip = value();
-      else if (a == "--base") {
-        const auto v = io::parse_number_list_argument(a, value(), 3);
-        base = Vector3(v[0], v[1], v[2]);
-      } else if (a == "--object")
-        object = io::parse_number_list_argument(a, value(), 4);
-      else if (a == "--log")
-        log_file = value();
-      else
-        usage("unknown argument '" + a + "'");
-    }
-  } catch (const Error& e) {
-    usage(e.what());
-  }
+  std::optional<std::vector<double>> base_arg;
+  io::CommandLine cli;
+  cli.text("--task", task_file)
+      .text("--run", run_dir)
+      .integer("--candidate", candidate_index, 0, 1 << 20)
+      .flag("--dry-run", dry_run)
+      .text("--hand-device", device)
+      .integer("--baud", baud, 9600, 10'500'000)
+      .integer("--goal-current", goal_current, 1, 550)
+      .text("--robot-ip", robot_ip)
+      .numbers("--base", base_arg, 3)
+      .numbers("--object", object, 4)
+      .text("--log", log_file);
+  io::parse_or_exit(cli, argc, argv, "codex-run-policy", kUsage);
+  if (base_arg) base = Vector3((*base_arg)[0], (*base_arg)[1], (*base_arg)[2]);
   if (task_file.empty() || run_dir.empty()) usage("--task and --run are required");
   try {
     const FunctionalTask task = io::load_functional_task(task_file);

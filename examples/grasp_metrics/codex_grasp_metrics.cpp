@@ -9,6 +9,7 @@
 // A bad line is reported on stderr with its line number, nothing is printed on stdout, exit code 1.
 #include <codex/grasp/min_weight.hpp>
 #include <codex/io/arguments.hpp>
+#include <codex/io/command_line.hpp>
 #ifdef CODEX_HAS_QHULL
 #include <codex/grasp/ferrari_canny.hpp>
 #endif
@@ -31,12 +32,13 @@ struct Options {
   bool ferrari_canny = true;
 };
 
-[[noreturn]] void usage_error(const std::string& message) {
-  std::cerr << "codex-grasp-metrics: " << message << "\n"
-            << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L]\n"
-               "                           [--no-ferrari-canny] [FILE]\n";
-  std::exit(2);
-}
+constexpr const char* kUsage =
+    "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L]\n"
+    "                           [--no-ferrari-canny] [FILE]\n"
+    "CSV lines px,py,pz,nx,ny,nz[,tx,ty,tz]; prints l_star, l_bar, ferrari_canny, "
+    "force_closure as JSON.\n"
+    "  --no-ferrari-canny  skip the Ferrari-Canny epsilon (a 6-D hull; at most "
+    "2048 wrenches)\n";
 
 std::optional<double> parse_double(std::string_view text) {
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front())))
@@ -54,45 +56,24 @@ std::optional<double> parse_double(std::string_view text) {
 
 Options parse_options(int argc, char** argv) {
   Options options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    const auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) usage_error(std::string(name) + " needs a value");
-      return argv[++i];
+  bool no_ferrari_canny = false;
+  const auto positive = [](double& target, const char* what) {
+    return [&target, what](const std::string& text) {
+      const auto v = parse_double(text);
+      if (!v || *v <= 0.0) throw codex::Error(what);
+      target = *v;
     };
-    if (arg == "--mu") {
-      const auto v = parse_double(value("--mu"));
-      if (!v || *v <= 0.0) usage_error("--mu must be a positive number");
-      options.model.mu = *v;
-    } else if (arg == "--edges") {
-      try {
-        options.model.num_edges =
-            static_cast<int>(codex::io::parse_integer_argument("--edges", value("--edges"), 3, 1000));
-      } catch (const codex::Error& e) {
-        usage_error(e.what());
-      }
-    } else if (arg == "--torque-scale") {
-      const auto v = parse_double(value("--torque-scale"));
-      if (!v || *v <= 0.0) usage_error("--torque-scale must be a positive length in metres");
-      options.model.torque_scale = *v;
-    } else if (arg == "--no-ferrari-canny") {
-      options.ferrari_canny = false;
-    } else if (arg == "--help" || arg == "-h") {
-      std::cout << "usage: codex-grasp-metrics [--mu MU] [--edges NS] [--torque-scale L]\n"
-                   "                           [--no-ferrari-canny] [FILE]\n"
-                   "CSV lines px,py,pz,nx,ny,nz[,tx,ty,tz]; prints l_star, l_bar, ferrari_canny, "
-                   "force_closure as JSON.\n"
-                   "  --no-ferrari-canny  skip the Ferrari-Canny epsilon (a 6-D hull; at most "
-                   "2048 wrenches)\n";
-      std::exit(0);
-    } else if (!arg.empty() && arg[0] == '-' && arg != "-") {
-      usage_error("unknown option '" + arg + "'");
-    } else if (options.path.empty()) {
-      options.path = arg == "-" ? "" : arg;
-    } else {
-      usage_error("more than one input file given");
-    }
-  }
+  };
+  codex::io::CommandLine cli;
+  cli.custom("--mu", positive(options.model.mu, "--mu must be a positive number"))
+      .integer("--edges", options.model.num_edges, 3, 1000)
+      .custom("--torque-scale", positive(options.model.torque_scale,
+                                         "--torque-scale must be a positive length in metres"))
+      .flag("--no-ferrari-canny", no_ferrari_canny)
+      .positional("input file", options.path);
+  codex::io::parse_or_exit(cli, argc, argv, "codex-grasp-metrics", kUsage);
+  options.ferrari_canny = !no_ferrari_canny;
+  if (options.path == "-") options.path.clear();
   return options;
 }
 

@@ -39,6 +39,7 @@
 #endif
 #include <codex/eval/grasp_selection.hpp>
 #include <codex/io/arguments.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/io/html_report.hpp>
 #include <codex/io/progress_bar.hpp>
 #include <codex/io/utf8.hpp>
@@ -100,8 +101,9 @@ constexpr const char* kUsage =
     "  --fixed-budget    train exactly --budget episodes       --trials N  test starts (50)\n"
     "  --one-grasp       the policy's chosen grasp from every start, and a screening blind to\n"
     "                    reach (default with the arm: from each start the first candidate, in\n"
-    "                    the grasp choice's order, whose pre-grasp, grasp and palm at the goal\n"
-    "                    the arm reaches; training draws among the candidates the arm reaches\n"
+    "                    the grasp choice's order, whose pre-grasp with the approach from it,\n"
+    "                    and palm at the goal, the arm reaches; training draws among the\n"
+    "                    candidates the arm reaches\n"
     "                    from each episode's start; the screening scores a candidate by the\n"
     "                    share of the start region it reaches)\n"
     "  --seed S          seed (1)  --threads T  threads (all cores)  --envs N  environments (16)\n"
@@ -141,8 +143,7 @@ constexpr const char* kUsage =
     "training to this machine's cores divided among its ranks.\n";
 
 [[noreturn]] void usage(const std::string& message) {
-  std::cerr << "codex-demo: " << message << "\n" << kUsage;
-  std::exit(2);
+  io::exit_with_usage("codex-demo", message, kUsage);
 }
 
 struct Options {
@@ -425,114 +426,52 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
 // The command line, checked: a bad argument exits 2 with the usage; --help prints it and exits 0.
 Options parse_options(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    const auto integer = [&](long long lo, long long hi) {
-      const std::string v = value();
-      try {
-        return io::parse_integer_argument(a, v, lo, hi);
-      } catch (const Error& e) {
-        usage(e.what());
-      }
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage << std::flush;
-      std::exit(0);
-    } else if (a == "--task")
-      o.task = value();
-    else if (a == "--all")
-      o.all = true;
-    else if (a == "--budget")
-      o.run.budget = static_cast<long>(integer(1, 1LL << 40));
-    else if (a == "--budget-limit")
-      o.run.budget_limit = static_cast<long>(integer(1, 1LL << 40));
-    else if (a == "--fixed-budget")
-      o.run.fixed_budget = true;
-    else if (a == "--one-grasp")
-      o.run.grasp_per_start = false;
-    else if (a == "--trials")
-      o.run.trials = static_cast<int>(integer(1, 1 << 20));
-    else if (a == "--seed")
-      o.run.seed = static_cast<std::uint64_t>(integer(0, std::numeric_limits<long long>::max()));
-    else if (a == "--threads")
-      o.threads = static_cast<int>(integer(1, 1024));
-    else if (a == "--envs")
-      o.run.environments = static_cast<int>(integer(1, 1 << 16));
-    else if (a == "--candidates") {
-      // A count of candidates to synthesise, or a file of candidates (codex-synthesize's output).
-      const std::string v = value();
-      if (!v.empty() && v.find_first_not_of("+0123456789") == std::string::npos) {
-        try {
-          o.run.candidates = static_cast<int>(io::parse_integer_argument(a, v, 1, 1000));
-        } catch (const Error& e) {
-          usage(e.what());
-        }
-      } else {
-        if (!std::filesystem::is_regular_file(v))
-          usage("--candidates '" + v + "' is neither a count nor a candidates file");
-        o.run.candidates_file = v;
-      }
-    } else if (a == "--out")
-      o.out = value();
-    else if (a == "--tasks-dir")
-      o.tasks_dir = value();
-    else if (a == "--robot") {
-      const std::string v = value();
-      if (v == "panda")
-        o.robot = SceneRobot::kPanda;
-      else if (v == "floating")
-        o.robot = SceneRobot::kFloatingHand;
-      else
-        usage("--robot must be floating or panda (got '" + v + "')");
-    } else if (a == "--synthesis-solver") {
-      try {
-        o.run.synthesis_solver = parse_synthesis_solver(value());
-      } catch (const Error& e) {
-        usage(e.what());
-      }
-    } else if (a == "--resume")
-      o.resume = true;
-    else if (a == "--overwrite")
-      o.overwrite = true;
-    else if (a == "--no-render")
-      o.render = false;
-    else if (a == "--video")
-      o.video = static_cast<int>(integer(0, 50));
-    else if (a == "--scorer")
-      o.scorer = value();
-    else if (a == "--proposer")
-      o.proposer = value();
-    else if (a == "--vlm-url")
-      o.vlm_url = value();
-    else if (a == "--vlm-model")
-      o.vlm_model = value();
-    else if (a == "--vlm-timeout") {
-      try {
-        o.vlm_timeout_s = io::parse_number_argument(a, value(), 0.1, 3600);
-      } catch (const Error& e) {
-        usage(e.what());
-      }
-    } else if (a == "--drop-credit") {
-      try {
-        o.run.drop_credit =
-            io::parse_number_argument(a, value(), 0.0, RewardParams{}.bonus_grasped);
-      } catch (const Error& e) {
-        usage(e.what());
-      }
-    } else if (a == "--cem-covariance-momentum") {
-      try {
-        o.run.cem_covariance_momentum = io::parse_number_argument(a, value(), 0.0, 1.0);
-      } catch (const Error& e) {
-        usage(e.what());
-      }
-    } else if (a == "--vlm-prompts")
-      o.vlm_prompts = value();
-    else
-      usage("unknown argument '" + a + "'");
+  bool one_grasp = false;
+  std::string robot = "panda", candidates;
+  io::CommandLine cli;
+  cli.text("--task", o.task)
+      .flag("--all", o.all)
+      .integer("--budget", o.run.budget, 1, 1LL << 40)
+      .integer("--budget-limit", o.run.budget_limit, 1, 1LL << 40)
+      .flag("--fixed-budget", o.run.fixed_budget)
+      .flag("--one-grasp", one_grasp)
+      .integer("--trials", o.run.trials, 1, 1 << 20)
+      .integer("--seed", o.run.seed, 0, std::numeric_limits<long long>::max())
+      .integer("--threads", o.threads, 1, 1024)
+      .integer("--envs", o.run.environments, 1, 1 << 16)
+      .text("--candidates", candidates)
+      .path("--out", o.out)
+      .path("--tasks-dir", o.tasks_dir)
+      .choice("--robot", robot, {"panda", "floating"})
+      .custom("--synthesis-solver",
+              [&](const std::string& v) { o.run.synthesis_solver = parse_synthesis_solver(v); })
+      .flag("--resume", o.resume)
+      .flag("--overwrite", o.overwrite)
+      .flag("--no-render", o.render, false)
+      .integer("--video", o.video, 0, 50)
+      .choice("--scorer", o.scorer, {"geometric", "vlm"})
+      .choice("--proposer", o.proposer, {"cem", "pivot", "vlm"})
+      .text("--vlm-url", o.vlm_url)
+      .text("--vlm-model", o.vlm_model)
+      .number("--vlm-timeout", o.vlm_timeout_s, 0.1, 3600)
+      .number("--drop-credit", o.run.drop_credit, 0.0, RewardParams{}.bonus_grasped)
+      .number("--cem-covariance-momentum", o.run.cem_covariance_momentum, 0.0, 1.0)
+      .path("--vlm-prompts", o.vlm_prompts);
+  io::parse_or_exit(cli, argc, argv, "codex-demo", kUsage);
+  if (one_grasp) o.run.grasp_per_start = false;
+  o.robot = robot == "floating" ? SceneRobot::kFloatingHand : SceneRobot::kPanda;
+  // --candidates: a count of candidates to synthesise, or a file of them (codex-synthesize's).
+  if (!candidates.empty() && candidates.find_first_not_of("+0123456789") == std::string::npos) {
+    try {
+      o.run.candidates =
+          static_cast<int>(io::parse_integer_argument("--candidates", candidates, 1, 1000));
+    } catch (const Error& e) {
+      usage(e.what());
+    }
+  } else if (cli.given("--candidates")) {
+    if (!std::filesystem::is_regular_file(candidates))
+      usage("--candidates '" + candidates + "' is neither a count nor a candidates file");
+    o.run.candidates_file = candidates;
   }
   if (o.all == !o.task.empty()) usage("give exactly one of --task and --all");
   if (o.run.budget_limit > 0 && o.run.budget_limit < o.run.budget)
@@ -540,9 +479,6 @@ Options parse_options(int argc, char** argv) {
           std::to_string(o.run.budget) + ": the limit is the most training may take");
   if (o.run.budget_limit > 0 && o.run.fixed_budget)
     usage("--budget-limit has no effect with --fixed-budget: give one of them");
-  if (o.scorer != "geometric" && o.scorer != "vlm") usage("--scorer must be geometric or vlm");
-  if (o.proposer != "cem" && o.proposer != "vlm" && o.proposer != "pivot")
-    usage("--proposer must be cem, pivot or vlm");
   if (o.proposer == "vlm" && o.scorer != "vlm") usage("--proposer vlm needs --scorer vlm");
   o.run.goal_proposer = o.proposer == "pivot" ? GoalProposer::kPivot : GoalProposer::kCem;
   return o;

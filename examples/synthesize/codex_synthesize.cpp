@@ -11,12 +11,13 @@
 // Sizes are metres (half extents for boxes); a mesh is any file assimp reads (OBJ, STL, PLY,
 // glTF/GLB, OFF, ...), scaled by SCALE (default 1), repaired, and signed by its winding number when
 // it is not one closed surface; a mesh of more than 1000 triangles is solved on a 3 mm grid of its
-// signed distance and every candidate checked on the exact one. With --p-act the candidates press the actuation point along --d-act (the inward surface normal) with
-// one of --fingers (default index); with --hold-without-actuation-finger, force closure (and l*,
-// l_bar) is taken over the other three fingertips. The JSON goes to stdout, or atomically to FILE
-// with --out.
+// signed distance and every candidate checked on the exact one. With --p-act the candidates press
+// the actuation point along --d-act (the inward surface normal) with one of --fingers (default
+// index); with --hold-without-actuation-finger, force closure (and l*, l_bar) is taken over the
+// other three fingertips. The JSON goes to stdout, or atomically to FILE with --out.
 #include <codex/atomic_file.hpp>
 #include <codex/io/arguments.hpp>
+#include <codex/io/command_line.hpp>
 #include <codex/run/synthesis_json.hpp>
 
 #include <filesystem>
@@ -39,11 +40,13 @@ constexpr const char* kUsage =
     "Functional grasp candidates for a hand on an object (Eq. 1 of CoDex), as JSON with the\n"
     "candidate fields every codex program reads (T_object_palm, q_motor_order, actuation_finger;\n"
     "codex-demo --candidates FILE takes LEAP output). Sizes in metres. A mesh is any file assimp\n"
-    "reads (OBJ, STL, PLY, glTF/GLB, OFF, ...), SCALE times its coordinates; it is repaired (seams\n"
+    "reads (OBJ, STL, PLY, glTF/GLB, OFF, ...), SCALE times its coordinates; it is repaired "
+    "(seams\n"
     "welded, degenerate faces dropped, faces oriented), signed by its generalized winding number\n"
     "when it is open or has several parts, and, above 1000 triangles, solved on a 3 mm grid with\n"
     "every candidate checked on the exact mesh (\"object_model\" in the JSON says what was done).\n"
-    "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in the\n"
+    "--hand: the LEAP right hand (default) or the Allegro right hand; q_motor_order is then in "
+    "the\n"
     "hand's own joint order, and the file's \"hand\" field says which.\n"
     "--avoid-finger-collisions: no two fingers' capsules may overlap (off by default).\n"
     "--synthesis-solver: nlopt (NLopt's SLSQP, default) or codex (codex's SQP with step\n"
@@ -53,13 +56,7 @@ constexpr const char* kUsage =
     "1 on bad input, 2 on bad arguments.\n";
 
 [[noreturn]] void usage(const std::string& message) {
-  std::cerr << "codex-synthesize: " << message << "\n" << kUsage;
-  std::exit(2);
-}
-
-codex::Vector3 vector3(const std::string& text, const std::string& what) {
-  const auto v = codex::io::parse_number_list_argument(what, text, 3);
-  return {v[0], v[1], v[2]};
+  codex::io::exit_with_usage("codex-synthesize", message, kUsage);
 }
 
 }  // namespace
@@ -70,58 +67,46 @@ int main(int argc, char** argv) {
   auto& p_act = request.p_act;
   auto& d_act = request.d_act;
   auto& options = request.options;
-  try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      const auto value = [&]() -> std::string {
-        if (i + 1 >= argc) usage(a + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else if (a == "--object")
-        object_arg = value();
-      else if (a == "--p-act")
-        p_act = vector3(value(), "--p-act");
-      else if (a == "--d-act")
-        d_act = vector3(value(), "--d-act");
-      else if (a == "--fingers") {
-        request.fingers.clear();
-        std::stringstream in(value());
-        std::string f;
-        while (std::getline(in, f, ',')) request.fingers.push_back(f);
-        if (request.fingers.empty()) usage("--fingers needs at least one finger");
-      } else if (a == "--hold-without-actuation-finger")
-        request.hold_without_actuation_finger = true;
-      else if (a == "--avoid-finger-collisions")
-        options.problem.finger_collision = true;
-      else if (a == "--synthesis-solver")
-        codex::use_synthesis_solver(options, codex::parse_synthesis_solver(value()));
-      else if (a == "--hand") {
-        request.hand = value();
-        if (!codex::KnownHands::contains(request.hand))
-          usage("--hand must be one of " + codex::KnownHands::names() + " (got '" + request.hand +
-                "')");
-      }
-      else if (a == "--count")
-        options.candidates_wanted =
-            static_cast<int>(codex::io::parse_integer_argument(a, value(), 1, 10000));
-      else if (a == "--seed")
-        options.seed = static_cast<std::uint64_t>(codex::io::parse_integer_argument(
-            a, value(), 0, std::numeric_limits<long long>::max()));
-      else if (a == "--threads")
-        options.num_threads =
-            static_cast<int>(codex::io::parse_integer_argument(a, value(), 0, 1024));
-      else if (a == "--table-height")
-        options.problem.table_height_m = codex::io::parse_number_argument(a, value(), -10, 10);
-      else if (a == "--out")
-        out_path = value();
-      else
-        usage("unknown argument '" + a + "'");
-    }
-  } catch (const codex::Error& e) {
-    usage(e.what());
+  std::string fingers;
+  std::optional<std::vector<double>> p_act_arg, d_act_arg;
+  bool hold = false, avoid = false;
+  codex::io::CommandLine cli;
+  cli.text("--object", object_arg)
+      .numbers("--p-act", p_act_arg, 3)
+      .numbers("--d-act", d_act_arg, 3)
+      .text("--fingers", fingers)
+      .flag("--hold-without-actuation-finger", hold)
+      .flag("--avoid-finger-collisions", avoid)
+      .custom("--synthesis-solver",
+              [&](const std::string& v) {
+                codex::use_synthesis_solver(options, codex::parse_synthesis_solver(v));
+              })
+      .custom("--hand",
+              [&](const std::string& v) {
+                if (!codex::KnownHands::contains(v))
+                  throw codex::Error("--hand must be one of " + codex::KnownHands::names() +
+                                     " (got '" + v + "')");
+                request.hand = v;
+              })
+      .integer("--count", options.candidates_wanted, 1, 10000)
+      .integer("--seed", options.seed, 0, std::numeric_limits<long long>::max())
+      .integer("--threads", options.num_threads, 0, 1024)
+      .number("--table-height", options.problem.table_height_m, -10, 10)
+      .text("--out", out_path);
+  codex::io::parse_or_exit(cli, argc, argv, "codex-synthesize", kUsage);
+  const auto vector3 = [](const std::vector<double>& v) {
+    return codex::Vector3(v[0], v[1], v[2]);
+  };
+  if (p_act_arg) p_act = vector3(*p_act_arg);
+  if (d_act_arg) d_act = vector3(*d_act_arg);
+  if (hold) request.hold_without_actuation_finger = true;
+  if (avoid) options.problem.finger_collision = true;
+  if (cli.given("--fingers")) {
+    request.fingers.clear();
+    std::stringstream in(fingers);
+    std::string f;
+    while (std::getline(in, f, ',')) request.fingers.push_back(f);
+    if (request.fingers.empty()) usage("--fingers needs at least one finger");
   }
   if (object_arg.empty()) usage("--object is required");
   if (p_act.has_value() != d_act.has_value()) usage("--p-act and --d-act go together");
@@ -141,10 +126,11 @@ int main(int argc, char** argv) {
     usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
   }
   try {
-    const Json json = codex::run::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
-      std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
-                << " candidates, " << p.stats.total_time_s << " s\n";
-    });
+    const Json json =
+        codex::run::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
+          std::cerr << "codex-synthesize: " << p.stats.attempts << " attempts, " << p.found
+                    << " candidates, " << p.stats.total_time_s << " s\n";
+        });
     const std::string text = json.dump(2) + "\n";
     if (out_path.empty())
       std::cout << text;

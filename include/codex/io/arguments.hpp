@@ -34,6 +34,16 @@ inline long long parse_integer_argument(std::string_view option, std::string_vie
   return v;
 }
 
+namespace detail {
+// A bound as a user would write it: the shortest text that reads back as the same double
+// (0.1, not 0.10000000000000001).
+inline std::string shortest_number(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : std::to_string(v);
+}
+}  // namespace detail
+
 // The whole of `text` as a finite decimal number in [lo, hi].
 inline double parse_number_argument(std::string_view option, std::string_view text,
                                     double lo = -std::numeric_limits<double>::infinity(),
@@ -45,8 +55,8 @@ inline double parse_number_argument(std::string_view option, std::string_view te
   if (s.empty() || ec != std::errc() || end != s.data() + s.size() || !std::isfinite(v))
     throw Error(std::string(option) + " needs a finite number (got '" + std::string(text) + "')");
   if (v < lo || v > hi)
-    throw Error(std::string(option) + " must be in [" + detail::format_value(lo) + ", " +
-                detail::format_value(hi) + "] (got '" + std::string(text) + "')");
+    throw Error(std::string(option) + " must be in [" + detail::shortest_number(lo) + ", " +
+                detail::shortest_number(hi) + "] (got '" + std::string(text) + "')");
   return v;
 }
 
