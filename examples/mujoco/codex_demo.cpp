@@ -5,17 +5,8 @@
 //   grasp-move-actuate primitive in parallel environments, from the candidates -> evaluation of the
 //   trained policy over randomised start poses -> report (Markdown, JSON, PNG renders).
 //
-//   codex-demo --task NAME|FILE.json | --all   [--budget EPISODES] [--trials N] [--seed S]
-//              [--threads T] [--envs N] [--candidates N|FILE] [--out DIR] [--resume] [--no-render]
-//              [--tasks-dir DIR] [--proposer cem|pivot|vlm] [--scorer geometric|vlm
-//              --vlm-url URL --vlm-model NAME [--vlm-prompts DIR] [--vlm-timeout S]]
-//
-// --proposer pivot searches the goal pose with PIVOT (the paper's RL+PIVOT baseline) instead of
-// Gaussian CEM, with either scorer; goal.json records whether the goal achieves the task's
-// function (the success criterion of reward.hpp).
-// With --scorer vlm the goal pose comes from VLM-CEM: MuJoCo renders of each candidate pose are
-// scored by any OpenAI-compatible server (CODEX_VLM_URL / CODEX_VLM_MODEL / CODEX_VLM_API_KEY in
-// the environment, or the flags); --proposer vlm lets the VLM propose the poses too.
+// codex-demo --help lists the options. The stages are the library's (codex/run/); this program
+// parses the command line, shows progress and writes the report.
 //
 // Everything a task produces goes to DIR/<task>/ (default DIR = codex-demo-out), each file written
 // atomically. Training checkpoints after every PPO update; Ctrl-C stops after the current update
@@ -30,23 +21,19 @@
 #include "pipeline.hpp"
 #include "run_renders.hpp"
 #ifdef CODEX_DEMO_HAS_VLM
-#include "mujoco_imager.hpp"
+#include "vlm_goal_stage.hpp"
 #endif
 
 #include <codex/distributed/communicator.hpp>
 #ifdef CODEX_HAS_MPI
 #include <codex/distributed/mpi_communicator.hpp>
 #endif
-#include <codex/eval/grasp_selection.hpp>
 #include <codex/io/arguments.hpp>
 #include <codex/io/command_line.hpp>
-#include <codex/io/html_report.hpp>
-#include <codex/io/progress_bar.hpp>
-#include <codex/io/utf8.hpp>
-#include <codex/kinematics/fingertip_force.hpp>
 #include <codex/run/analytic_stage.hpp>
 #include <codex/run/candidate_stage.hpp>
 #include <codex/run/goal_stage.hpp>
+#include <codex/run/mechanism_force.hpp>
 #include <codex/run/policy_stage.hpp>
 #include <codex/run/report_records.hpp>
 #include <codex/run/run_files.hpp>
@@ -57,14 +44,9 @@
 #include <codex/run/training_plan.hpp>
 #include <codex/run/training_stage.hpp>
 
-#include <unistd.h>
-
-#include <chrono>
+#include <atomic>
 #include <csignal>
 #include <iostream>
-#include <map>
-#include <numeric>
-#include <optional>
 
 namespace {
 
@@ -72,7 +54,6 @@ using namespace codex;
 using namespace codex::mujoco;
 using json = nlohmann::json;
 using namespace codex::run;  // the run layer: run files, records, reports
-using Clock = std::chrono::steady_clock;
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) { g_interrupted = true; }
@@ -166,10 +147,6 @@ struct Options {
 
 run::ProgressBarObserver g_display("codex-demo");
 
-int codex_demo_training_threads(const Options& o) {
-  return o.threads > 0 ? o.threads : std::max(1, default_thread_count() / g_ranks_on_this_host);
-}
-
 // One task's run in MuJoCo: the library's TaskRun (over the task's functional part) with the
 // MuJoCo task and model it was made from.
 struct TaskRun : run::TaskRun<MujocoSim, LeapHand> {
@@ -180,7 +157,8 @@ struct TaskRun : run::TaskRun<MujocoSim, LeapHand> {
     ranks = g_ranks;
     interrupted = &g_interrupted;
     observer = &g_display;
-    training_threads = codex_demo_training_threads(o);
+    training_threads =
+        o.threads > 0 ? o.threads : std::max(1, default_thread_count() / g_ranks_on_this_host);
   }
   // The scene's model, and the stages' simulation of it.
   void set_model(std::shared_ptr<const MujocoModel> m) {
@@ -192,151 +170,24 @@ struct TaskRun : run::TaskRun<MujocoSim, LeapHand> {
   std::shared_ptr<const MujocoModel> model;
 };
 
-// 1 (with --scorer vlm): the goal pose T* by VLM-CEM, the poses rendered in MuJoCo and scored (and
-// with --proposer vlm proposed) by the VLM; writes goal_file as the geometric search does.
+// 1 (with --scorer vlm): the goal pose T* by VLM-CEM (examples/vlm/vlm_goal_stage.hpp).
 Pose vlm_goal(TaskRun& r, const std::filesystem::path& goal_file) {
 #ifdef CODEX_DEMO_HAS_VLM
-  const Options& o = r.o;
-  const TaskSpec& task = r.spec;
-  const json& task_record = r.task_record;
-  Pose T_goal;
-  const auto t0 = Clock::now();
-  vlm::ChatOptions co = vlm::ChatOptions::from_environment();
-  if (!o.vlm_url.empty()) co.base_url = o.vlm_url;
-  if (!o.vlm_model.empty()) co.model = o.vlm_model;
-  co.seed = static_cast<int>(o.run.seed % 2147483647);
-  co.timeout = std::chrono::milliseconds(std::lround(1000 * o.vlm_timeout_s));
-  co.cancel = &g_interrupted;  // Ctrl-C aborts the requests in flight
-  vlm::ChatClient client(co);
-  if (const auto why = client.unreachable(std::min(co.timeout, std::chrono::milliseconds(10000))))
-    throw Error("--scorer vlm: " + *why +
-                " (start the server first, or give --vlm-url; see README.md)");
-  vlm::MujocoPoseImager imager(r.model, task);
-  const vlm::VlmTaskText text{task.description, task.target_name, task.p_tgt_world};
-  vlm::VlmPoseScorer scorer(client, text, std::ref(imager),
-                            vlm::read_prompt(o.vlm_prompts / "score_pose.txt"));
-  // A pose that puts the object into the table is refused before it is rendered or sent.
-  const GeometricTaskScorer geometry = make_geometric_scorer(task);
-  const auto below_table = [&](const Pose& T) -> std::optional<std::string> {
-    const double below = geometry.terms(T).height_m - geometry.params().min_height_m;
-    if (below > 0)
-      return "the object's lowest point is " + three_digits(1000 * below) + " mm below the table";
-    return std::nullopt;
-  };
-  scorer.set_pose_check(below_table);
-  GoalSearchSettings gs;  // the paper's N = 6 rounds of K = 10
-  gs.seed = o.run.seed;
-  gs.rounds = 6;
-  gs.proposals_per_round = 10;
-  gs.cem_covariance_momentum = o.run.cem_covariance_momentum;
-  const Pose anchor = goal_anchor(task, gs);
-  io::ProgressBar bar("goal pose (VLM)    ", gs.rounds);
-  const auto progress = [&](int round, int) { bar.show(round, ""); };
-  SearchResult<Pose> result;
-  if (o.proposer == "vlm") {
-    vlm::VlmPoseProposer proposer(
-        client, text, vlm::read_prompt(o.vlm_prompts / "propose_poses.txt"),
-        0.5 * (task.T_world_object_start.translation() + task.p_tgt_world));
-    result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
-  } else if (o.proposer == "pivot") {
-    auto proposer = make_pivot_goal_proposer(anchor, gs);
-    result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
-  } else {
-    Se3GaussianProposer proposer = make_goal_proposer(anchor, gs);
-    result = search_goal_pose_with(anchor, proposer, scorer, gs, progress);
-  }
-  if (g_interrupted)
-    throw Error("interrupted during the VLM goal-pose search: nothing of it was saved (" +
-                std::to_string(result.history.size()) + " poses asked); run again to redo it");
-  T_goal = result.best.candidate;
-  json warnings = json::array();
-  if (!result.found_valid) {
-    // The anchor is the fallback; it must not put the object into the table either.
-    if (const auto why = below_table(T_goal))
-      throw Error("the VLM scored no pose validly and the anchor pose is unusable: " + *why);
-    warnings.push_back(
-        "the VLM scored no pose validly: the goal is the anchor pose, not a "
-        "searched one");
-  }
-  json history = json::array();
-  int failures = 0;
-  for (const auto& h : result.history) {
-    failures += !h.ok();
-    history.push_back({{"round", h.round},
-                       {"pose", pose_json(h.candidate)},
-                       {"score", h.ok() ? json(h.score.value) : json(nullptr)},
-                       {"failure", io::sanitize_utf8(h.score.failure)}});
-  }
-  const double dt = seconds_since(t0);
-  bar.finish((result.found_valid ? "best score " + three_digits(result.best.score.value)
-                                 : "no valid score") +
-             ", " + std::to_string(failures) + " failed of " +
-             std::to_string(result.history.size()) + ", " + three_digits(dt) + " s");
-  if (!result.found_valid)
-    std::cerr << "codex-demo: WARNING: the VLM scored no pose validly (" << failures
-              << " failures, see goal.json); the goal is the anchor pose\n";
-  write_json_file(goal_file,
-                  {{"T_world_object_goal", pose_json(T_goal)},
-                   {"task", task_record},
-                   {"scorer", "vlm"},
-                   {"proposer", o.proposer},
-                   {"model", co.model},
-                   {"endpoint", client.endpoint()},
-                   {"score", result.found_valid ? json(result.best.score.value) : json(nullptr)},
-                   {"failures", failures},
-                   {"evaluations", result.history.size()},
-                   {"history", history},
-                   {"warnings", warnings},
-                   {"fallback_to_anchor", !result.found_valid},
-                   {"seconds", dt}});
-  return T_goal;
+  vlm::VlmGoalSettings s;
+  s.url = r.o.vlm_url;
+  s.model = r.o.vlm_model;
+  s.timeout_s = r.o.vlm_timeout_s;
+  s.prompts = r.o.vlm_prompts;
+  s.proposer = r.o.proposer;
+  s.seed = r.o.run.seed;
+  s.cem_covariance_momentum = r.o.run.cem_covariance_momentum;
+  s.cancel = &g_interrupted;  // Ctrl-C aborts the requests in flight
+  return vlm::run_vlm_goal_stage(r.model, r.spec, r.task_record, s, goal_file);
 #else
   (void)r;
   (void)goal_file;
   throw Error("this codex-demo was built without the VLM adapter (install libcurl4-openssl-dev)");
 #endif
-}
-
-// What the mechanism asks of the hand: the force at p_act along d_act that takes it to its
-// threshold, and the most each candidate's acting finger can press that way at its grasp (the
-// servos' torque limit over the finger's longest lever: codex/kinematics/fingertip_force.hpp). A
-// candidate whose finger cannot give the force cannot actuate, whatever the policy learns.
-json mechanism_force_report(const TaskRun& r, const std::vector<PrimitiveCandidate>& candidates) {
-  const TaskSpec& task = r.spec;
-  const double needed = mechanism_force_at_threshold(task);
-  json per = json::array();
-  double lo = std::numeric_limits<double>::infinity(), hi = 0;
-  int short_of = 0;
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    const auto& cand = candidates[c];
-    if (!cand.actuation_finger) {
-      per.push_back({{"candidate", c}, {"finger", nullptr}, {"limit_n", nullptr}});
-      continue;
-    }
-    const Vector3 d_palm = cand.T_object_palm.linear().transpose() * task.actuation.d_act_object;
-    const double limit = fingertip_force_limit(r.hand, cand.q, *cand.actuation_finger, d_palm,
-                                               LeapHand::kJointTorqueLimitNm);
-    lo = std::min(lo, limit);
-    hi = std::max(hi, limit);
-    short_of += limit < needed;
-    per.push_back({{"candidate", c},
-                   {"finger", leap_finger_name(*cand.actuation_finger)},
-                   {"limit_n", std::isfinite(limit) ? json(limit) : json(nullptr)}});
-  }
-  std::cerr << "  mechanism: needs " << three_digits(needed) << " N at p_act ("
-            << (task.actuation_force_n ? "actuation.force_n" : "from its stiffness") << ")";
-  if (hi > 0)
-    std::cerr << "; the acting fingers can press " << three_digits(lo) << "-" << three_digits(hi)
-              << " N at their grasps"
-              << (short_of ? ", " + std::to_string(short_of) + " candidate(s) short of it"
-                           : std::string());
-  std::cerr << "\n";
-  return {{"force_n", needed},
-          {"given_as", task.actuation_force_n ? "force_n" : "stiffness"},
-          {"stiffness", task.mechanism.stiffness},
-          {"joint_torque_limit_nm", LeapHand::kJointTorqueLimitNm},
-          {"candidates_short_of_force", short_of},
-          {"finger_limits", per}};
 }
 
 TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file) {
@@ -404,7 +255,11 @@ TaskReport run_task(const Options& o, const std::filesystem::path& task_file) {
   const auto starts = trial_start_poses(r.task, o.run.trials, o.run.seed + kTestStartSeedOffset);
   TaskReport out;
   out.name = r.task.name;
-  r.report["mechanism"] = mechanism_force_report(r, candidates);
+  r.report["mechanism"] =
+      mechanism_force_record(r.hand, candidates, r.spec.actuation.d_act_object,
+                             {mechanism_force_at_threshold(r.spec),
+                              r.spec.actuation_force_n.has_value(), r.spec.mechanism.stiffness});
+  std::cerr << "  mechanism: " << mechanism_force_summary(r.report["mechanism"]) << "\n";
   run_analytic_stage(r, primitive, candidates, T_goal, starts, out);
   run::send_training_plan(*g_ranks, task_file, r.report);
   const auto policy = run_training_stage(r, primitive, candidates, T_goal, out);
@@ -510,15 +365,9 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    std::vector<std::filesystem::path> files;
-    if (o.all) {
-      for (const auto& e : std::filesystem::directory_iterator(o.tasks_dir))
-        if (e.path().extension() == ".json") files.push_back(e.path());
-      std::sort(files.begin(), files.end());
-      if (files.empty()) throw Error("no task files in '" + o.tasks_dir.string() + "'");
-    } else {
-      files.push_back(resolve_task(o.task, o.tasks_dir));
-    }
+    const std::vector<std::filesystem::path> files =
+        o.all ? task_files_in(o.tasks_dir)
+              : std::vector<std::filesystem::path>{resolve_task(o.task, o.tasks_dir)};
     std::vector<TaskReport> reports;
     for (const auto& f : files) {
       reports.push_back(run_task(o, f));

@@ -17,6 +17,7 @@
 #include <codex/task/functional_task.hpp>
 #include <codex/task/task_file.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -39,9 +40,9 @@ struct SceneOptions {
   double kv = 0.08;          // N·m·s/rad
   double max_torque = 0.95;  // N·m, the LEAP servos' effort limit
   double joint_damping = 0.02, joint_armature = 0.002;
-  // The hand's contacts use the task's contact_friction (object.friction: synthesis's mu too); these
-  // two are the object's and the table's own, which meet in object-table contacts (MuJoCo takes
-  // the larger of a pair's coefficients).
+  // The hand's contacts use the task's contact_friction (object.friction: synthesis's mu too);
+  // these two are the object's and the table's own, which meet in object-table contacts (MuJoCo
+  // takes the larger of a pair's coefficients).
   double object_friction = 0.8, table_friction = 0.8;
   double torsional_friction = 0.02;
   // MuJoCo's ratio of frictional to normal constraint impedance (elliptic cones). At its default
@@ -151,18 +152,17 @@ inline TaskSpec parse_task(const std::string& json_text, const std::string& sour
                                       codex::detail::format_value(t.mechanism.upper));
   // A threshold far inside the travel counts a touch (or the solver's contact give) as a press.
   if (t.reward.actuation_threshold < kMinThresholdFraction * t.mechanism.upper)
-    r.fail("actuation.threshold",
-           "must be at least " + std::to_string(std::lround(100 * kMinThresholdFraction)) +
-               " % of the mechanism's upper travel " +
-               codex::detail::format_value(t.mechanism.upper, 4) + " (got " +
-               codex::detail::format_value(t.reward.actuation_threshold, 4) +
-               "): a smaller one counts a touch as a press");
+    r.fail("actuation.threshold", "must be at least " +
+                                      std::to_string(std::lround(100 * kMinThresholdFraction)) +
+                                      " % of the mechanism's upper travel " +
+                                      codex::detail::format_value(t.mechanism.upper, 4) + " (got " +
+                                      codex::detail::format_value(t.reward.actuation_threshold, 4) +
+                                      "): a smaller one counts a touch as a press");
   if (!by_stiffness) {
     try {
-      t.mechanism.stiffness =
-          mechanism_stiffness_for_force(t.mechanism, t.actuation.p_act_object,
-                                        t.actuation.d_act_object, t.reward.actuation_threshold,
-                                        *t.actuation_force_n);
+      t.mechanism.stiffness = mechanism_stiffness_for_force(
+          t.mechanism, t.actuation.p_act_object, t.actuation.d_act_object,
+          t.reward.actuation_threshold, *t.actuation_force_n);
     } catch (const Error& e) {
       r.fail("actuation.force_n", std::string("cannot be met: ") + e.what());
     }
@@ -216,6 +216,17 @@ inline std::filesystem::path resolve_task(const std::string& name,
     throw Error("no task '" + name + "': looked for '" + in_dir.string() +
                 "' (give a task file, or another tasks folder)");
   return in_dir;
+}
+
+// Every task file (*.json) of a folder, sorted by name; refused when there is none.
+inline std::vector<std::filesystem::path> task_files_in(const std::filesystem::path& tasks_dir) {
+  std::vector<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(tasks_dir, ec))
+    if (e.path().extension() == ".json") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw Error("no task files in '" + tasks_dir.string() + "'");
+  return files;
 }
 
 }  // namespace codex::mujoco
