@@ -135,6 +135,7 @@ endif()
 codex_add_test(io html_report)
 codex_add_test(io command_line)
 codex_add_test(run run_folder_lock)
+codex_add_test(run mechanism_force)
 codex_add_test(core callbacks)
 codex_add_test(core atomic_file)
 
