@@ -1,5 +1,5 @@
-#include <codex/eval/evaluation.hpp>
 #include <codex/env/primitive_env.hpp>
+#include <codex/eval/evaluation.hpp>
 #include <codex/rl/ppo.hpp>
 
 #include <gtest/gtest.h>
@@ -198,7 +198,8 @@ static_assert(codex::Hardware<FakeHardware>);
 // The draws are y, x, yaw from one standard normal, whatever the compiler's argument order.
 TEST(StartPoseSampler, DrawsInAFixedOrderAboutTheNominalPose) {
   const Pose nominal = codex::make_pose<double>(
-      codex::Matrix3(Eigen::AngleAxisd(0.4, Vector3(1, 2, 3).normalized())), Vector3(0.1, -0.2, 0.3));
+      codex::Matrix3(Eigen::AngleAxisd(0.4, Vector3(1, 2, 3).normalized())),
+      Vector3(0.1, -0.2, 0.3));
   codex::StartPoseSampler sample(nominal, 0.01, 0.2);
   std::mt19937_64 gen(42), reference(42);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -379,6 +380,54 @@ TEST(Executor, RecordsTheStageInWhichTheRobotFaulted) {
   }
 }
 
+// A mechanism pushed past any threshold once a given number of commands has been sent.
+struct ActuatesAfter : codex::testing::KinematicSim {
+  using BasicKinematicSim::BasicKinematicSim;
+  int actuate_after = 1 << 30;
+  double mechanism_displacement() const { return commands < actuate_after ? 0.0 : 1e3; }
+};
+
+// Where the mechanism first passed its threshold is recorded with the stage (in stage 4, the move
+// or the goal), and the evaluation counts the early ones (before the press) by it.
+TEST(Executor, RecordsTheStageInWhichTheMechanismFirstPassedItsThreshold) {
+  Fixture f;
+  ActuatesAfter sim(f.hand, f.candidate.q, f.candidate.actuation_finger,
+                    f.config.task.d_act_object);
+  sim.reset(f.config.T_world_object_start, 1);
+  const auto clean = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+  EXPECT_TRUE(clean.measurements.actuation_stage.empty());
+  EXPECT_FALSE(clean.measurements.passed_threshold);
+  // Stage 4 starts where the close ends; its move takes the primitive's move time.
+  const double carry_start_s = clean.measurements.press_start_time_s - f.primitive.press_start_s();
+  const double move_end_s = carry_start_s + f.primitive.timing().move_s + 1e-9;
+  int counted = 0;
+  std::vector<codex::EpisodeResult> episodes;
+  for (std::size_t k = 1; k <= clean.targets.size(); k += 7) {
+    sim.reset(f.config.T_world_object_start, 1);
+    sim.actuate_after = sim.commands + static_cast<int>(k);  // the count runs on across resets
+    const auto r = codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task);
+    const codex::PrimitiveTarget& t = clean.targets[k - 1];
+    std::string want = codex::primitive_stage_name(t.stage);
+    if (t.stage == codex::PrimitiveStage::kMoveAndActuate)
+      want += t.time_s <= move_end_s ? ": the move" : ": at the goal";
+    ASSERT_TRUE(r.measurements.passed_threshold) << k;
+    EXPECT_EQ(r.measurements.actuation_stage, want) << k;
+    EXPECT_DOUBLE_EQ(r.measurements.actuation_time_s, t.time_s) << k;
+    counted += r.reward.early_actuation;
+    EXPECT_EQ(r.reward.early_actuation, t.time_s < r.measurements.press_start_time_s) << k;
+    episodes.push_back(r);
+  }
+  const auto s = codex::summarise(episodes);
+  int in_map = 0;
+  for (const auto& [stage, n] : s.early_actuation_stages) {
+    in_map += n;
+    EXPECT_NE(stage, "?");
+  }
+  EXPECT_EQ(in_map, counted);
+  EXPECT_GT(counted, 0);
+  EXPECT_GE(s.early_actuation_stages.size(), 3u);  // pre-contact, approach or close, the move
+}
+
 // A backend that plans its arm's motion: records the free motions it is asked to plan.
 struct RecordsFreeMotions : codex::testing::KinematicSim {
   using BasicKinematicSim::BasicKinematicSim;
@@ -448,8 +497,9 @@ TEST(Executor, MeasuresHowMuchOfTheMoveAndPressTheGraspHeld) {
     const auto c =
         codex::execute_primitive(sim, f.primitive, f.candidate, {}, f.config.task, credited);
     EXPECT_NEAR(c.reward.reward,
-                0.2 * 0.5 * (std::exp(-c.measurements.grasp_shift_during_close_m / 0.03) +
-                             c.measurements.held_fraction),
+                0.2 * 0.5 *
+                    (std::exp(-c.measurements.grasp_shift_during_close_m / 0.03) +
+                     c.measurements.held_fraction),
                 1e-12);
   }
 }

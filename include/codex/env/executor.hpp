@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <concepts>
+#include <limits>
 #include <optional>
 
 namespace codex {
@@ -68,12 +69,10 @@ struct EpisodeResult {
 // the backend advances to it: it tells an observer (a video recorder, a logger) which stage the
 // motion that follows belongs to. It must not command the backend.
 template <typename B, HandModel Hand, typename OnTarget>
-  requires std::invocable<OnTarget&, const PrimitiveTarget&>
-EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
-                                const BasicPrimitiveCandidate<Hand>& candidate,
-                                const BasicPrimitiveParameters<Hand>& params,
-                                const PrimitiveTask& task, const RewardParams& reward_params,
-                                OnTarget&& on_target) {
+requires std::invocable<OnTarget&, const PrimitiveTarget&> EpisodeResult execute_primitive(
+    B& backend, const BasicGraspMoveActuatePrimitive<Hand>& primitive,
+    const BasicPrimitiveCandidate<Hand>& candidate, const BasicPrimitiveParameters<Hand>& params,
+    const PrimitiveTask& task, const RewardParams& reward_params, OnTarget&& on_target) {
   static_assert(check_primitive_backend<B, Hand>());
   const Hand& hand = primitive.hand();
   validate(reward_params);
@@ -160,13 +159,18 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
         0.0, 0.0, {}, std::move(object_on_table));
     Pose object_at_close_start = m.T_world_object_start;
     bool closing = false;
-    // The first time the mechanism passes its threshold, in any stage: where the object was.
+    // The first time the mechanism passes its threshold, in any stage: where the object was, and
+    // when and in which stage (in stage 4, during the move or at the goal).
+    double move_end_s = std::numeric_limits<double>::infinity();
     const auto watch_threshold = [&](const PrimitiveTarget& t) {
       if (!m.passed_threshold &&
           backend.mechanism_displacement() >= reward_params.actuation_threshold) {
         m.passed_threshold = true;
         m.T_world_object_at_actuation = backend.object_pose();
         m.actuation_time_s = t.time_s;
+        m.actuation_stage = primitive_stage_name(t.stage);
+        if (t.stage == PrimitiveStage::kMoveAndActuate)
+          m.actuation_stage += t.time_s <= move_end_s ? ": the move" : ": at the goal";
       }
     };
     follow(stages, clock, [&](const PrimitiveTarget& t) {
@@ -174,8 +178,8 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
       if (t.stage == PrimitiveStage::kClose && !closing) {
         closing = true;
         object_at_close_start = backend.object_pose();
-        m.approach_shift_m = (object_at_close_start.translation() -
-                              m.T_world_object_start.translation()).norm();
+        m.approach_shift_m =
+            (object_at_close_start.translation() - m.T_world_object_start.translation()).norm();
       }
     });
     const Pose object_after_grasp = backend.object_pose(), palm_after_grasp = backend.palm_pose();
@@ -184,8 +188,9 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
     m.T_palm_object_after_grasp = inverse(palm_after_grasp) * object_after_grasp;
     m.grasp_centre_palm = grasp_centre_palm(hand, backend);
     m.press_start_time_s = clock + primitive.press_start_s();
-    const auto carry = primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
-                                       task.T_world_object_goal, task.p_act_object, task.d_act_object, clock);
+    const auto carry =
+        primitive.carry(candidate, params, object_after_grasp, palm_after_grasp,
+                        task.T_world_object_goal, task.p_act_object, task.d_act_object, clock);
     // How long the grasp held: the first target of stage 4 at which the object's in-hand shift
     // (the reward's drop measure) passed the drop threshold.
     const double carry_start_s = clock;
@@ -204,11 +209,11 @@ EpisodeResult execute_primitive(B& backend, const BasicGraspMoveActuatePrimitive
           b.T_frame_box = m.T_palm_object_after_grasp * b.T_frame_box;
           carried.push_back(b);
         }
-      const double move_end_s = carry_start_s + primitive.timing().move_s + 1e-9;
+      move_end_s = carry_start_s + primitive.timing().move_s + 1e-9;
       const auto in_move = [&](const PrimitiveTarget& t) { return t.time_s <= move_end_s; };
-      plan_free_motion(
-          carry, static_cast<std::size_t>(std::count_if(carry.begin(), carry.end(), in_move)),
-          carry_start_s, kCarryLiftM, std::move(carried), {});
+      plan_free_motion(carry,
+                       static_cast<std::size_t>(std::count_if(carry.begin(), carry.end(), in_move)),
+                       carry_start_s, kCarryLiftM, std::move(carried), {});
       follow(carry, clock, [&](const PrimitiveTarget& t) {
         watch_threshold(t);
         const Pose o = backend.object_pose();

@@ -141,6 +141,9 @@ struct EvaluationSummary {
   // The mechanism passed its threshold before the press began (pushed by another finger or a
   // collision): the function then fires wherever the tool happens to be.
   double early_actuation = 0;
+  // Those trials by where the mechanism passed it (EpisodeMeasurements::actuation_stage: "close",
+  // "move and actuate: the move", ...).
+  std::map<std::string, int> early_actuation_stages;
   // The in-hand slip from the end of closing to the end: median and 90th percentile.
   double slip_median_m = 0, slip_p90_m = 0, slip_median_rad = 0, slip_p90_rad = 0;
   double approach_shift_median_m = 0;  // how far the object was pushed before the close
@@ -152,8 +155,8 @@ struct EvaluationSummary {
 // first ':' (what kind of refusal; the rest names poses and joints, which differ every trial).
 inline std::string robot_fault_cause(const EpisodeMeasurements& m) {
   const std::string& d = m.robot_fault.detail;
-  const std::string head = d.empty() ? std::string(robot_fault_name(m.robot_fault.kind))
-                                     : d.substr(0, d.find(':'));
+  const std::string head =
+      d.empty() ? std::string(robot_fault_name(m.robot_fault.kind)) : d.substr(0, d.find(':'));
   return (m.robot_fault_stage.empty() ? std::string("?") : m.robot_fault_stage) + ": " + head;
 }
 
@@ -182,6 +185,10 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
     s.dropped += r.dropped;
     s.held += r.lifted && r.stable;
     s.early_actuation += r.early_actuation;
+    if (r.early_actuation)
+      ++s.early_actuation_stages[e.measurements.actuation_stage.empty()
+                                     ? std::string("?")
+                                     : e.measurements.actuation_stage];
     slip_m.push_back(r.slip_m);
     slip_rad.push_back(r.slip_rad);
     approach.push_back(e.measurements.approach_shift_m);
@@ -205,15 +212,17 @@ inline EvaluationSummary summarise(const std::vector<EpisodeResult>& episodes) {
 
 // The reset seed evaluate() gives trial i of its list: replaying trial i (to film it, say) means
 // resetting with the same start and this seed.
-inline std::uint64_t trial_reset_seed(std::size_t i) { return 1000 + static_cast<std::uint64_t>(i); }
+inline std::uint64_t trial_reset_seed(std::size_t i) {
+  return 1000 + static_cast<std::uint64_t>(i);
+}
 
 // A simulator factory: callable with no arguments, returning a simulator by value.
 template <typename F>
 concept SimulatorFactory = std::invocable<F&> && !std::is_void_v<std::invoke_result_t<F&>>;
 
 // Runs every trial on num_threads threads, one simulator each (trial i resets its simulator with
-// seed trial_reset_seed(i)); results in trial order, independent of the thread count. on_done(n) is called
-// (serialised) after each trial with the number done so far.
+// seed trial_reset_seed(i)); results in trial order, independent of the thread count. on_done(n) is
+// called (serialised) after each trial with the number done so far.
 template <SimulatorFactory MakeSimulator, HandModel Hand>
 std::vector<EpisodeResult> evaluate(MakeSimulator&& make_simulator,
                                     const BasicGraspMoveActuatePrimitive<Hand>& primitive,
@@ -226,8 +235,8 @@ std::vector<EpisodeResult> evaluate(MakeSimulator&& make_simulator,
                 "evaluate(): the factory's simulator is not a codex Simulator for this hand");
   for (const auto& t : trials)
     if (t.candidate >= candidates.size())
-      throw Error("evaluate: a trial asks for candidate " + std::to_string(t.candidate) +
-                  " of " + std::to_string(candidates.size()));
+      throw Error("evaluate: a trial asks for candidate " + std::to_string(t.candidate) + " of " +
+                  std::to_string(candidates.size()));
   std::vector<EpisodeResult> out(trials.size());
   std::atomic<int> done{0};
   std::mutex progress_mutex;
@@ -270,9 +279,9 @@ inline std::vector<EvaluationSummary> summarise_per_candidate(
                 " candidates");
   std::vector<EvaluationSummary> out;
   for (std::size_t c = 0; c < n_candidates; ++c)
-    out.push_back(summarise(std::vector<EpisodeResult>(
-        episodes.begin() + static_cast<long>(c * n),
-        episodes.begin() + static_cast<long>((c + 1) * n))));
+    out.push_back(
+        summarise(std::vector<EpisodeResult>(episodes.begin() + static_cast<long>(c * n),
+                                             episodes.begin() + static_cast<long>((c + 1) * n))));
   return out;
 }
 
@@ -360,13 +369,13 @@ struct CandidateChoice {
 // `policy` is a TrialPolicy or any callable policy(candidate, start) -> action (a template, so
 // that a braced list of actions picks the overload below).
 template <SimulatorFactory MakeSimulator, HandModel Hand, typename Policy>
-  requires std::is_invocable_r_v<Eigen::VectorXd, const Policy&, std::size_t, const Pose&>
-CandidateChoice choose_candidate(MakeSimulator&& make_simulator,
-                                 const BasicFunctionalTask<Hand>& task,
-                                 const BasicGraspMoveActuatePrimitive<Hand>& primitive,
-                                 const std::vector<BasicPrimitiveCandidate<Hand>>& candidates,
-                                 const Policy& policy, const Pose& T_goal,
-                                 int validation_starts, std::uint64_t seed, int num_threads) {
+requires std::is_invocable_r_v<Eigen::VectorXd, const Policy&, std::size_t, const Pose&>
+    CandidateChoice choose_candidate(MakeSimulator&& make_simulator,
+                                     const BasicFunctionalTask<Hand>& task,
+                                     const BasicGraspMoveActuatePrimitive<Hand>& primitive,
+                                     const std::vector<BasicPrimitiveCandidate<Hand>>& candidates,
+                                     const Policy& policy, const Pose& T_goal,
+                                     int validation_starts, std::uint64_t seed, int num_threads) {
   if (candidates.empty()) throw Error("choose_candidate: no candidates");
   if constexpr (std::is_same_v<Policy, TrialPolicy>)
     if (!policy) throw Error("choose_candidate: no policy");
@@ -377,8 +386,8 @@ CandidateChoice choose_candidate(MakeSimulator&& make_simulator,
   std::vector<BasicTrial<Hand>> trials;
   for (std::size_t c = 0; c < candidates.size(); ++c)
     for (const Pose& s : starts) trials.push_back({s, c, policy(c, s)});
-  const auto episodes = evaluate(make_simulator, task, primitive, candidates, T_goal, trials,
-                                 num_threads);
+  const auto episodes =
+      evaluate(make_simulator, task, primitive, candidates, T_goal, trials, num_threads);
   CandidateChoice out;
   out.validation = summarise_per_candidate(episodes, candidates.size());
   out.chosen = best_candidate(out.validation);

@@ -100,6 +100,9 @@ struct EpisodeMeasurements {
   // When it did (s since the primitive's start; 0 if never), and when the press began: a crossing
   // before the press is an early actuation (another finger or a collision pushed the mechanism).
   double actuation_time_s = 0, press_start_time_s = 0;
+  // Where in the primitive it did (empty if never): the stage's name (primitive_stage_name), and
+  // in stage 4 whether during the move ("move and actuate: the move") or after it, at the goal.
+  std::string actuation_stage;
   // How far the object was pushed before the fingers closed (start to end of stage 2, m).
   double approach_shift_m = 0;
   // The fraction of stage 4 (move and press) before the object's in-hand shift first exceeded the
@@ -184,9 +187,8 @@ inline void validate(const RewardParams& p) {
 inline double dropped_episode_reward(const EpisodeMeasurements& m, const RewardParams& p) {
   if (p.drop_credit <= 0) return 0.0;
   const double closing = std::exp(-m.grasp_shift_during_close_m / p.drop_shift_m);
-  const double held = m.grasp_shift_during_close_m > p.drop_shift_m
-                          ? 0.0
-                          : std::clamp(m.held_fraction, 0.0, 1.0);
+  const double held =
+      m.grasp_shift_during_close_m > p.drop_shift_m ? 0.0 : std::clamp(m.held_fraction, 0.0, 1.0);
   return p.drop_credit * 0.5 * (closing + held);
 }
 
@@ -201,7 +203,7 @@ struct RewardBreakdown {
   // In-hand slip from the end of closing to the end: the translation at the grasp centre (the
   // object's origin if it was not measured) and the rotation.
   double slip_m = 0, slip_rad = 0;
-  FunctionalCheck function;         // at actuation (or the end), when RewardParams::function is set
+  FunctionalCheck function;  // at actuation (or the end), when RewardParams::function is set
   double reward = 0;
 };
 
@@ -252,8 +254,8 @@ inline RewardBreakdown primitive_reward(const EpisodeMeasurements& m, const Rewa
               to_goal.angle <= p.goal_angle_tolerance_rad;
   r.actuated = m.mechanism_displacement >= p.actuation_threshold;
   if (p.function.enabled) {
-    r.function = check_function(p.function, m.passed_threshold ? m.T_world_object_at_actuation
-                                                                : m.T_world_object_end);
+    r.function = check_function(
+        p.function, m.passed_threshold ? m.T_world_object_at_actuation : m.T_world_object_end);
     r.correct_movement = r.function.achieved;
   } else {
     r.correct_movement = r.at_goal;

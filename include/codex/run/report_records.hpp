@@ -35,6 +35,14 @@ inline Json failures_json(const EvaluationSummary& s) {
   return j;
 }
 
+// The early actuations by where the mechanism passed its threshold
+// (EvaluationSummary::early_actuation_stages).
+inline Json early_actuation_stages_json(const EvaluationSummary& s) {
+  Json j = Json::object();
+  for (const auto& [stage, n] : s.early_actuation_stages) j[stage] = n;
+  return j;
+}
+
 // The robot-fault failures by stage and kind (EvaluationSummary::robot_fault_causes).
 inline Json robot_fault_causes_json(const EvaluationSummary& s) {
   Json j = Json::object();
@@ -71,7 +79,8 @@ inline Json summary_json(const EvaluationSummary& s) {
           {"lifted", s.lifted},
           {"dropped", s.dropped},
           {"failures", failures_json(s)},
-          {"robot_fault_causes", robot_fault_causes_json(s)}};
+          {"robot_fault_causes", robot_fault_causes_json(s)},
+          {"early_actuation_stages", early_actuation_stages_json(s)}};
 }
 
 // The paper's Q3 comparison: the policy's grasp stability and actuation success minus the average

@@ -314,6 +314,12 @@ inline std::string failures_sentence(const ReportSetup& setup, const TaskReport&
   for (const auto& [cause, n] : out.policy.robot_fault_causes)
     causes += (causes.empty() ? " " : "; ") + std::to_string(n) + " in " + cause;
   if (!causes.empty()) s += " The policy's robot faults by stage:" + causes + ".";
+  // Where the policy's early actuations fired (the mechanism past its threshold before the press).
+  std::string early;
+  for (const auto& [stage, n] : out.policy.early_actuation_stages)
+    early += (early.empty() ? " " : "; ") + std::to_string(n) + " in " + stage;
+  if (!early.empty())
+    s += " The policy's early actuations (before the press) by stage:" + early + ".";
   return s;
 }
 
