@@ -213,31 +213,85 @@ std::size_t grasp_for_start(const FunctionalTask& task, const franka_leap::Robot
 }
 #endif
 
-}  // namespace
-
-int main(int argc, char** argv) {
+// The command line, checked (a bad argument exits 2 with the usage).
+struct Arguments {
   std::string task_file, run_dir, device = "/dev/ttyUSB0", robot_ip, log_file;
   std::optional<long long> candidate_index;
   int baud = 4000000, goal_current = 350;
   bool dry_run = false;
   std::optional<Vector3> base;
-  std::optional<std::vector<double>> object;
-  std::optional<std::vector<double>> base_arg;
+  std::optional<std::vector<double>> object;  // x, y, z, yaw in degrees
+};
+
+Arguments parse_arguments(int argc, char** argv) {
+  Arguments a;
+  std::optional<std::vector<double>> base;
   io::CommandLine cli;
-  cli.text("--task", task_file)
-      .text("--run", run_dir)
-      .integer("--candidate", candidate_index, 0, 1 << 20)
-      .flag("--dry-run", dry_run)
-      .text("--hand-device", device)
-      .integer("--baud", baud, 9600, 10'500'000)
-      .integer("--goal-current", goal_current, 1, 550)
-      .text("--robot-ip", robot_ip)
-      .numbers("--base", base_arg, 3)
-      .numbers("--object", object, 4)
-      .text("--log", log_file);
+  cli.text("--task", a.task_file)
+      .text("--run", a.run_dir)
+      .integer("--candidate", a.candidate_index, 0, 1 << 20)
+      .flag("--dry-run", a.dry_run)
+      .text("--hand-device", a.device)
+      .integer("--baud", a.baud, 9600, 10'500'000)
+      .integer("--goal-current", a.goal_current, 1, 550)
+      .text("--robot-ip", a.robot_ip)
+      .numbers("--base", base, 3)
+      .numbers("--object", a.object, 4)
+      .text("--log", a.log_file);
   io::parse_or_exit(cli, argc, argv, "codex-run-policy", kUsage);
-  if (base_arg) base = Vector3((*base_arg)[0], (*base_arg)[1], (*base_arg)[2]);
-  if (task_file.empty() || run_dir.empty()) usage("--task and --run are required");
+  if (base) a.base = Vector3((*base)[0], (*base)[1], (*base)[2]);
+  if (a.task_file.empty() || a.run_dir.empty()) usage("--task and --run are required");
+  return a;
+}
+
+// Where the commands are logged: standard output, or --log's file, which never replaces an input
+// of the run, nor anything but a regular file.
+std::ostream* open_log(const Arguments& a, std::ofstream& file) {
+  if (a.log_file.empty()) return &std::cout;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto status = fs::status(a.log_file, ec);
+  if (fs::exists(status) && !fs::is_regular_file(status))
+    throw Error("--log '" + a.log_file + "': it is " + codex::detail::file_kind(status) +
+                ", not a regular file");
+  if (fs::exists(status))
+    for (const fs::path& input :
+         {fs::path(a.task_file), fs::path(a.run_dir) / "goal.json",
+          fs::path(a.run_dir) / "candidates.json", fs::path(a.run_dir) / "policy.json"})
+      if (fs::exists(input) && fs::equivalent(input, a.log_file, ec))
+        throw Error("--log '" + a.log_file + "' is an input of the run (" + input.string() +
+                    "); log somewhere else");
+  file.open(a.log_file);
+  if (!file) throw Error("cannot write '" + a.log_file + "': " + std::strerror(errno));
+  return &file;
+}
+
+// The action the robot runs: the policy's for where the object is, seen from the arm's base
+// (policy_observation), or the run's fixed one (an older run, or the zero action it tested).
+Eigen::VectorXd action_for(const ValidatedRun& run, const franka_leap::RobotOptions& options,
+                           const Pose& T_object, bool measured) {
+  if (!run.network) return run.action;
+  const Eigen::VectorXd action = run.network->act_one(
+      policy_observation(run.candidate, inverse(options.ik.T_world_base) * T_object));
+  std::cerr << "codex-run-policy: the policy's action for the object at "
+            << codex::detail::format_value(Vector3(T_object.translation()))
+            << (measured ? " (--object)" : " (the task's nominal start)") << "\n";
+  const double offset =
+      (options.ik.T_world_base.translation() - run.T_world_robot_base_trained.translation()).norm();
+  if (offset > 0.01)
+    std::cerr << "codex-run-policy: warning: the arm's base is "
+              << codex::detail::format_value(offset)
+              << " m from where the policy was trained to see it from; where the object "
+                 "stands relative to the arm is then outside what it was trained on\n";
+  return action;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Arguments args = parse_arguments(argc, argv);
+  const auto& [task_file, run_dir, device, robot_ip, log_file, candidate_index, baud, goal_current,
+               dry_run, base, object] = args;
   try {
     const FunctionalTask task = io::load_functional_task(task_file);
     ValidatedRun run_files = load_run(task, run_dir, candidate_index);
@@ -250,26 +304,7 @@ int main(int argc, char** argv) {
           Vector3((*object)[0], (*object)[1], (*object)[2]));
 
     std::ofstream log_stream;
-    std::ostream* log = &std::cout;
-    if (!log_file.empty()) {
-      // The log never replaces an input of the run, nor anything but a regular file.
-      namespace fs = std::filesystem;
-      std::error_code ec;
-      const auto status = fs::status(log_file, ec);
-      if (fs::exists(status) && !fs::is_regular_file(status))
-        throw Error("--log '" + log_file + "': it is " + codex::detail::file_kind(status) +
-                    ", not a regular file");
-      if (fs::exists(status))
-        for (const fs::path& input :
-             {fs::path(task_file), fs::path(run_dir) / "goal.json",
-              fs::path(run_dir) / "candidates.json", fs::path(run_dir) / "policy.json"})
-          if (fs::exists(input) && fs::equivalent(input, log_file, ec))
-            throw Error("--log '" + log_file + "' is an input of the run (" + input.string() +
-                        "); log somewhere else");
-      log_stream.open(log_file);
-      if (!log_stream) throw Error("cannot write '" + log_file + "': " + std::strerror(errno));
-      log = &log_stream;
-    }
+    std::ostream* log = open_log(args, log_stream);
     // Every line of the log reached it, or the run says it did not.
     const auto check_log = [&](int rc) {
       if (log_stream.is_open()) {
@@ -304,24 +339,7 @@ int main(int argc, char** argv) {
 #endif
     }
     const PrimitiveCandidate& candidate = run_files.candidate;
-    // A policy that observes the start acts on where the object is, seen from the arm's base
-    // (policy_observation); an older run's policy has one action per candidate.
-    Eigen::VectorXd action = run_files.action;
-    if (run_files.network) {
-      action = run_files.network->act_one(
-          policy_observation(candidate, inverse(options.ik.T_world_base) * T_object));
-      std::cerr << "codex-run-policy: the policy's action for the object at "
-                << codex::detail::format_value(Vector3(T_object.translation()))
-                << (object ? " (--object)" : " (the task's nominal start)") << "\n";
-      const double offset = (options.ik.T_world_base.translation() -
-                             run_files.T_world_robot_base_trained.translation())
-                                .norm();
-      if (offset > 0.01)
-        std::cerr << "codex-run-policy: warning: the arm's base is "
-                  << codex::detail::format_value(offset)
-                  << " m from where the policy was trained to see it from; where the object "
-                     "stands relative to the arm is then outside what it was trained on\n";
-    }
+    const Eigen::VectorXd action = action_for(run_files, options, T_object, object.has_value());
     // Nothing is connected until the object's poses pass (above), and the hand is not started
     // nor the arm sent a target until the preflight from the arm's measured joints has passed.
 
