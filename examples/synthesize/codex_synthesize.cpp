@@ -59,11 +59,18 @@ constexpr const char* kUsage =
   codex::io::exit_with_usage("codex-synthesize", message, kUsage);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  std::string object_arg, out_path;
+// The command line, checked (a bad argument exits 2 with the usage).
+struct Arguments {
+  std::string object, out;  // --object's text; --out's file (empty: standard output)
   codex::run::SynthesisRequest request;
+  codex::ObjectSpec spec;  // --object, parsed
+};
+
+Arguments parse_arguments(int argc, char** argv) {
+  Arguments a;
+  std::string& object_arg = a.object;
+  std::string& out_path = a.out;
+  codex::run::SynthesisRequest& request = a.request;
   auto& p_act = request.p_act;
   auto& d_act = request.d_act;
   auto& options = request.options;
@@ -125,6 +132,17 @@ int main(int argc, char** argv) {
   } catch (const codex::Error& e) {
     usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
   }
+  a.spec = spec;
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Arguments args = parse_arguments(argc, argv);
+  const codex::ObjectSpec& spec = args.spec;
+  const codex::run::SynthesisRequest& request = args.request;
+  const std::string& out_path = args.out;
   try {
     const Json json =
         codex::run::synthesize_json(spec, request, [](const codex::SynthesisProgress& p) {
