@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
       for (const auto& [key, n] : counts) std::printf("  %3d  %s\n", n, key.c_str());
     }
   } catch (const std::exception& e) {
-    std::cerr << "arm_reach_diagnosis: " << e.what() << "\n";
+    std::cerr << "arm_reach_diagnosis: " << message_for_program(e) << "\n";
     return 1;
   }
 }

@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
     std::printf("all candidates\n");
     for (SceneRobot robot : robots) totals[robot].print(scene_robot_name(robot));
   } catch (const std::exception& e) {
-    std::cerr << "drop_diagnosis: " << e.what() << "\n";
+    std::cerr << "drop_diagnosis: " << message_for_program(e) << "\n";
     return 1;
   }
 }

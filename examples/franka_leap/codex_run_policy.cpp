@@ -383,7 +383,7 @@ int main(int argc, char** argv) {
     franka_leap::DryRunArm arm(q_ready, log);
     return check_log(with_hand(arm));
   } catch (const std::exception& e) {
-    std::cerr << "codex-run-policy: " << e.what() << "\n";
+    std::cerr << "codex-run-policy: " << message_for_program(e) << "\n";
     return 1;
   }
 }

@@ -195,7 +195,7 @@ int main(int argc, char** argv) {
          << ", \"mu\": " << json_number(options.model.mu) << "}";
     std::cout << json.str() << std::endl;
   } catch (const codex::Error& e) {
-    std::cerr << "codex-grasp-metrics: " << e.what() << "\n";
+    std::cerr << "codex-grasp-metrics: " << codex::message_for_program(e) << "\n";
     return 1;
   }
   return 0;

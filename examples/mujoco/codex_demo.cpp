@@ -182,7 +182,7 @@ Pose vlm_goal(TaskRun& r, const std::filesystem::path& goal_file) {
   s.seed = r.o.run.seed;
   s.cem_covariance_momentum = r.o.run.cem_covariance_momentum;
   s.cancel = &g_interrupted;  // Ctrl-C aborts the requests in flight
-  return vlm::run_vlm_goal_stage(r.model, r.spec, r.task_record, s, goal_file);
+  return vlm::run_vlm_goal_stage(r.model, r.spec, r.task_record, s, goal_file, r.observe());
 #else
   (void)r;
   (void)goal_file;
@@ -357,7 +357,8 @@ int main(int argc, char** argv) {
     try {
       return run_training_worker(o);
     } catch (const std::exception& e) {
-      std::cerr << "codex-demo (rank " << g_ranks->rank() << "): " << e.what() << "\n";
+      std::cerr << "codex-demo (rank " << g_ranks->rank() << "): " << message_for_program(e)
+                << "\n";
 #ifdef CODEX_HAS_MPI
       mpi.abort(1);  // rank 0 would wait for this rank forever
 #endif
@@ -384,7 +385,7 @@ int main(int argc, char** argv) {
       std::cout << (o.out / reports[0].name / "report.md").string() << "\n";
     }
   } catch (const std::exception& e) {
-    std::cerr << "codex-demo: " << e.what() << "\n";
+    std::cerr << "codex-demo: " << message_for_program(e) << "\n";
 #ifdef CODEX_HAS_MPI
     if (g_ranks->distributed()) mpi.abort(1);  // the other ranks would wait for rank 0 forever
 #endif

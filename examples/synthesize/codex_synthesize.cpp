@@ -122,7 +122,7 @@ Arguments parse_arguments(int argc, char** argv) {
   try {
     codex::run::validate_synthesis_request(request);  // the fingers' names, for the named hand
   } catch (const codex::Error& e) {
-    usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
+    usage(std::string(codex::message_for_program(e)));
   }
   if (!out_path.empty() && std::filesystem::is_directory(out_path))
     usage("--out '" + out_path + "' is a directory; give a file name");
@@ -130,7 +130,7 @@ Arguments parse_arguments(int argc, char** argv) {
   try {
     spec = codex::parse_object_spec(object_arg);
   } catch (const codex::Error& e) {
-    usage(std::string(e.what()).substr(7));  // without the "codex: " prefix
+    usage(std::string(codex::message_for_program(e)));
   }
   a.spec = spec;
   return a;
@@ -160,7 +160,7 @@ int main(int argc, char** argv) {
       return 3;
     }
   } catch (const codex::Error& e) {
-    std::cerr << "codex-synthesize: " << e.what() << "\n";
+    std::cerr << "codex-synthesize: " << codex::message_for_program(e) << "\n";
     return 1;
   }
   return 0;

@@ -132,12 +132,13 @@ inline Json vlm_goal_record(const SearchResult<Pose>& result, const Pose& T_goal
 
 }  // namespace detail
 
-// The goal pose of `task` in `model`'s scene, written to goal_file. An interrupted search saves
-// nothing; with no pose scored validly the goal is the search's anchor (goal.json says so), which
-// must not put the object into the table either.
+// The goal pose of `task` in `model`'s scene, written to goal_file; warnings go to `observe`. An
+// interrupted search saves nothing; with no pose scored validly the goal is the search's anchor
+// (goal.json says so), which must not put the object into the table either.
 inline Pose run_vlm_goal_stage(std::shared_ptr<const mujoco::MujocoModel> model,
                                const mujoco::TaskSpec& task, const Json& task_record,
-                               const VlmGoalSettings& s, const std::filesystem::path& goal_file) {
+                               const VlmGoalSettings& s, const std::filesystem::path& goal_file,
+                               run::RunObserver& observe) {
   const auto t0 = std::chrono::steady_clock::now();
   ChatClient client(detail::vlm_chat_options(s));
   detail::require_reachable(client);
@@ -154,8 +155,7 @@ inline Pose run_vlm_goal_stage(std::shared_ptr<const mujoco::MujocoModel> model,
   if (!result.found_valid) {
     if (const auto why = detail::below_table(geometry, T_goal))
       throw Error("the VLM scored no pose validly and the anchor pose is unusable: " + *why);
-    std::cerr << "codex-demo: WARNING: the VLM scored no pose validly (see goal.json); the goal "
-                 "is the anchor pose\n";
+    observe.warning("the VLM scored no pose validly (see goal.json); the goal is the anchor pose");
   }
   run::write_json_file(goal_file, detail::vlm_goal_record(result, T_goal, task_record, s, client,
                                                           run::seconds_since(t0)));

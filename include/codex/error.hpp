@@ -20,6 +20,14 @@ class Error : public std::runtime_error {
   explicit Error(const std::string& message) : std::runtime_error("codex: " + message) {}
 };
 
+// What a program prints after its own name ("codex-demo: ..."): the exception's message without
+// codex::Error's "codex: ", which would name the library a second time.
+inline std::string_view message_for_program(const std::exception& e) {
+  std::string_view m = e.what();
+  if (dynamic_cast<const Error*>(&e) && m.rfind("codex: ", 0) == 0) m.remove_prefix(7);
+  return m;
+}
+
 namespace detail {
 
 // Values in messages: exactly (17 significant digits) unless a precision is asked, as for a
