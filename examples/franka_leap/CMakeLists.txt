@@ -81,6 +81,9 @@ if(nlohmann_json_FOUND)
                   TASK ${tasks}/glue_wood.json)
     codex_bad_run(edited_task 1 "the task file changed after this run was made"
                   TASK_PATH start/yaw_deg TASK_VALUE "7")
+    # A folder holding the files of two runs (the goal of one, the policy of another).
+    codex_bad_run(files_of_two_runs 1 "goal.json' was written by run 00000000deadbeef.*candidates.json' by run [0-9a-f]+ \\(seed [0-9]+\\): the folder mixes the files of two runs"
+                  FILE goal.json JSON_PATH task/run_id VALUE "\"00000000deadbeef\"")
     codex_bad_run(candidate_negative 2 "--candidate must be in \\[0,"
                   ARGS --task @TASK@ --run @RUN@ --dry-run --candidate -1)
     codex_bad_run(candidate_huge 2 "--candidate needs an integer in \\[0,"

@@ -151,6 +151,7 @@ ValidatedRun load_run(const FunctionalTask& task, const std::filesystem::path& d
       policy_file(dir / "policy.json");
   for (const auto* f : {&goal_file, &cand_file, &policy_file})
     run::check_run_provenance(*f, expected);
+  run::check_one_run({&goal_file, &cand_file, &policy_file});
   ValidatedRun out;
   out.T_goal = run::read_goal_file(goal_file).T_world_object_goal;
   const auto candidates = run::read_candidates_file(cand_file, hand).candidates;

@@ -29,7 +29,15 @@ if(TARGET codex::video)
   target_link_libraries(codex_mujoco INTERFACE codex::video)
 endif()
 
-add_executable(codex-demo codex_demo.cpp)
+# The commit codex-demo was built from, for report.json: a one-line source CMake rewrites at every
+# build when the commit (or whether tracked files differ from it) changed.
+set(codex_source_commit_cpp ${CMAKE_CURRENT_BINARY_DIR}/codex_source_commit.cpp)
+add_custom_target(codex_source_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${codex_source_commit_cpp}
+          -P ${PROJECT_SOURCE_DIR}/cmake/CodexSourceCommit.cmake
+  BYPRODUCTS ${codex_source_commit_cpp} VERBATIM)
+add_executable(codex-demo codex_demo.cpp ${codex_source_commit_cpp})
+add_dependencies(codex-demo codex_source_commit)
 target_link_libraries(codex-demo PRIVATE codex::mujoco codex::synthesis_instances codex_project_warnings)
 # Multi-process training under mpirun when MPI is found.
 if(TARGET codex::mpi)
@@ -115,6 +123,15 @@ if(CODEX_BUILD_TESTS)
                          LABELS "examples" FIXTURES_REQUIRED codex_demo_output
                          RESOURCE_LOCK codex_demo_smoke_folder)
   endif()
+  # Another task's run candidates, given with --candidates FILE, are refused by the task they record.
+  add_test(NAME examples.mujoco.demo_refuses_candidates_of_another_task
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:codex-demo> -DINPUT=
+            "-DARGS=--task;glue_wood;--candidates;${CMAKE_CURRENT_BINARY_DIR}/demo_smoke/spray_plant/candidates.json;--budget;16;--trials;2;--no-render;--out;${CMAKE_CURRENT_BINARY_DIR}/demo_other_task"
+            "-DEXPECT_ERR=spray_plant/candidates.json': field 'task.name' is 'spray_plant': .*another task than 'glue_wood'"
+            -DEXPECT_RC=1
+            -P ${PROJECT_SOURCE_DIR}/examples/grasp_metrics/run_cli_test.cmake)
+  set_tests_properties(examples.mujoco.demo_refuses_candidates_of_another_task PROPERTIES
+                       LABELS "examples" FIXTURES_REQUIRED codex_demo_output)
   if(TARGET codex-synthesize)
     add_test(NAME examples.mujoco.demo_given_candidates
       COMMAND ${CMAKE_COMMAND} -DSYNTHESIZE=$<TARGET_FILE:codex-synthesize>

@@ -20,6 +20,7 @@
 // defaults while training to the machine's cores divided among the ranks on it.
 #include "pipeline.hpp"
 #include "run_renders.hpp"
+#include "source_commit.hpp"
 #ifdef CODEX_DEMO_HAS_VLM
 #include "vlm_goal_stage.hpp"
 #endif
@@ -101,7 +102,9 @@ constexpr const char* kUsage =
     "                    codex (codex's SQP with step regularisation on l* smoothed by 3e-3,\n"
     "                    about 4x faster per candidate; benchmarks/README.md)\n"
     "  --resume          reuse the goal, candidates and checkpoint of DIR/<task>/ when they were\n"
-    "                    made for this version of the task file (otherwise they are recomputed)\n"
+    "                    made by one run, for this version of the task file, robot and seed;\n"
+    "                    otherwise they are recomputed, which over a trained policy needs\n"
+    "                    --overwrite (refused, and nothing changed, without it)\n"
     "  --overwrite       start afresh in DIR/<task>/ even when it holds a trained policy (without\n"
     "                    it, or --resume, such a folder is refused and left as it is)\n"
     "  --no-render       no rendering at all: no PNG renders, training plot or videos\n"
@@ -196,13 +199,15 @@ TaskRun start_task_run(const Options& o, const std::filesystem::path& task_file)
   r.dir = o.out / task.name;
   run::open_run_folder(r, o.overwrite);
   r.threads = o.threads > 0 ? o.threads : default_thread_count();
+  r.settings.code_commit = describe(source_commit());
   std::cerr << "codex-demo: task " << task.name << " (" << task.description << ")\n"
             << "  output in " << r.dir.string() << ", " << r.threads << " threads, seed "
-            << o.run.seed << "\n";
+            << o.run.seed << ", code " << r.settings.code_commit << "\n";
+  // Before anything is written: a resume that cannot continue over a trained policy stops here.
+  run::record_run_identity(r, task_file, scene_robot_name(o.robot));
   const std::string xml = scene_mjcf(r.hand, task, o.robot);
   write_file_atomically(r.dir / "scene.xml", xml);
   r.set_model(MujocoModel::from_string(xml, task.mechanism.joint_name));
-  run::record_run_identity(r, task_file, scene_robot_name(o.robot));
   return r;
 }
 

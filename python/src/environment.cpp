@@ -53,8 +53,10 @@ class PythonPrimitiveEnv {
       py::gil_scoped_release release;
       T_goal_ = search_goal_pose(task_, gs).T_world_object_goal;
     } else if (py::isinstance<py::str>(goal) || py::hasattr(goal, "__fspath__")) {
-      T_goal_ = run::read_goal_file(std::filesystem::path(py::str(goal).cast<std::string>()))
-                    .T_world_object_goal;
+      // A run's goal.json records its task: another task's (or version's) is refused.
+      const run::RunFileReader file(std::filesystem::path(py::str(goal).cast<std::string>()));
+      run::check_recorded_task(file, {task_.name, task_.fingerprint});
+      T_goal_ = run::read_goal_file(file).T_world_object_goal;
     } else {
       T_goal_ = pose_from_array(goal, "goal");
     }
@@ -88,11 +90,9 @@ class PythonPrimitiveEnv {
         kept.push_back(to_primitive_candidate(selection.grasps[k]));
       cands = with_squeeze(task_, *primitive_, std::move(kept));
     } else {
-      cands = with_squeeze(
-          task_, *primitive_,
-          run::read_candidates_file(std::filesystem::path(py::str(candidates).cast<std::string>()),
-                                   hand_)
-              .candidates);
+      const run::RunFileReader file(std::filesystem::path(py::str(candidates).cast<std::string>()));
+      run::check_recorded_task(file, {task_.name, task_.fingerprint});
+      cands = with_squeeze(task_, *primitive_, run::read_candidates_file(file, hand_).candidates);
     }
     candidates_ = cands;
     PrimitiveEnvConfig ec = make_env_config(task_, T_goal_, threads);

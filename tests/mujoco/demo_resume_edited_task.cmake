@@ -1,20 +1,59 @@
 cmake_minimum_required(VERSION 3.20)
-# --resume after the task file changed: the run says it is not resuming, naming the fingerprints,
-# and recomputes (it reuses neither the goal, the candidates nor the checkpoint).
+# --resume after the task file changed, over a folder holding a trained policy: refused, naming the
+# fingerprints, with every file of the run left as it was (a failed resume never replaces a good
+# run); with --overwrite the run says it is not resuming and recomputes (it reuses neither the
+# goal, the candidates nor the checkpoint), every file it writes carries one new run id, and
+# report.json the code's commit.
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}/out")
 file(COPY "${SMOKE_RUN}" DESTINATION "${WORK_DIR}/out")
+get_filename_component(run_name "${SMOKE_RUN}" NAME)
+set(run "${WORK_DIR}/out/${run_name}")
 file(READ "${TASK}" text)
 string(JSON text SET "${text}" start yaw_deg 3)
 file(WRITE "${WORK_DIR}/spray_plant.json" "${text}")
-execute_process(COMMAND ${DEMO} --task ${WORK_DIR}/spray_plant.json --resume --budget 32 --trials 2
-                        --envs 4 --candidates 2 --no-render --out ${WORK_DIR}/out
+set(files goal.json candidates.json policy.json checkpoint.bin report.json)
+foreach(f ${files})
+  file(SHA256 "${run}/${f}" before_${f})
+endforeach()
+set(args --task ${WORK_DIR}/spray_plant.json --resume --budget 32 --trials 2 --envs 4
+         --candidates 2 --no-render --out ${WORK_DIR}/out)
+execute_process(COMMAND ${DEMO} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0 OR NOT err MATCHES "cannot resume: .*the task file changed.*holds a trained policy.*--overwrite.*nothing was changed")
+  message(FATAL_ERROR "a resume over a trained policy of another task version was not refused (${rc}):\n${err}")
+endif()
+foreach(f ${files})
+  file(SHA256 "${run}/${f}" after)
+  if(NOT after STREQUAL before_${f})
+    message(FATAL_ERROR "the refused resume changed ${f}")
+  endif()
+endforeach()
+execute_process(COMMAND ${DEMO} ${args} --overwrite
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "codex-demo failed (${rc}):\n${err}")
+  message(FATAL_ERROR "codex-demo --overwrite failed (${rc}):\n${err}")
 endif()
 if(NOT err MATCHES "not resuming: .*the task file changed" OR err MATCHES "reused" OR
    err MATCHES "resumed from")
   message(FATAL_ERROR "an edited task was resumed, or not said:\n${err}")
 endif()
-message(STATUS "ok: recomputed after the edit")
+set(ids "")
+foreach(f goal.json candidates.json policy.json training.json)
+  file(READ "${run}/${f}" json)
+  string(JSON id GET "${json}" task run_id)
+  list(APPEND ids "${id}")
+endforeach()
+list(REMOVE_DUPLICATES ids)
+list(LENGTH ids n)
+file(READ "${SMOKE_RUN}/goal.json" json)
+string(JSON old_id GET "${json}" task run_id)
+if(NOT n EQUAL 1 OR ids STREQUAL old_id)
+  message(FATAL_ERROR "the recomputed run's files carry run ids '${ids}' (the old run's: ${old_id})")
+endif()
+# report.json says which code made the run: the build's git commit (or "unknown" outside a checkout).
+file(READ "${run}/report.json" json)
+string(JSON code GET "${json}" code_commit)
+if(NOT code MATCHES "^([0-9a-f]+( \\(modified\\))?|unknown)$")
+  message(FATAL_ERROR "report.json's code_commit is '${code}'")
+endif()
+message(STATUS "ok: refused without --overwrite, recomputed with it under run ${ids}")

@@ -1,13 +1,15 @@
 cmake_minimum_required(VERSION 3.20)
 # --resume with another --synthesis-solver than the run's candidates were made with: the run says
-# it is not resuming, naming the solver, and synthesises with the one asked for (candidates.json
-# says which); resumed again with that solver, it reuses them.
+# it is not resuming, naming the solver, and (with --overwrite, since the folder holds a trained
+# policy) synthesises with the one asked for (candidates.json says which); resumed again with that
+# solver, it reuses them.
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}/out")
 file(COPY "${SMOKE_RUN}" DESTINATION "${WORK_DIR}/out")
 set(args --task spray_plant --resume --budget 16 --trials 2 --envs 4 --candidates 2 --no-render
          --synthesis-solver codex --out ${WORK_DIR}/out)
-execute_process(COMMAND ${DEMO} ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+execute_process(COMMAND ${DEMO} ${args} --overwrite
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "codex-demo failed (${rc}):\n${err}")
 endif()

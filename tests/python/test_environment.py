@@ -1,4 +1,6 @@
 """codex.mujoco.PrimitiveEnv: the Gymnasium-style contract of the primitive environment."""
+import json
+
 import numpy as np
 import pytest
 
@@ -58,6 +60,16 @@ def test_bad_actions_are_refused(env):
 def test_step_before_reset_and_bad_tasks():
     with pytest.raises(ValueError, match="no task 'no_such_task'"):
         codex.mujoco.PrimitiveEnv("no_such_task")
+
+
+def test_run_files_of_another_task_are_refused(tmp_path):
+    # A goal.json that records the task it was made for: another task's is refused by name.
+    goal = tmp_path / "goal.json"
+    goal.write_text(json.dumps({
+        "T_world_object_goal": {"position": [0.0, 0.0, 0.2], "quaternion_wxyz": [1, 0, 0, 0]},
+        "task": {"name": "glue_wood", "fingerprint": "0123456789abcdef"}}))
+    with pytest.raises(ValueError, match="made for another task than 'spray_plant'"):
+        codex.mujoco.PrimitiveEnv("spray_plant", goal=goal)
 
 
 def test_vector_environments(env, tmp_path):

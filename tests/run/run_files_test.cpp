@@ -347,6 +347,36 @@ TEST(RunProvenance, RefusesAnotherTaskAnotherVersionAndUnrecordedFiles) {
                         "records no task");
 }
 
+// The run id and seed read back as written; files of two runs are refused, naming both files and
+// both runs; files from before run ids were recorded pass; a malformed id is named.
+TEST(RunProvenance, OneRunsFilesPassAndTwoRunsFilesAreRefusedByName) {
+  const auto file = [](const char* name, const std::string& run_id, std::uint64_t seed) {
+    return run::RunFileReader(
+        name, Json{{"task", run::provenance_json({"glue_wood", "00000000000000aa", run_id, seed})}}
+                  .dump());
+  };
+  const auto goal = file("goal.json", "00000000000000a1", 3);
+  const run::RunProvenance p = goal.provenance();
+  EXPECT_EQ(p.run_id, "00000000000000a1");
+  EXPECT_EQ(p.seed, std::optional<std::uint64_t>(3));
+  const auto same = file("policy.json", "00000000000000a1", 3);
+  const auto other = file("policy.json", "00000000000000b2", 4);
+  const auto unrecorded = run::RunFileReader(
+      "candidates.json",
+      Json{{"task", run::provenance_json({"glue_wood", "00000000000000aa"})}}.dump());
+  run::check_one_run({&goal, &same, &unrecorded});  // no throw
+  run::check_one_run({&unrecorded, &other});        // no throw
+  EXPECT_ERROR_MENTIONS(run::check_one_run({&goal, &unrecorded, &other}),
+                        "'goal.json' was written by run 00000000000000a1 (seed 3)",
+                        "'policy.json' by run 00000000000000b2 (seed 4)",
+                        "mixes the files of two runs");
+  for (const char* bad : {"a1", "00000000000000A1", "00000000000000g1"})
+    EXPECT_ERROR_MENTIONS(file("goal.json", bad, 1).provenance(), "goal.json", "task.run_id",
+                          "16 hexadecimal digits");
+  const std::string id = run::new_run_id();
+  EXPECT_EQ(file("goal.json", id, 1).provenance().run_id, id);
+}
+
 // Random byte edits of a valid file: every outcome is either a file that passes every check or a
 // codex::Error naming the file; nothing else escapes and nothing invalid is returned.
 TEST(RunFilesFuzz, MutatedFilesAreReadCorrectlyOrRefusedByName) {

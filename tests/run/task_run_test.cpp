@@ -12,6 +12,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
@@ -165,13 +167,65 @@ TEST(TaskRun, AFreshRunDoesNotReplaceATrainedPolicyNorReuseAnotherVersionsFiles)
   EXPECT_THROW(codex::run::open_run_folder(fresh, false), codex::Error);
   EXPECT_NO_THROW(codex::run::open_run_folder(fresh, true));
   fresh.lock.reset();
+  // goal.json was made for another version of the task: resuming would recompute the trained
+  // policy, which is refused without --overwrite, before anything is written.
+  {
+    KinematicRun refused = make_run(tmp.path);
+    refused.resume = true;
+    codex::run::open_run_folder(refused, false);
+    try {
+      codex::run::record_run_identity(refused, "kinematic_task.json", "floating");
+      ADD_FAILURE() << "a resume over a trained policy of another task version was not refused";
+    } catch (const codex::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("cannot resume: "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--overwrite"), std::string::npos) << e.what();
+    }
+    std::ifstream in(tmp.path / "policy.json");
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{}\n");
+  }
   KinematicRun resumed = make_run(tmp.path);
   resumed.resume = true;
-  codex::run::open_run_folder(resumed, false);
+  codex::run::open_run_folder(resumed, true);
   codex::run::record_run_identity(resumed, "kinematic_task.json", "floating");
-  EXPECT_FALSE(resumed.resume);  // goal.json was made for another version of the task
+  EXPECT_FALSE(resumed.resume);
   EXPECT_EQ(resumed.report.at("task").get<std::string>(), "kinematic_task");
   EXPECT_EQ(resumed.task_record.at("robot").get<std::string>(), "floating");
+  EXPECT_EQ(resumed.task_record.at("seed").get<std::uint64_t>(), resumed.settings.seed);
+  EXPECT_EQ(resumed.run_id.size(), 16u);
+  EXPECT_EQ(resumed.task_record.at("run_id").get<std::string>(), resumed.run_id);
+}
+
+// The files of one run carry one run id, which a resume keeps; a folder whose files carry two is
+// not resumed, and a resume with another seed is not either.
+TEST(TaskRun, AResumeKeepsItsRunIdAndRefusesTheFilesOfTwoRunsOrAnotherSeed) {
+  TempDir tmp("run_id");
+  const auto write = [&](const char* name, const std::string& run_id, std::uint64_t seed) {
+    codex::run::write_json_file(
+        tmp.path / name, {{"T_world_object_goal", codex::run::pose_json(goal())},
+                          {"task", codex::run::provenance_json(
+                                       {"kinematic_task", "0123456789abcdef", run_id, seed})}});
+  };
+  const auto resume = [&](std::uint64_t seed) {
+    KinematicRun r = make_run(tmp.path);
+    r.settings.seed = seed;
+    r.resume = true;
+    codex::run::open_run_folder(r, true);
+    codex::run::record_run_identity(r, "kinematic_task.json", "floating");
+    return std::make_pair(r.resume, r.run_id);
+  };
+  std::filesystem::create_directories(tmp.path);
+  write("goal.json", "00000000000000a1", 1);
+  write("candidates.json", "00000000000000a1", 1);
+  EXPECT_EQ(resume(1), std::make_pair(true, std::string("00000000000000a1")));
+  const auto other_seed = resume(2);
+  EXPECT_FALSE(other_seed.first);
+  EXPECT_NE(other_seed.second, "00000000000000a1");
+  write("candidates.json", "00000000000000b2", 1);
+  const auto mixed = resume(1);
+  EXPECT_FALSE(mixed.first);
+  EXPECT_NE(mixed.second, "00000000000000a1");
+  EXPECT_NE(mixed.second, "00000000000000b2");
+  EXPECT_NE(codex::run::new_run_id(), codex::run::new_run_id());
 }
 
 }  // namespace

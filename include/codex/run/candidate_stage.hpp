@@ -43,7 +43,11 @@ std::vector<BasicPrimitiveCandidate<Hand>> run_candidate_stage(
     // Candidates from elsewhere (codex-synthesize, another planner): validated like our own, each
     // must press with a finger the task allows, and those that would put the hand into the table
     // at T* are dropped, as synthesised ones are.
-    const auto given = run::read_candidates_file(o.candidates_file, hand).candidates;
+    // A run's candidates.json records the task it was made for: another task's (or another
+    // version's) is refused. A file that records none (codex-synthesize's) is checked by finger.
+    const RunFileReader given_file(o.candidates_file);
+    check_recorded_task(given_file, {task.name, task.fingerprint});
+    const auto given = run::read_candidates_file(given_file, hand).candidates;
     Json list = Json::array();
     int rejected = 0;
     for (std::size_t i = 0; i < given.size(); ++i) {

@@ -31,13 +31,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace codex::run {
@@ -46,14 +50,38 @@ using Json = nlohmann::json;
 
 // ---- Task provenance ----
 
-// Which task a run file was made for.
+// Which task a run file was made for, and by which run: every file one run writes carries the
+// same run id (new_run_id(), kept by --resume), so that a folder holding the files of two runs
+// (goal and candidates of one seed, the policy of another) is refused (check_one_run) instead of
+// executed as a mixture. The run id and the seed are empty in files from before they were recorded.
 struct RunProvenance {
+  RunProvenance() = default;
+  RunProvenance(std::string name, std::string fingerprint, std::string id = {},
+                std::optional<std::uint64_t> run_seed = std::nullopt)
+      : task_name(std::move(name)),
+        task_fingerprint(std::move(fingerprint)),
+        run_id(std::move(id)),
+        seed(run_seed) {}
   std::string task_name;
   std::string task_fingerprint;  // task_fingerprint() of the task file
+  std::string run_id;            // 16 hexadecimal digits; empty: not recorded
+  std::optional<std::uint64_t> seed;
 };
 
 inline Json provenance_json(const RunProvenance& p) {
-  return {{"name", p.task_name}, {"fingerprint", p.task_fingerprint}};
+  Json j = {{"name", p.task_name}, {"fingerprint", p.task_fingerprint}};
+  if (!p.run_id.empty()) j["run_id"] = p.run_id;
+  if (p.seed) j["seed"] = *p.seed;
+  return j;
+}
+
+// A fresh run's id: 64 random bits (std::random_device) as 16 hexadecimal digits.
+inline std::string new_run_id() {
+  std::random_device device;
+  const std::uint64_t bits = (std::uint64_t{device()} << 32) ^ std::uint64_t{device()};
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(bits));
+  return text;
 }
 
 // ---- Reading with errors that name the file and the field ----
@@ -170,8 +198,19 @@ class RunFileReader {
   }
   RunProvenance provenance() const {
     const Json& t = member(root_, "", "task");
-    return {string(member(t, "task", "name"), "task.name"),
-            string(member(t, "task", "fingerprint"), "task.fingerprint")};
+    RunProvenance p{string(member(t, "task", "name"), "task.name"),
+                    string(member(t, "task", "fingerprint"), "task.fingerprint")};
+    if (has(t, "run_id")) {
+      p.run_id = string(t["run_id"], "task.run_id");
+      const bool hex =
+          p.run_id.size() == 16 && std::all_of(p.run_id.begin(), p.run_id.end(), [](char c) {
+            return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+          });
+      if (!hex) fail("task.run_id", "must be 16 hexadecimal digits (it is '" + p.run_id + "')");
+    }
+    if (has(t, "seed"))
+      p.seed = static_cast<std::uint64_t>(integer(t["seed"], "task.seed", 0, 1LL << 62));
+    return p;
   }
 
  private:
@@ -214,6 +253,36 @@ inline void check_run_provenance(const RunFileReader& file, const RunProvenance&
                   expected.task_fingerprint +
                   ": the task file changed after this run was made; make the run again with this "
                   "task file");
+}
+
+// A run file given from elsewhere (a goal or candidates file): one that records a task must record
+// this one (check_run_provenance); one that records none (codex-synthesize's) passes.
+inline void check_recorded_task(const RunFileReader& file, const RunProvenance& expected) {
+  if (file.has(file.root(), "task")) check_run_provenance(file, expected);
+}
+
+// Refuses a folder whose files were written by different runs: every two of `files` that record
+// a run id must record the same one (files from before run ids were recorded pass).
+inline void check_one_run(std::initializer_list<const RunFileReader*> files) {
+  const RunFileReader* first = nullptr;
+  RunProvenance first_p;
+  for (const RunFileReader* f : files) {
+    if (!f->has(f->root(), "task")) continue;
+    const RunProvenance p = f->provenance();
+    if (p.run_id.empty()) continue;
+    if (!first) {
+      first = f, first_p = p;
+      continue;
+    }
+    if (p.run_id == first_p.run_id) continue;
+    const auto seed = [](const RunProvenance& q) {
+      return q.seed ? " (seed " + std::to_string(*q.seed) + ")" : std::string();
+    };
+    throw Error("'" + first->path().string() + "' was written by run " + first_p.run_id +
+                seed(first_p) + " and '" + f->path().string() + "' by run " + p.run_id + seed(p) +
+                ": the folder mixes the files of two runs; make the run again into an empty "
+                "folder (or with --overwrite)");
+  }
 }
 
 // ---- Writing ----

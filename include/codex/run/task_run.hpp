@@ -37,6 +37,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace codex::run {
 
@@ -44,6 +45,10 @@ namespace codex::run {
 // run's size. codex-demo's flags set them; a second adapter sets the same.
 struct TaskRunSettings {
   std::uint64_t seed = 1;
+  // The code the run is made with, as the program knows it (codex-demo: its build's git commit);
+  // report.json's "code_commit", so that a result folder says which code produced it. Empty: not
+  // recorded.
+  std::string code_commit;
   int trials = 50;        // test start poses
   int environments = 16;  // training environments per rank
   int candidates = 5;     // grasp candidates kept (synthesised per force-closure option and round)
@@ -115,9 +120,11 @@ struct TaskRun {
   Communicator* ranks = nullptr;  // the processes training together (nullptr: this one alone)
   const std::atomic<bool>* interrupted = nullptr;  // set (e.g. by SIGINT): stop after this update
   RunObserver* observer = nullptr;
-  Json task_record;     // the provenance every run file carries
+  Json task_record;     // the provenance every run file carries (record_run_identity)
+  std::string run_id;   // the id every file of this run carries
   bool resume = false;  // reuse run files (false when one was made for another version of the task)
-  Json report;          // report.json, section by section
+  bool overwrite = false;    // a trained policy in the folder may be replaced (open_run_folder)
+  Json report;               // report.json, section by section
   TrainingLog training_log;  // training.csv
   // Held for the whole run: a second run into the same folder is refused while this one writes.
   std::optional<RunFolderLock> lock;
@@ -153,6 +160,7 @@ template <typename Sim, typename Hand>
 void open_run_folder(TaskRun<Sim, Hand>& r, bool overwrite) {
   std::filesystem::create_directories(r.dir);
   r.lock.emplace(r.dir);
+  r.overwrite = overwrite;
   if (!r.resume && !overwrite)
     for (const char* name : {"policy.json", "checkpoint.bin"})
       if (std::filesystem::exists(r.dir / name))
@@ -161,23 +169,26 @@ void open_run_folder(TaskRun<Sim, Hand>& r, bool overwrite) {
                     "--overwrite, or write to another --out; nothing was changed");
 }
 
-// Every run file records the task it was made for (name and fingerprint) and the robot that
-// carries the hand (candidates are screened and the policy trained in its scene). When resuming,
-// a file made for another version of the task, another robot, or (candidates) another synthesis
-// solver is not reused: the run says so and recomputes everything. Starts report.json with the
-// run's identity.
+// Every run file records the task it was made for (name and fingerprint), the robot that carries
+// the hand (candidates are screened and the policy trained in its scene), the seed and the run's
+// id. When resuming, a file made for another version of the task, another robot, another seed or
+// (candidates) another synthesis solver is not reused, nor are files of two different runs: the
+// run says so and recomputes everything, which, over a trained policy, only --overwrite allows
+// (refused before anything is written otherwise, so that a failed resume never replaces a good
+// run). A resumed run keeps its files' run id; any other gets a new one. Starts report.json with
+// the run's identity.
 template <typename Sim, typename Hand>
 void record_run_identity(TaskRun<Sim, Hand>& r, const std::filesystem::path& task_file,
                          const std::string& robot) {
   const RunProvenance provenance{r.task.name, r.task.fingerprint};
-  r.task_record = provenance_json(provenance);
-  r.task_record["robot"] = robot;
   const std::string solver_wanted = synthesis_solver_name(r.settings.synthesis_solver);
+  std::string run_id;
   if (r.resume) {
-    for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"}) {
-      if (!std::filesystem::exists(r.dir / name)) continue;
-      try {
-        const RunFileReader file(r.dir / name);
+    try {
+      std::vector<RunFileReader> files;
+      for (const char* name : {"goal.json", "candidates.json", "policy.json", "training.json"})
+        if (std::filesystem::exists(r.dir / name)) files.emplace_back(r.dir / name);
+      for (const RunFileReader& file : files) {
         check_run_provenance(file, provenance);
         const auto& t = file.root().at("task");
         const std::string made_with = t.contains("robot") && t["robot"].is_string()
@@ -187,8 +198,14 @@ void record_run_identity(TaskRun<Sim, Hand>& r, const std::filesystem::path& tas
           file.fail(
               "task.robot",
               "is " + made_with + ": this run was made with the other robot than --robot " + robot);
+        const RunProvenance made = file.provenance();
+        if (made.seed && *made.seed != r.settings.seed)
+          file.fail("task.seed", "is " + std::to_string(*made.seed) +
+                                     ": this run was made with another seed than --seed " +
+                                     std::to_string(r.settings.seed));
+        if (run_id.empty()) run_id = made.run_id;
         // A candidates file made before the solver was recorded was NLopt's.
-        if (std::string(name) == "candidates.json" && r.settings.candidates_file.empty()) {
+        if (file.path().filename() == "candidates.json" && r.settings.candidates_file.empty()) {
           const auto& root = file.root();
           const std::string solver =
               root.contains("synthesis_solver") && root["synthesis_solver"].is_string()
@@ -201,22 +218,35 @@ void record_run_identity(TaskRun<Sim, Hand>& r, const std::filesystem::path& tas
                           "--synthesis-solver " +
                           solver_wanted);
         }
-      } catch (const Error& e) {
-        r.observe().warning(std::string("not resuming: ") + e.what() +
-                            "\n  the goal pose, the candidates and the policy are recomputed");
-        r.resume = false;
-        break;
       }
+      for (std::size_t a = 0; a + 1 < files.size(); ++a) check_one_run({&files[a], &files[a + 1]});
+    } catch (const Error& e) {
+      const bool trained = std::filesystem::exists(r.dir / "policy.json") ||
+                           std::filesystem::exists(r.dir / "checkpoint.bin");
+      if (trained && !r.overwrite)
+        throw Error(std::string("cannot resume: ") + e.what() + "\n  '" + r.dir.string() +
+                    "' holds a trained policy, which resuming would have to replace: give "
+                    "--overwrite to recompute it, or write to another --out; nothing was changed");
+      r.observe().warning(std::string("not resuming: ") + e.what() +
+                          "\n  the goal pose, the candidates and the policy are recomputed");
+      r.resume = false;
+      run_id.clear();
     }
   }
+  r.run_id = run_id.empty() ? new_run_id() : run_id;
+  r.task_record = provenance_json(
+      {provenance.task_name, provenance.task_fingerprint, r.run_id, r.settings.seed});
+  r.task_record["robot"] = robot;
   r.report = {{"task", r.task.name},
               {"task_fingerprint", r.task.fingerprint},
+              {"run_id", r.run_id},
               {"description", r.task.description},
               {"task_file", task_file.string()},
               {"seed", r.settings.seed},
               {"robot", robot},
               {"synthesis_solver", solver_wanted},
               {"threads", r.threads}};
+  if (!r.settings.code_commit.empty()) r.report["code_commit"] = r.settings.code_commit;
 }
 
 // How the run was set up, as its reports state it (task_report.hpp).
