@@ -19,6 +19,9 @@
 //   drop_diagnosis TASK_FILE RUN_DIR [TRIALS] [--arm-only] [--point-to-point] [--policy]
 // --policy: the run's policy (policy.json: its network's action for each start, or its fixed
 // actions) with its chosen candidate only, instead of every candidate's zero residual.
+// --without=palm|joints|pregrasp (with --policy): that part of the policy's action set to the
+// zero action's (the palm's pose residual, the joint offsets of the close, the pre-grasp closure),
+// to see which part does what.
 // --squeeze-depth=M: the close squeezes M past the surface (SqueezeOptions::depth_m, 0.01).
 // --point-to-point: the arm's motion shaper takes each palm target point-to-point, as before the
 // stream's speed was fed forward (MujocoSimOptions::arm_streamed_targets off; the planned motions'
@@ -253,14 +256,15 @@ TrialRecord run_trial(MujocoSim& sim, const GraspMoveActuatePrimitive& primitive
 int main(int argc, char** argv) {
   if (argc < 3 || std::string(argv[1]) == "--help") {
     std::cout << "usage: drop_diagnosis TASK_FILE RUN_DIR [TRIALS] [--arm-only] "
-                 "[--point-to-point] [--policy] [--squeeze-depth=M]\n"
+                 "[--point-to-point] [--policy [--without=palm|joints|pregrasp]] "
+                 "[--squeeze-depth=M]\n"
                  "Runs every candidate of RUN_DIR (goal.json, candidates.json) with the zero\n"
                  "residual from TRIALS randomised starts (default 20), on the simulated Panda and\n"
                  "on the floating hand, and tells where each trial lost the tool (close, lift,\n"
                  "transit, press), how the palm moved, and what pushed the mechanism when it\n"
                  "fired before the press. --policy: the run's policy (policy.json) with its\n"
-                 "chosen candidate instead. --point-to-point: the arm takes each palm target\n"
-                 "point-to-point instead of as a stream.\n";
+                 "chosen candidate instead, --without one part of its action. --point-to-point:\n"
+                 "the arm takes each palm target point-to-point instead of as a stream.\n";
     return argc < 3 ? 1 : 0;
   }
   try {
@@ -276,6 +280,7 @@ int main(int argc, char** argv) {
       trials = static_cast<int>(n);
     }
     bool arm_only = false, point_to_point = false, policy_mode = false;
+    std::string without;  // --without: the part of the policy's action left out
     SqueezeOptions squeeze;
     for (int a = 4; a < argc; ++a) {
       const std::string flag = argv[a];
@@ -285,15 +290,18 @@ int main(int argc, char** argv) {
         point_to_point = true;
       else if (flag == "--policy")
         policy_mode = true;
-      else if (flag.rfind("--squeeze-depth=", 0) == 0) {
+      else if (flag.rfind("--without=", 0) == 0) {
+        without = flag.substr(10);
+        if (without != "palm" && without != "joints" && without != "pregrasp")
+          throw std::invalid_argument("--without='" + without + "': give palm, joints or pregrasp");
+      } else if (flag.rfind("--squeeze-depth=", 0) == 0) {
         const std::string value = flag.substr(16);
         char* end = nullptr;
         squeeze.depth_m = std::strtod(value.c_str(), &end);
         if (value.empty() || *end != '\0' || !(squeeze.depth_m >= 0.0 && squeeze.depth_m < 0.1))
           throw std::invalid_argument("--squeeze-depth='" + value +
                                       "': give metres in [0, 0.1), e.g. --squeeze-depth=0.02");
-      }
-      else
+      } else
         throw std::invalid_argument("unknown option '" + flag + "' (see --help)");
     }
     const LeapHand hand;
@@ -314,6 +322,25 @@ int main(int argc, char** argv) {
     } else {
       for (std::size_t c = 0; c < candidates.size(); ++c) run_candidates.push_back(c);
     }
+    if (!without.empty() && !policy_mode)
+      throw std::invalid_argument(
+          "--without needs --policy (the zero action has nothing to "
+          "leave out)");
+    const auto act = [&](std::size_t c, const Pose& start) {
+      BasicPrimitiveParameters<LeapHand> p = decode_action<LeapHand>(policy(c, start));
+      const BasicPrimitiveParameters<LeapHand> zero =
+          decode_action<LeapHand>(Eigen::VectorXd::Zero(PrimitiveActionLayout::kSize));
+      if (without == "palm") {
+        p.delta_T_hand = zero.delta_T_hand;
+        p.delta_translation = zero.delta_translation;
+        p.delta_rotation = zero.delta_rotation;
+      } else if (without == "joints") {
+        p.delta_j_grasp = zero.delta_j_grasp;
+      } else if (without == "pregrasp") {
+        p.p_pregrasp = zero.p_pregrasp;
+      }
+      return p;
+    };
     const PrimitiveTask ptask = make_primitive_task(task, T_goal);
     const RewardParams reward = make_reward_params(task, T_goal);
     const auto starts = trial_start_poses(task, trials, 20261222);
@@ -329,14 +356,15 @@ int main(int argc, char** argv) {
       sims[robot] = std::make_unique<MujocoSim>(model, options);
     }
     for (std::size_t c : run_candidates) {
-      std::printf("candidate %zu%s\n", c, policy_mode ? ", the policy's" : "");
+      std::printf("candidate %zu%s%s\n", c, policy_mode ? ", the policy's" : "",
+                  without.empty() ? "" : (" without its " + without + " residual").c_str());
       for (SceneRobot robot : robots) {
         Tally tally;
         for (int k = 0; k < trials; ++k) {
           const Pose& start = starts[static_cast<std::size_t>(k)];
-          const TrialRecord r = run_trial(*sims[robot], primitive, candidates[c],
-                                          decode_action<LeapHand>(policy(c, start)), ptask, reward,
-                                          start, 1000 + static_cast<std::uint64_t>(k));
+          const TrialRecord r =
+              run_trial(*sims[robot], primitive, candidates[c], act(c, start), ptask, reward, start,
+                        1000 + static_cast<std::uint64_t>(k));
           if (std::getenv("CODEX_DIAGNOSIS_VERBOSE"))
             std::printf(
                 "    [%s %d] lost %s, palm in close %.1f mm, shift in close %.1f mm, "
