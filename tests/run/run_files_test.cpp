@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 namespace {
@@ -375,6 +376,10 @@ TEST(RunProvenance, OneRunsFilesPassAndTwoRunsFilesAreRefusedByName) {
                           "16 hexadecimal digits");
   const std::string id = run::new_run_id();
   EXPECT_EQ(file("goal.json", id, 1).provenance().run_id, id);
+  // The largest seed codex-demo's --seed takes reads back.
+  const std::uint64_t largest = std::numeric_limits<long long>::max();
+  EXPECT_EQ(file("goal.json", id, largest).provenance().seed,
+            std::optional<std::uint64_t>(largest));
 }
 
 // Random byte edits of a valid file: every outcome is either a file that passes every check or a

@@ -37,6 +37,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <limits>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -209,7 +210,8 @@ class RunFileReader {
       if (!hex) fail("task.run_id", "must be 16 hexadecimal digits (it is '" + p.run_id + "')");
     }
     if (has(t, "seed"))
-      p.seed = static_cast<std::uint64_t>(integer(t["seed"], "task.seed", 0, 1LL << 62));
+      p.seed = static_cast<std::uint64_t>(
+          integer(t["seed"], "task.seed", 0, std::numeric_limits<long long>::max()));
     return p;
   }
 
