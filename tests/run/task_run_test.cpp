@@ -225,6 +225,12 @@ TEST(TaskRun, AResumeKeepsItsRunIdAndRefusesTheFilesOfTwoRunsOrAnotherSeed) {
   EXPECT_FALSE(mixed.first);
   EXPECT_NE(mixed.second, "00000000000000a1");
   EXPECT_NE(mixed.second, "00000000000000b2");
+  // Two runs' files with a file that records no run id between them are still two runs.
+  codex::run::write_json_file(
+      tmp.path / "candidates.json",
+      {{"task", codex::run::provenance_json({"kinematic_task", "0123456789abcdef"})}});
+  write("training.json", "00000000000000b2", 1);
+  EXPECT_FALSE(resume(1).first);
   EXPECT_NE(codex::run::new_run_id(), codex::run::new_run_id());
 }
 

@@ -36,7 +36,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <random>
@@ -265,7 +264,7 @@ inline void check_recorded_task(const RunFileReader& file, const RunProvenance& 
 
 // Refuses a folder whose files were written by different runs: every two of `files` that record
 // a run id must record the same one (files from before run ids were recorded pass).
-inline void check_one_run(std::initializer_list<const RunFileReader*> files) {
+inline void check_one_run(const std::vector<const RunFileReader*>& files) {
   const RunFileReader* first = nullptr;
   RunProvenance first_p;
   for (const RunFileReader* f : files) {

@@ -219,15 +219,18 @@ void record_run_identity(TaskRun<Sim, Hand>& r, const std::filesystem::path& tas
                           solver_wanted);
         }
       }
-      for (std::size_t a = 0; a + 1 < files.size(); ++a) check_one_run({&files[a], &files[a + 1]});
+      std::vector<const RunFileReader*> all;
+      for (const RunFileReader& file : files) all.push_back(&file);
+      check_one_run(all);
     } catch (const Error& e) {
       const bool trained = std::filesystem::exists(r.dir / "policy.json") ||
                            std::filesystem::exists(r.dir / "checkpoint.bin");
       if (trained && !r.overwrite)
-        throw Error(std::string("cannot resume: ") + e.what() + "\n  '" + r.dir.string() +
+        throw Error("cannot resume: " + std::string(message_for_program(e)) + "\n  '" +
+                    r.dir.string() +
                     "' holds a trained policy, which resuming would have to replace: give "
                     "--overwrite to recompute it, or write to another --out; nothing was changed");
-      r.observe().warning(std::string("not resuming: ") + e.what() +
+      r.observe().warning("not resuming: " + std::string(message_for_program(e)) +
                           "\n  the goal pose, the candidates and the policy are recomputed");
       r.resume = false;
       run_id.clear();
